@@ -1,0 +1,11 @@
+add_library(ms_common
+  src/cli.cpp
+  src/lcm_url.cpp
+  src/log.cpp
+  src/node.cpp
+  src/params.cpp
+  src/tick_sync.cpp
+  src/validate.cpp)
+target_include_directories(ms_common PUBLIC include)
+target_link_libraries(ms_common PUBLIC ms::lcmtypes Eigen3::Eigen yaml-cpp Threads::Threads)
+add_library(ms::common ALIAS ms_common)

@@ -1,0 +1,57 @@
+// The command-line convention of every motionstack executable:
+//   --help, --lcm-url URL, --robot NAME, --params FILE, plus the program's own options.
+// A wrong flag or a bad value prints the usage to stderr and exits with code 2.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace ms {
+
+class Cli {
+ public:
+  Cli(std::string program, std::string summary, std::string default_robot = "robot1");
+
+  void flag(const std::string& name, const std::string& help, bool* out);
+  void option(const std::string& name, const std::string& metavar, const std::string& help,
+              std::string* out);
+  void option(const std::string& name, const std::string& metavar, const std::string& help,
+              double* out);
+  void option(const std::string& name, const std::string& metavar, const std::string& help,
+              int* out);
+  /// Repeatable option collecting every value (e.g. --modules a --modules b, or
+  /// --modules a b until the next flag).
+  void multi(const std::string& name, const std::string& metavar, const std::string& help,
+             std::vector<std::string>* out);
+  void positional(const std::string& name, const std::string& help, std::string* out,
+                  bool required = true);
+
+  /// Parses argv; exits 0 after --help, 2 after a usage error.
+  void parse(int argc, char** argv);
+  /// Same, but returns an error message instead of exiting ("" on success, "help").
+  std::string tryParse(int argc, char** argv);
+  std::string usage() const;
+
+  std::string lcm_url;  // defaults to ms::defaultUrl()
+  std::string robot;
+  std::string params;   // "" when not given
+
+ private:
+  struct Opt {
+    std::string name, metavar, help;
+    std::function<bool(const std::string&)> set;  // false = bad value
+    bool is_flag = false;
+    bool is_multi = false;
+  };
+  struct Pos {
+    std::string name, help;
+    std::string* out;
+    bool required;
+  };
+  std::string program_, summary_;
+  std::vector<Opt> opts_;
+  std::vector<Pos> pos_;
+};
+
+}  // namespace ms

@@ -1,0 +1,133 @@
+// LCM node helper: typed, guarded subscribe/publish on "<robot>.<TOPIC>" channels.
+//
+// Every received message is decoded inside a try/catch (Debian's generated decode()
+// throws on a corrupt length field), then checked with ms::validate(). Rejected
+// messages are counted per channel, logged at most once per second per channel, and
+// never passed to the callback.
+#pragma once
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ms/log.h"
+#include "ms/validate.h"
+
+namespace ms {
+
+/// "<robot>.<TOPIC>"; global channels (SIM_STATUS) when robot is empty.
+std::string channel(const std::string& robot, const std::string& topic);
+
+/// Installs SIGINT/SIGTERM handlers that make Node::run() return.
+void installStopHandlers();
+bool stopRequested();
+void requestStop();
+
+class Node {
+ public:
+  /// Opens LCM on `url` (ms::withRecvBuf applied) and checks the transport. good() is
+  /// false when LCM could not be opened; the error has been printed.
+  Node(const std::string& url, const std::string& name);
+  ~Node();
+  Node(const Node&) = delete;
+  Node& operator=(const Node&) = delete;
+
+  bool good() const { return lcm_ && lcm_->good(); }
+  lcm::LCM& lcm() { return *lcm_; }
+  const std::string& name() const { return name_; }
+
+  template <class T>
+  using Handler = std::function<void(const T&, const std::string& channel)>;
+
+  /// Subscribes with decode guard and validation.
+  template <class T>
+  void subscribe(const std::string& channel, Handler<T> fn);
+
+  template <class T>
+  int publish(const std::string& channel, const T& msg) {
+    return lcm_->publish(channel, &msg);
+  }
+
+  /// Handles messages for up to timeout_ms; returns false on an LCM error.
+  bool spinOnce(int timeout_ms);
+  /// Spins until stopRequested() (or a handler calls requestStop()), running periodic
+  /// callbacks registered with every(). Returns the process exit code (0 or 1 on error).
+  int run();
+  /// Registers a periodic callback driven by the wall clock (status, diagnostics only).
+  void every(double period_s, std::function<void()> fn);
+
+  /// Messages rejected so far (all channels) and per channel.
+  long rejected() const { return rejected_total_; }
+  long rejected(const std::string& channel) const;
+  long received() const { return received_total_; }
+  /// Records a rejection found by the module itself (e.g. a semantic check).
+  void reject(const std::string& channel, const std::string& why);
+  /// Publishes node_status_t on `channel` whenever the counters changed (checked every
+  /// 0.2 s in run()) and at least once per second.
+  void enableStatus(const std::string& channel);
+  void publishStatus();
+
+ private:
+  struct SubBase {
+    virtual ~SubBase() = default;
+  };
+  template <class T>
+  struct Sub : SubBase {
+    Node* node;
+    Handler<T> fn;
+    void handle(const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
+      T msg;
+      std::string why;
+      try {
+        const int n = msg.decode(rbuf->data, 0, rbuf->data_size);
+        if (n < 0) why = "decode failed (truncated or wrong type)";
+      } catch (const std::exception& e) {
+        why = std::string("decode threw: ") + e.what();
+      } catch (...) {
+        why = "decode threw";
+      }
+      if (why.empty() && !validate(msg, &why)) {
+        // why filled by validate
+      }
+      if (!why.empty()) {
+        node->reject(chan, why);
+        return;
+      }
+      ++node->received_total_;
+      fn(msg, chan);
+    }
+  };
+  struct Periodic {
+    double period;
+    std::chrono::steady_clock::time_point next;
+    std::function<void()> fn;
+  };
+
+  std::unique_ptr<lcm::LCM> lcm_;
+  std::string name_;
+  std::vector<std::unique_ptr<SubBase>> subs_;
+  std::vector<Periodic> periodic_;
+  std::map<std::string, long> rejected_;
+  long rejected_total_ = 0;
+  long received_total_ = 0;
+  std::string last_reject_;
+  std::string status_channel_;
+  RateLimiter limiter_{1.0};
+};
+
+template <class T>
+void Node::subscribe(const std::string& channel, Handler<T> fn) {
+  auto s = std::make_unique<Sub<T>>();
+  s->node = this;
+  s->fn = std::move(fn);
+  lcm_->subscribe(channel, &Sub<T>::handle, s.get());
+  subs_.push_back(std::move(s));
+}
+
+}  // namespace ms

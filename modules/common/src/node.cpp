@@ -1,0 +1,115 @@
+#include "ms/node.h"
+
+#include <csignal>
+
+#include "ms/lcm_url.h"
+
+namespace ms {
+namespace {
+volatile std::sig_atomic_t g_stop = 0;
+void onSignal(int) { g_stop = 1; }
+}  // namespace
+
+std::string channel(const std::string& robot, const std::string& topic) {
+  return robot.empty() ? topic : robot + "." + topic;
+}
+
+void installStopHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  std::signal(SIGPIPE, SIG_IGN);
+}
+bool stopRequested() { return g_stop != 0; }
+void requestStop() { g_stop = 1; }
+
+Node::Node(const std::string& url, const std::string& name) : name_(name) {
+  const std::string u = withRecvBuf(url.empty() ? defaultUrl() : url);
+  checkTransport(u, name);
+  lcm_ = std::make_unique<lcm::LCM>(u);
+  if (!lcm_->good())
+    logError("cannot open LCM on %s (is UDP multicast routed? Fix: ip route add 224.0.0.0/4 dev lo)",
+             u.c_str());
+}
+
+Node::~Node() = default;
+
+bool Node::spinOnce(int timeout_ms) {
+  if (!good()) return false;
+  return lcm_->handleTimeout(timeout_ms) >= 0;
+}
+
+void Node::every(double period_s, std::function<void()> fn) {
+  periodic_.push_back(
+      {period_s,
+       std::chrono::steady_clock::now() +
+           std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+               std::chrono::duration<double>(period_s)),
+       std::move(fn)});
+}
+
+int Node::run() {
+  if (!good()) return 1;
+  while (!stopRequested()) {
+    if (!spinOnce(50)) {
+      if (stopRequested()) break;  // interrupted by the stop signal
+      logError("LCM receive failed");
+      return 1;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    for (auto& p : periodic_) {
+      if (now >= p.next) {
+        p.next = now + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                           std::chrono::duration<double>(p.period));
+        p.fn();
+      }
+    }
+  }
+  return 0;
+}
+
+long Node::rejected(const std::string& channel) const {
+  auto it = rejected_.find(channel);
+  return it == rejected_.end() ? 0 : it->second;
+}
+
+void Node::enableStatus(const std::string& chan) {
+  status_channel_ = chan;
+  auto last = std::make_shared<std::pair<long, long>>(-1, -1);
+  auto ticks = std::make_shared<int>(0);
+  every(0.2, [this, last, ticks] {
+    const bool changed = last->first != received_total_ || last->second != rejected_total_;
+    if (changed || ++*ticks >= 5) {
+      *ticks = 0;
+      *last = {received_total_, rejected_total_};
+      publishStatus();
+    }
+  });
+}
+
+void Node::publishStatus() {
+  if (status_channel_.empty()) return;
+  motionstack::node_status_t s;
+  s.utime = std::chrono::duration_cast<std::chrono::microseconds>(
+                std::chrono::system_clock::now().time_since_epoch())
+                .count();
+  s.node = name_;
+  s.received = received_total_;
+  s.rejected = rejected_total_;
+  s.last_reject = last_reject_;
+  lcm_->publish(status_channel_, &s);
+}
+
+void Node::reject(const std::string& chan, const std::string& why) {
+  last_reject_ = chan + ": " + why;
+  ++rejected_total_;
+  ++rejected_[chan];
+  long held = 0;
+  if (limiter_.allow(chan, &held))
+    logWarn("rejected message on %s: %s (%ld rejected on this channel%s)", chan.c_str(),
+            why.c_str(), rejected_[chan], held ? ", some not shown" : "");
+}
+
+}  // namespace ms

@@ -1,0 +1,37 @@
+include(GoogleTest)
+
+# Test support: child-process harness over an isolated LCM URL, and small helper
+# executables used by integration tests.
+add_library(ms_test_harness support/harness.cpp)
+target_include_directories(ms_test_harness PUBLIC support)
+target_link_libraries(ms_test_harness PUBLIC ms::common GTest::gtest)
+target_compile_definitions(ms_test_harness PUBLIC
+  MS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  MS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+add_executable(ms-test-echo support/echo.cpp)
+target_link_libraries(ms-test-echo PRIVATE ms::common)
+
+# ms_add_gtest(NAME SOURCES... [LIBS libs...]) - one gtest executable, each test case run
+# as its own ctest test (own process, hence own isolated LCM port).
+function(ms_add_gtest name)
+  cmake_parse_arguments(A "" "" "LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${A_UNPARSED_ARGUMENTS})
+  target_link_libraries(${name} PRIVATE ms_test_harness GTest::gtest_main ${A_LIBS})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "${A_LABELS}")
+endfunction()
+
+ms_add_gtest(test_common unit/test_common.cpp unit/test_tick_sync.cpp unit/test_params_cli.cpp
+             LABELS unit)
+ms_add_gtest(test_messages unit/test_messages.cpp LABELS unit)
+ms_add_gtest(test_transport integration/test_transport.cpp LABELS integration)
+add_dependencies(test_transport ms-lcm-ping ms-test-echo)
+
+# Further test folders (one per area: sim, tools, omni, diffdrive, cart) add themselves.
+file(GLOB MS_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT MS_TEST_DIRS)
+foreach(dir ${MS_TEST_DIRS})
+  if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
