@@ -53,7 +53,7 @@ add_subdirectory(lcmtypes)
 
 # --- libraries and processes: one folder per module ----------------------------------
 add_subdirectory(modules/common)
-file(GLOB MS_MODULE_DIRS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/modules/*)
+file(GLOB MS_MODULE_DIRS CONFIGURE_DEPENDS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/modules/*)
 list(SORT MS_MODULE_DIRS)
 foreach(dir ${MS_MODULE_DIRS})
   get_filename_component(name ${dir} NAME)

@@ -28,7 +28,7 @@ ms_add_gtest(test_transport integration/test_transport.cpp LABELS integration)
 add_dependencies(test_transport ms-lcm-ping ms-test-echo)
 
 # Further test folders (one per area: sim, tools, omni, diffdrive, cart) add themselves.
-file(GLOB MS_TEST_DIRS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
+file(GLOB MS_TEST_DIRS CONFIGURE_DEPENDS LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT MS_TEST_DIRS)
 foreach(dir ${MS_TEST_DIRS})
   if(IS_DIRECTORY ${dir} AND EXISTS ${dir}/CMakeLists.txt)
