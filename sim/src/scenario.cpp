@@ -1,0 +1,475 @@
+#include "ms/sim/scenario.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ms::sim {
+
+const char* modelName(Model m) {
+  switch (m) {
+    case Model::Omni3: return "omni3";
+    case Model::DiffDrive: return "diffdrive";
+    case Model::CartPan: return "cart_pan";
+  }
+  return "?";
+}
+
+int Scenario::robotIndex(const std::string& n) const {
+  for (std::size_t i = 0; i < robots.size(); ++i)
+    if (robots[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+namespace {
+
+constexpr double kDeg = 3.14159265358979323846 / 180.0;
+
+/// A fixed-length list of numbers (accepting `min_n..max_n` entries).
+std::vector<double> numbers(const Params& p, const std::string& key, std::size_t min_n,
+                            std::size_t max_n) {
+  const auto v = p.get<std::vector<double>>(key);
+  if (v.size() < min_n || v.size() > max_n)
+    p[key].fail("", "expected " + std::to_string(min_n) +
+                        (max_n != min_n ? "-" + std::to_string(max_n) : std::string()) +
+                        " numbers, got " + std::to_string(v.size()));
+  return v;
+}
+
+void positive(const Params& p, const std::string& key, double v, bool allow_zero = false) {
+  if (allow_zero ? v < 0.0 : v <= 0.0)
+    p[key].fail("", allow_zero ? "must be >= 0" : "must be > 0");
+}
+
+void probability(const Params& p, const std::string& key, double v) {
+  if (v < 0.0 || v > 1.0) p[key].fail("", "must be within [0, 1]");
+}
+
+TaskSpec parseTask(const Params& p, const std::string& robot_default, bool with_at) {
+  std::vector<std::string> allowed = {"task", "goal", "params", "robot"};
+  if (with_at) allowed.push_back("at");
+  p.requireOnly(allowed);
+  TaskSpec t;
+  t.robot = with_at ? p.get<std::string>("robot") : p.get<std::string>("robot", robot_default);
+  t.task = p.get<std::string>("task");
+  static const std::vector<std::string> kTasks = {"stabilize", "track",        "intercept",
+                                                  "dribble",   "navigate",     "visual_servo",
+                                                  "stop",      "reset",        "estop"};
+  if (std::find(kTasks.begin(), kTasks.end(), t.task) == kTasks.end())
+    p["task"].fail("", "unknown task '" + t.task +
+                           "' (stabilize, track, intercept, dribble, navigate, visual_servo, "
+                           "stop, reset, estop)");
+  if (with_at) {
+    t.at = p.get<double>("at");
+    positive(p, "at", t.at, true);
+  }
+  if (p.has("goal")) {
+    const auto g = numbers(p, "goal", 2, 3);
+    t.has_goal = true;
+    for (std::size_t i = 0; i < g.size(); ++i) t.goal[i] = g[i];
+  }
+  if (p.has("params")) {
+    const Params q = p["params"];
+    if (!q.isMap()) q.fail("", "expected a map of name: number");
+    for (const auto& k : q.keys()) t.params.emplace_back(k, q.get<double>(k));
+  }
+  return t;
+}
+
+void parseRange(const Params& p, RangeSensorCfg* c, Model m) {
+  std::vector<std::string> allowed = {"enabled", "noise", "dropout", "max_range", "min_range",
+                                      "origin_radius", "height", "hits_ball"};
+  if (m == Model::Omni3) allowed.push_back("n");
+  if (m == Model::DiffDrive) allowed.push_back("psi");
+  if (m == Model::CartPan) {
+    allowed.push_back("cone_half_angle");
+    allowed.push_back("rays_per_cone");
+  }
+  p.requireOnly(allowed);
+  c->enabled = p.get<bool>("enabled", c->enabled);
+  c->noise = p.get<double>("noise", c->noise);
+  positive(p, "noise", c->noise, true);
+  c->dropout = p.get<double>("dropout", c->dropout);
+  probability(p, "dropout", c->dropout);
+  c->max_range = p.get<double>("max_range", c->max_range);
+  positive(p, "max_range", c->max_range);
+  c->min_range = p.get<double>("min_range", c->min_range);
+  positive(p, "min_range", c->min_range, true);
+  c->origin_radius = p.get<double>("origin_radius", c->origin_radius);
+  positive(p, "origin_radius", c->origin_radius, true);
+  c->height = p.get<double>("height", c->height);
+  positive(p, "height", c->height);
+  c->hits_ball = p.get<bool>("hits_ball", c->hits_ball);
+  c->n = p.get<int>("n", c->n);
+  if (c->n < 1 || c->n > 4096) p["n"].fail("", "must be within [1, 4096]");
+  c->psi = p.get<double>("psi", c->psi);
+  c->cone_half_angle = p.get<double>("cone_half_angle", c->cone_half_angle);
+  positive(p, "cone_half_angle", c->cone_half_angle, true);
+  c->rays_per_cone = p.get<int>("rays_per_cone", c->rays_per_cone);
+  if (c->rays_per_cone < 1 || c->rays_per_cone > 64)
+    p["rays_per_cone"].fail("", "must be within [1, 64]");
+}
+
+void parseSensors(const Params& s, RobotSpec* r) {
+  std::vector<std::string> allowed = {"state"};
+  const char* range_key = r->model == Model::Omni3       ? "scan"
+                          : r->model == Model::DiffDrive ? "ranges3"
+                                                         : "sonar";
+  allowed.push_back(range_key);
+  if (r->model == Model::Omni3) allowed.push_back("ball");
+  if (r->model == Model::CartPan) allowed.push_back("camera");
+  s.requireOnly(allowed);
+  if (s.has("state")) {
+    const Params p = s["state"];
+    p.requireOnly({"noise_xy", "noise_theta", "noise_v", "noise_omega"});
+    r->state.noise_xy = p.get<double>("noise_xy", 0.0);
+    r->state.noise_theta = p.get<double>("noise_theta", 0.0);
+    r->state.noise_v = p.get<double>("noise_v", 0.0);
+    r->state.noise_omega = p.get<double>("noise_omega", 0.0);
+    for (const char* k : {"noise_xy", "noise_theta", "noise_v", "noise_omega"})
+      positive(p, k, p.get<double>(k, 0.0), true);
+  }
+  if (s.has(range_key)) parseRange(s[range_key], &r->ranges, r->model);
+  if (s.has("ball")) {
+    const Params p = s["ball"];
+    p.requireOnly({"enabled", "noise", "dropout", "max_range", "occlusion"});
+    r->ball.enabled = p.get<bool>("enabled", r->ball.enabled);
+    r->ball.noise = p.get<double>("noise", r->ball.noise);
+    positive(p, "noise", r->ball.noise, true);
+    r->ball.dropout = p.get<double>("dropout", r->ball.dropout);
+    probability(p, "dropout", r->ball.dropout);
+    r->ball.max_range = p.get<double>("max_range", r->ball.max_range);
+    positive(p, "max_range", r->ball.max_range);
+    r->ball.occlusion = p.get<bool>("occlusion", r->ball.occlusion);
+  }
+  if (s.has("camera")) {
+    const Params p = s["camera"];
+    p.requireOnly({"enabled", "width", "height", "fx", "fy", "cx", "cy", "max_depth", "depth"});
+    CameraCfg& c = r->camera;
+    c.enabled = p.get<bool>("enabled", c.enabled);
+    c.width = p.get<int>("width", c.width);
+    c.height = p.get<int>("height", c.height);
+    if (c.width < 8 || c.width > 4096) p["width"].fail("", "must be within [8, 4096]");
+    if (c.height < 8 || c.height > 4096) p["height"].fail("", "must be within [8, 4096]");
+    c.fx = p.get<double>("fx", c.fx);
+    c.fy = p.get<double>("fy", c.fy);
+    positive(p, "fx", c.fx);
+    positive(p, "fy", c.fy);
+    c.cx = p.get<double>("cx", c.cx);
+    c.cy = p.get<double>("cy", c.cy);
+    c.max_depth = p.get<double>("max_depth", c.max_depth);
+    positive(p, "max_depth", c.max_depth);
+    c.depth = p.get<bool>("depth", c.depth);
+  }
+  if (r->camera.cx < 0) r->camera.cx = 0.5 * (r->camera.width - 1);
+  if (r->camera.cy < 0) r->camera.cy = 0.5 * (r->camera.height - 1);
+}
+
+void setModelDefaults(RobotSpec* r) {
+  switch (r->model) {
+    case Model::Omni3:
+      r->radius = 0.25;
+      r->mass = 30.0;
+      r->v_max = 2.0;
+      r->omega_max = 6.0;
+      r->accel_max = 2.5;
+      r->control_period_s = 0.02;
+      r->ranges.n = 180;
+      r->ranges.max_range = 8.0;
+      r->ranges.min_range = 0.0;
+      r->ranges.origin_radius = 0.25;
+      break;
+    case Model::DiffDrive:
+      r->radius = 0.15;
+      r->v_max = 0.5;
+      r->v_min = 0.0;
+      r->omega_max = 3.0;
+      r->r_min = 0.3;
+      r->control_period_s = 0.02;
+      r->ranges.n = 3;
+      r->ranges.psi = 30.0 * kDeg;
+      r->ranges.max_range = 0.6;  // d_max = 2 r_min
+      r->ranges.origin_radius = 0.0;
+      break;
+    case Model::CartPan:
+      r->radius = 0.3;
+      r->v_max = 0.6;
+      r->v_min = -0.6;
+      r->omega_max = 1.5;
+      r->control_period_s = 0.15;
+      r->ranges.n = 16;
+      r->ranges.max_range = 3.0;
+      r->ranges.min_range = 0.0;
+      r->ranges.cone_half_angle = 7.5 * kDeg;
+      r->ranges.rays_per_cone = 7;
+      r->ranges.origin_radius = 0.3;
+      break;
+  }
+}
+
+RobotSpec parseRobot(const Params& p, int index) {
+  p.requireOnly({"name", "model", "pose", "control_period_s", "params", "sensors", "stack",
+                 "stack_params", "task"});
+  RobotSpec r;
+  r.name = p.get<std::string>("name");
+  if (r.name.empty() || r.name.find_first_of(". \t") != std::string::npos)
+    p["name"].fail("", "robot names must be non-empty without dots or spaces");
+  const std::string model = p.get<std::string>("model");
+  if (model == "omni3") r.model = Model::Omni3;
+  else if (model == "diffdrive") r.model = Model::DiffDrive;
+  else if (model == "cart_pan") r.model = Model::CartPan;
+  else p["model"].fail("", "unknown model '" + model + "' (omni3, diffdrive, cart_pan)");
+  setModelDefaults(&r);
+  const auto pose = numbers(p, "pose", 2, 3);
+  for (std::size_t i = 0; i < pose.size(); ++i) r.pose[i] = pose[i];
+  r.control_period_s = p.get<double>("control_period_s", r.control_period_s);
+  positive(p, "control_period_s", r.control_period_s);
+  if (p.has("params")) {
+    const Params q = p["params"];
+    std::vector<std::string> allowed = {"radius", "v_max", "omega_max"};
+    if (r.model == Model::Omni3)
+      allowed.insert(allowed.end(), {"mass", "accel_max", "alpha_max", "wheel_radius",
+                                     "wheel_mass", "wheel_base", "wheel_angles_deg",
+                                     "wheel_speed_max", "torque_max", "mu_roll", "mu_axle"});
+    if (r.model == Model::DiffDrive) allowed.insert(allowed.end(), {"r_min", "v_min"});
+    if (r.model == Model::CartPan)
+      allowed.insert(allowed.end(), {"v_min", "Dx", "a", "b", "camera_height", "pan_rate_max",
+                                     "pan_min", "pan_max", "pan0"});
+    q.requireOnly(allowed);
+    auto num = [&](const char* k, double* v, bool pos = true) {
+      *v = q.get<double>(k, *v);
+      if (pos) positive(q, k, *v);
+    };
+    num("radius", &r.radius);
+    num("v_max", &r.v_max);
+    num("omega_max", &r.omega_max);
+    num("mass", &r.mass);
+    num("accel_max", &r.accel_max);
+    num("alpha_max", &r.alpha_max);
+    num("wheel_radius", &r.wheel_radius);
+    num("wheel_mass", &r.wheel_mass);
+    num("wheel_base", &r.wheel_base);
+    if (q.has("wheel_angles_deg")) r.wheel_angles_deg = numbers(q, "wheel_angles_deg", 3, 3);
+    num("wheel_speed_max", &r.wheel_speed_max, false);
+    positive(q, "wheel_speed_max", r.wheel_speed_max, true);
+    num("torque_max", &r.torque_max, false);
+    positive(q, "torque_max", r.torque_max, true);
+    num("mu_roll", &r.mu_roll);
+    num("mu_axle", &r.mu_axle, false);
+    positive(q, "mu_axle", r.mu_axle, true);
+    num("r_min", &r.r_min);
+    num("v_min", &r.v_min, false);
+    if (r.v_min > r.v_max) q["v_min"].fail("", "must be <= v_max");
+    num("Dx", &r.Dx, false);
+    if (r.model == Model::CartPan && std::abs(r.Dx) < 1e-6)
+      q["Dx"].fail("", "must be non-zero (det J_red = Dx)");
+    num("a", &r.a, false);
+    num("b", &r.b, false);
+    num("camera_height", &r.camera_height);
+    num("pan_rate_max", &r.pan_rate_max);
+    num("pan_min", &r.pan_min, false);
+    num("pan_max", &r.pan_max, false);
+    num("pan0", &r.pan0, false);
+    if (r.pan_min >= r.pan_max) q["pan_min"].fail("", "must be < pan_max");
+    if (r.model == Model::Omni3 && r.wheel_base > r.radius)
+      q["wheel_base"].fail("", "must be <= radius");
+  }
+  if (r.model == Model::Omni3) r.ranges.origin_radius = r.radius;
+  if (r.model == Model::CartPan) r.ranges.origin_radius = r.radius;
+  if (p.has("sensors")) parseSensors(p["sensors"], &r);
+  else parseSensors(Params::parse("{}", p.file()), &r);
+  if (r.model == Model::DiffDrive && r.ranges.n != 3) r.ranges.n = 3;
+  if (r.model == Model::CartPan) r.ranges.n = 16;
+  if (p.has("task")) {
+    r.has_task = true;
+    r.task = parseTask(p["task"], r.name, false);
+    if (r.task.robot != r.name) p["task"]["robot"].fail("", "must name this robot");
+  }
+  (void)index;
+  return r;
+}
+
+ObstacleSpec parseObstacle(const Params& p, int index) {
+  p.requireOnly({"name", "shape", "pose", "size", "color", "path"});
+  ObstacleSpec o;
+  o.name = p.get<std::string>("name", "obstacle" + std::to_string(index));
+  o.shape = p.get<std::string>("shape");
+  if (o.shape != "cylinder" && o.shape != "box")
+    p["shape"].fail("", "unknown shape '" + o.shape + "' (cylinder, box)");
+  const auto pose = numbers(p, "pose", 2, 3);
+  for (std::size_t i = 0; i < pose.size(); ++i) o.pose[i] = pose[i];
+  const std::size_t n = o.shape == "cylinder" ? 2 : 3;
+  const auto size = numbers(p, "size", n, n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (size[i] <= 0) p["size"].fail("", "sizes must be > 0");
+    o.size[i] = size[i];
+  }
+  if (p.has("color")) {
+    const auto c = numbers(p, "color", 3, 3);
+    for (int i = 0; i < 3; ++i) o.rgb[i] = static_cast<unsigned char>(std::clamp(c[i], 0.0, 255.0));
+  }
+  if (p.has("path")) {
+    const Params q = p["path"];
+    q.requireOnly({"type", "points", "speed", "start_s"});
+    o.path.type = q.get<std::string>("type");
+    if (o.path.type != "line" && o.path.type != "waypoints" && o.path.type != "loop")
+      q["type"].fail("", "unknown path type '" + o.path.type + "' (line, waypoints, loop)");
+    for (const auto& pt : q.items("points")) {
+      const auto v = pt.as<std::vector<double>>();
+      if (v.size() != 2) pt.fail("", "expected [x, y]");
+      o.path.points.emplace_back(v[0], v[1]);
+    }
+    if (o.path.points.size() < 2) q["points"].fail("", "needs at least 2 points");
+    if (o.path.type == "line" && o.path.points.size() != 2)
+      q["points"].fail("", "a line has exactly 2 points");
+    o.path.speed = q.get<double>("speed");
+    positive(q, "speed", o.path.speed);
+    o.path.start_s = q.get<double>("start_s", 0.0);
+    positive(q, "start_s", o.path.start_s, true);
+  }
+  return o;
+}
+
+}  // namespace
+
+Scenario scenarioFrom(const Params& p) {
+  if (!p.isMap()) p.fail("", "a scenario is a map");
+  p.requireOnly({"name", "description", "duration_s", "seed", "physics_hz", "field", "robots",
+                 "tasks", "ball", "obstacles", "targets", "end", "metrics", "expect"});
+  Scenario s;
+  s.file = p.file();
+  s.name = p.get<std::string>("name");
+  s.duration_s = p.get<double>("duration_s", s.duration_s);
+  positive(p, "duration_s", s.duration_s);
+  const long seed = p.get<long>("seed", 1);
+  if (seed < 0 || seed > 0xffffffffL) p["seed"].fail("", "must be within [0, 2^32)");
+  s.seed = static_cast<uint32_t>(seed);
+  s.physics_hz = p.get<int>("physics_hz", s.physics_hz);
+  if (s.physics_hz < 10 || s.physics_hz > 100000 || 1000000 % s.physics_hz != 0)
+    p["physics_hz"].fail("", "must divide 1000000 (e.g. 500, 1000, 2000)");
+  const int64_t step_us = 1000000 / s.physics_hz;
+
+  if (p.has("field")) {
+    const Params f = p["field"];
+    f.requireOnly({"x_min", "x_max", "y_min", "y_max", "walls", "wall_height", "wall_thickness"});
+    s.field.present = true;
+    s.field.x_min = f.get<double>("x_min");
+    s.field.x_max = f.get<double>("x_max");
+    s.field.y_min = f.get<double>("y_min");
+    s.field.y_max = f.get<double>("y_max");
+    if (s.field.x_min >= s.field.x_max) f["x_max"].fail("", "must be > x_min");
+    if (s.field.y_min >= s.field.y_max) f["y_max"].fail("", "must be > y_min");
+    s.field.walls = f.get<bool>("walls", false);
+    s.field.wall_height = f.get<double>("wall_height", s.field.wall_height);
+    positive(f, "wall_height", s.field.wall_height);
+    s.field.wall_thickness = f.get<double>("wall_thickness", s.field.wall_thickness);
+    positive(f, "wall_thickness", s.field.wall_thickness);
+  }
+
+  const auto robots = p.items("robots");
+  if (robots.empty()) p.fail("robots", "at least one robot is required");
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    RobotSpec r = parseRobot(robots[i], static_cast<int>(i));
+    if (s.robotIndex(r.name) >= 0) robots[i]["name"].fail("", "duplicate robot name '" + r.name + "'");
+    const double period_us = r.control_period_s * 1e6;
+    const int64_t pu = static_cast<int64_t>(std::llround(period_us));
+    if (std::abs(period_us - pu) > 1e-3 || pu % step_us != 0 || pu <= 0)
+      robots[i]["control_period_s"].fail(
+          "", "must be a multiple of the physics step (" + std::to_string(step_us) + " us)");
+    s.robots.push_back(r);
+  }
+  for (const auto& r : s.robots)
+    if (r.has_task) s.tasks.push_back(r.task);
+  std::vector<TaskSpec> later;
+  for (const auto& t : p.items("tasks")) {
+    TaskSpec ts = parseTask(t, "", true);
+    if (s.robotIndex(ts.robot) < 0) t["robot"].fail("", "no robot named '" + ts.robot + "'");
+    later.push_back(ts);
+  }
+  std::stable_sort(later.begin(), later.end(),
+                   [](const TaskSpec& a, const TaskSpec& b) { return a.at < b.at; });
+  s.tasks.insert(s.tasks.end(), later.begin(), later.end());
+
+  if (p.has("ball")) {
+    const Params b = p["ball"];
+    b.requireOnly({"position", "velocity", "decel", "decel_per_axis", "radius", "mass",
+                   "restitution", "mu"});
+    s.ball.present = true;
+    const auto pos = numbers(b, "position", 2, 2);
+    s.ball.position[0] = pos[0];
+    s.ball.position[1] = pos[1];
+    if (b.has("velocity")) {
+      const auto v = numbers(b, "velocity", 2, 2);
+      s.ball.velocity[0] = v[0];
+      s.ball.velocity[1] = v[1];
+    }
+    if (b.has("decel") && b.has("decel_per_axis"))
+      b["decel_per_axis"].fail("", "give either decel or decel_per_axis");
+    s.ball.decel = b.get<double>("decel", 0.0);
+    positive(b, "decel", s.ball.decel, true);
+    if (b.has("decel_per_axis")) {
+      // Seed 000 states a = (-0.025, -0.025) for a ball rolling along the diagonal: the
+      // deceleration along the motion is then sqrt(2) times the per-axis value.
+      const double d = b.get<double>("decel_per_axis");
+      positive(b, "decel_per_axis", d, true);
+      s.ball.decel = d * std::sqrt(2.0);
+    }
+    s.ball.radius = b.get<double>("radius", s.ball.radius);
+    positive(b, "radius", s.ball.radius);
+    s.ball.mass = b.get<double>("mass", s.ball.mass);
+    positive(b, "mass", s.ball.mass);
+    s.ball.restitution = b.get<double>("restitution", s.ball.restitution);
+    probability(b, "restitution", s.ball.restitution);
+    s.ball.mu = b.get<double>("mu", s.ball.mu);
+    positive(b, "mu", s.ball.mu);
+  }
+  const auto obs = p.items("obstacles");
+  for (std::size_t i = 0; i < obs.size(); ++i)
+    s.obstacles.push_back(parseObstacle(obs[i], static_cast<int>(i)));
+  const auto tg = p.items("targets");
+  for (std::size_t i = 0; i < tg.size(); ++i) {
+    const Params t = tg[i];
+    t.requireOnly({"name", "pose", "square", "dot_radius"});
+    TargetSpec ts;
+    ts.name = t.get<std::string>("name", "target" + std::to_string(i));
+    const auto pose = numbers(t, "pose", 4, 4);
+    for (int k = 0; k < 4; ++k) ts.pose[k] = pose[k];
+    ts.square = t.get<double>("square", ts.square);
+    positive(t, "square", ts.square);
+    ts.dot_radius = t.get<double>("dot_radius", ts.dot_radius);
+    positive(t, "dot_radius", ts.dot_radius);
+    s.targets.push_back(ts);
+  }
+  if (p.has("end")) {
+    const Params e = p["end"];
+    e.requireOnly({"type", "robot", "tol_m", "settle_s", "goal"});
+    s.end.type = e.get<std::string>("type");
+    if (s.end.type != "at_goal" && s.end.type != "ball_captured" && s.end.type != "duration")
+      e["type"].fail("", "unknown end type '" + s.end.type + "' (at_goal, ball_captured, duration)");
+    s.end.robot = e.get<std::string>("robot", s.robots.front().name);
+    if (s.robotIndex(s.end.robot) < 0) e["robot"].fail("", "no robot named '" + s.end.robot + "'");
+    s.end.tol_m = e.get<double>("tol_m", s.end.tol_m);
+    positive(e, "tol_m", s.end.tol_m);
+    s.end.settle_s = e.get<double>("settle_s", s.end.settle_s);
+    positive(e, "settle_s", s.end.settle_s, true);
+    if (e.has("goal")) {
+      const auto g = numbers(e, "goal", 2, 3);
+      s.end.has_goal = true;
+      s.end.goal[0] = g[0];
+      s.end.goal[1] = g[1];
+    }
+    if (s.end.type == "ball_captured" && !s.ball.present)
+      e["type"].fail("", "ball_captured needs a ball");
+    if (s.end.type == "ball_captured" &&
+        s.robots[s.robotIndex(s.end.robot)].model != Model::Omni3)
+      e["robot"].fail("", "ball_captured needs an omni3 robot");
+  }
+  return s;
+}
+
+Scenario parseScenario(const std::string& text, const std::string& name) {
+  return scenarioFrom(Params::parse(text, name));
+}
+
+Scenario loadScenario(const std::string& file) { return scenarioFrom(Params::load(file)); }
+
+}  // namespace ms::sim
