@@ -13,7 +13,7 @@ robots:
     params: {v_max: 0.3, r_min: 0.3, radius: 0.15}
     sensors:
       ranges3: {psi: 0.5236, max_range: 0.6, noise: 0.005, dropout: 0.0}
-      state: {noise_xy: 0.0}
+      state: {noise_xy: 0.002, noise_theta: 0.001}
     task: {task: navigate, goal: [2.0, 0.5]}
 tasks:
   - {at: 3.0, robot: dd1, task: stop}

@@ -8,8 +8,8 @@
 #include "motionstack/actuation_t.hpp"
 #include "motionstack/task_t.hpp"
 #include "ms/capture.h"
-#include "ms/geometry.h"
 #include "ms/cli.h"
+#include "ms/geometry.h"
 #include "ms/log.h"
 #include "ms/node.h"
 #include "ms/sim/scenario.h"
@@ -169,8 +169,8 @@ int main(int argc, char** argv) {
         const auto tr = world.truth(end_robot);
         double bx, by, bvx, bvy;
         if (world.ball(&bx, &by, &bvx, &bvy) &&
-            ms::ballCaptured({tr.x, tr.y}, {tr.vx, tr.vy}, sc.robots[end_robot].radius,
-                             {bx, by}, {bvx, bvy}, sc.ball.radius))
+            ms::ballCaptured({tr.x, tr.y}, {tr.vx, tr.vy}, sc.robots[end_robot].radius, {bx, by},
+                             {bvx, bvy}, sc.ball.radius))
           done = true;
       }
       // --- publish: tasks, SIM_STATUS, sensors, STATE last ------------------------------
@@ -226,7 +226,7 @@ int main(int argc, char** argv) {
           const std::string& rn = sc.robots[s.i].name;
           const char* topic = sc.robots[s.i].model == ms::sim::Model::Omni3       ? "SCAN"
                               : sc.robots[s.i].model == ms::sim::Model::DiffDrive ? "RANGES3"
-                                                                                 : "SONAR";
+                                                                                  : "SONAR";
           node.publish(ms::channel(rn, topic), s.ranges);
           if (s.have_ball) node.publish(ms::channel(rn, "BALL_DETECTION"), s.ball);
           if (s.have_img) {
@@ -262,7 +262,8 @@ int main(int argc, char** argv) {
             publishAll();
             last_pub = now;
           }
-          const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(limit - (now - start));
+          const auto left =
+              std::chrono::duration_cast<std::chrono::milliseconds>(limit - (now - start));
           lcm.handleTimeout(static_cast<int>(std::clamp<long>(left.count(), 1, 50)));
         }
         if (ms::stopRequested()) break;
@@ -302,14 +303,18 @@ int main(int argc, char** argv) {
     }
     world.step();
     if (rt) {
-      const auto target = wall0 + std::chrono::duration_cast<Clock::duration>(
-                                      std::chrono::duration<double>(world.timeUs() * 1e-6 / realtime));
+      const auto target =
+          wall0 + std::chrono::duration_cast<Clock::duration>(
+                      std::chrono::duration<double>(world.timeUs() * 1e-6 / realtime));
       for (;;) {
         const auto now = Clock::now();
         if (now >= target || ms::stopRequested()) break;
-        const auto ms_left = std::chrono::duration_cast<std::chrono::milliseconds>(target - now).count();
-        if (ms_left >= 1) lcm.handleTimeout(static_cast<int>(std::min<long>(ms_left, 20)));
-        else std::this_thread::sleep_until(target);
+        const auto ms_left =
+            std::chrono::duration_cast<std::chrono::milliseconds>(target - now).count();
+        if (ms_left >= 1)
+          lcm.handleTimeout(static_cast<int>(std::min<long>(ms_left, 20)));
+        else
+          std::this_thread::sleep_until(target);
       }
     }
   }

@@ -7,9 +7,12 @@ namespace ms::sim {
 
 const char* modelName(Model m) {
   switch (m) {
-    case Model::Omni3: return "omni3";
-    case Model::DiffDrive: return "diffdrive";
-    case Model::CartPan: return "cart_pan";
+    case Model::Omni3:
+      return "omni3";
+    case Model::DiffDrive:
+      return "diffdrive";
+    case Model::CartPan:
+      return "cart_pan";
   }
   return "?";
 }
@@ -36,8 +39,7 @@ std::vector<double> numbers(const Params& p, const std::string& key, std::size_t
 }
 
 void positive(const Params& p, const std::string& key, double v, bool allow_zero = false) {
-  if (allow_zero ? v < 0.0 : v <= 0.0)
-    p[key].fail("", allow_zero ? "must be >= 0" : "must be > 0");
+  if (allow_zero ? v < 0.0 : v <= 0.0) p[key].fail("", allow_zero ? "must be >= 0" : "must be > 0");
 }
 
 void probability(const Params& p, const std::string& key, double v) {
@@ -51,9 +53,9 @@ TaskSpec parseTask(const Params& p, const std::string& robot_default, bool with_
   TaskSpec t;
   t.robot = with_at ? p.get<std::string>("robot") : p.get<std::string>("robot", robot_default);
   t.task = p.get<std::string>("task");
-  static const std::vector<std::string> kTasks = {"stabilize", "track",        "intercept",
-                                                  "dribble",   "navigate",     "visual_servo",
-                                                  "stop",      "reset",        "estop"};
+  static const std::vector<std::string> kTasks = {"stabilize", "track",    "intercept",
+                                                  "dribble",   "navigate", "visual_servo",
+                                                  "stop",      "reset",    "estop"};
   if (std::find(kTasks.begin(), kTasks.end(), t.task) == kTasks.end())
     p["task"].fail("", "unknown task '" + t.task +
                            "' (stabilize, track, intercept, dribble, navigate, visual_servo, "
@@ -76,8 +78,8 @@ TaskSpec parseTask(const Params& p, const std::string& robot_default, bool with_
 }
 
 void parseRange(const Params& p, RangeSensorCfg* c, Model m) {
-  std::vector<std::string> allowed = {"enabled", "noise", "dropout", "max_range", "min_range",
-                                      "origin_radius", "height", "hits_ball"};
+  std::vector<std::string> allowed = {"enabled",   "noise",         "dropout", "max_range",
+                                      "min_range", "origin_radius", "height",  "hits_ball"};
   if (m == Model::Omni3) allowed.push_back("n");
   if (m == Model::DiffDrive) allowed.push_back("psi");
   if (m == Model::CartPan) {
@@ -214,10 +216,14 @@ RobotSpec parseRobot(const Params& p, int index) {
   if (r.name.empty() || r.name.find_first_of(". \t") != std::string::npos)
     p["name"].fail("", "robot names must be non-empty without dots or spaces");
   const std::string model = p.get<std::string>("model");
-  if (model == "omni3") r.model = Model::Omni3;
-  else if (model == "diffdrive") r.model = Model::DiffDrive;
-  else if (model == "cart_pan") r.model = Model::CartPan;
-  else p["model"].fail("", "unknown model '" + model + "' (omni3, diffdrive, cart_pan)");
+  if (model == "omni3")
+    r.model = Model::Omni3;
+  else if (model == "diffdrive")
+    r.model = Model::DiffDrive;
+  else if (model == "cart_pan")
+    r.model = Model::CartPan;
+  else
+    p["model"].fail("", "unknown model '" + model + "' (omni3, diffdrive, cart_pan)");
   setModelDefaults(&r);
   const auto pose = numbers(p, "pose", 2, 3);
   for (std::size_t i = 0; i < pose.size(); ++i) r.pose[i] = pose[i];
@@ -227,9 +233,9 @@ RobotSpec parseRobot(const Params& p, int index) {
     const Params q = p["params"];
     std::vector<std::string> allowed = {"radius", "v_max", "omega_max"};
     if (r.model == Model::Omni3)
-      allowed.insert(allowed.end(), {"mass", "accel_max", "alpha_max", "wheel_radius",
-                                     "wheel_mass", "wheel_base", "wheel_angles_deg",
-                                     "wheel_speed_max", "torque_max", "mu_roll", "mu_axle"});
+      allowed.insert(allowed.end(),
+                     {"mass", "accel_max", "alpha_max", "wheel_radius", "wheel_mass", "wheel_base",
+                      "wheel_angles_deg", "wheel_speed_max", "torque_max", "mu_roll", "mu_axle"});
     if (r.model == Model::DiffDrive) allowed.insert(allowed.end(), {"r_min", "v_min"});
     if (r.model == Model::CartPan)
       allowed.insert(allowed.end(), {"v_min", "Dx", "a", "b", "camera_height", "pan_rate_max",
@@ -275,8 +281,10 @@ RobotSpec parseRobot(const Params& p, int index) {
   }
   if (r.model == Model::Omni3) r.ranges.origin_radius = r.radius;
   if (r.model == Model::CartPan) r.ranges.origin_radius = r.radius;
-  if (p.has("sensors")) parseSensors(p["sensors"], &r);
-  else parseSensors(Params::parse("{}", p.file()), &r);
+  if (p.has("sensors"))
+    parseSensors(p["sensors"], &r);
+  else
+    parseSensors(Params::parse("{}", p.file()), &r);
   if (r.model == Model::DiffDrive && r.ranges.n != 3) r.ranges.n = 3;
   if (r.model == Model::CartPan) r.ranges.n = 16;
   if (p.has("task")) {
@@ -369,7 +377,8 @@ Scenario scenarioFrom(const Params& p) {
   if (robots.empty()) p.fail("robots", "at least one robot is required");
   for (std::size_t i = 0; i < robots.size(); ++i) {
     RobotSpec r = parseRobot(robots[i], static_cast<int>(i));
-    if (s.robotIndex(r.name) >= 0) robots[i]["name"].fail("", "duplicate robot name '" + r.name + "'");
+    if (s.robotIndex(r.name) >= 0)
+      robots[i]["name"].fail("", "duplicate robot name '" + r.name + "'");
     const double period_us = r.control_period_s * 1e6;
     const int64_t pu = static_cast<int64_t>(std::llround(period_us));
     if (std::abs(period_us - pu) > 1e-3 || pu % step_us != 0 || pu <= 0)
@@ -391,8 +400,8 @@ Scenario scenarioFrom(const Params& p) {
 
   if (p.has("ball")) {
     const Params b = p["ball"];
-    b.requireOnly({"position", "velocity", "decel", "decel_per_axis", "radius", "mass",
-                   "restitution", "mu"});
+    b.requireOnly(
+        {"position", "velocity", "decel", "decel_per_axis", "radius", "mass", "restitution", "mu"});
     s.ball.present = true;
     const auto pos = numbers(b, "position", 2, 2);
     s.ball.position[0] = pos[0];
@@ -444,7 +453,8 @@ Scenario scenarioFrom(const Params& p) {
     e.requireOnly({"type", "robot", "tol_m", "settle_s", "goal"});
     s.end.type = e.get<std::string>("type");
     if (s.end.type != "at_goal" && s.end.type != "ball_captured" && s.end.type != "duration")
-      e["type"].fail("", "unknown end type '" + s.end.type + "' (at_goal, ball_captured, duration)");
+      e["type"].fail("",
+                     "unknown end type '" + s.end.type + "' (at_goal, ball_captured, duration)");
     s.end.robot = e.get<std::string>("robot", s.robots.front().name);
     if (s.robotIndex(s.end.robot) < 0) e["robot"].fail("", "no robot named '" + s.end.robot + "'");
     s.end.tol_m = e.get<double>("tol_m", s.end.tol_m);
@@ -459,8 +469,7 @@ Scenario scenarioFrom(const Params& p) {
     }
     if (s.end.type == "ball_captured" && !s.ball.present)
       e["type"].fail("", "ball_captured needs a ball");
-    if (s.end.type == "ball_captured" &&
-        s.robots[s.robotIndex(s.end.robot)].model != Model::Omni3)
+    if (s.end.type == "ball_captured" && s.robots[s.robotIndex(s.end.robot)].model != Model::Omni3)
       e["robot"].fail("", "ball_captured needs an omni3 robot");
   }
   return s;
@@ -470,6 +479,8 @@ Scenario parseScenario(const std::string& text, const std::string& name) {
   return scenarioFrom(Params::parse(text, name));
 }
 
-Scenario loadScenario(const std::string& file) { return scenarioFrom(Params::load(file)); }
+Scenario loadScenario(const std::string& file) {
+  return scenarioFrom(Params::load(file));
+}
 
 }  // namespace ms::sim

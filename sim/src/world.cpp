@@ -29,7 +29,9 @@ struct OdeInit {
   OdeInit() { dInitODE2(0); }
   ~OdeInit() { dCloseODE(); }
 };
-void ensureOde() { static OdeInit init; }
+void ensureOde() {
+  static OdeInit init;
+}
 
 double yawOf(const dReal* q) {
   // q = (w, x, y, z)
@@ -56,10 +58,14 @@ bool rayIgnores(const World::GeomInfo* gi, int ignore_robot, bool hits_ball) {
   if (!gi) return true;
   switch (gi->kind) {
     case World::GeomInfo::Floor:
-    case World::GeomInfo::Wheel: return true;
-    case World::GeomInfo::Robot: return gi->index == ignore_robot;
-    case World::GeomInfo::Ball: return !hits_ball;
-    default: return false;
+    case World::GeomInfo::Wheel:
+      return true;
+    case World::GeomInfo::Robot:
+      return gi->index == ignore_robot;
+    case World::GeomInfo::Ball:
+      return !hits_ball;
+    default:
+      return false;
   }
 }
 
@@ -81,8 +87,8 @@ struct World::Robot {
   dGeomID geom = nullptr;
   // unicycle state (diffdrive, cart_pan): exact kinematic integration
   double x = 0, y = 0, theta = 0, pan = 0;
-  Command cmd;          // saturated command being applied
-  Command sp;           // omni3: ramped body-velocity setpoint
+  Command cmd;  // saturated command being applied
+  Command sp;   // omni3: ramped body-velocity setpoint
   double pan_rate_applied = 0;
   // omni3
   std::array<dBodyID, 3> wheel{};
@@ -172,8 +178,10 @@ void World::buildStatic() {
     const bool moving = !s.path.type.empty();
     dSpaceID space = moving ? nullptr : static_space_;
     const double h = s.shape == "cylinder" ? s.size[1] : s.size[2];
-    if (s.shape == "cylinder") o->geom = dCreateCylinder(space, s.size[0], s.size[1]);
-    else o->geom = dCreateBox(space, s.size[0], s.size[1], s.size[2]);
+    if (s.shape == "cylinder")
+      o->geom = dCreateCylinder(space, s.size[0], s.size[1]);
+    else
+      o->geom = dCreateBox(space, s.size[0], s.size[1], s.size[2]);
     dGeomSetData(o->geom, info(GeomInfo::Obstacle, static_cast<int>(k), s.name));
     if (moving) {
       o->body = dBodyCreate(world_);
@@ -315,8 +323,8 @@ World::CmdResult World::setCommand(int i, const Command& in, bool estop) {
     double worst = 0;
     for (int k = 0; k < 3; ++k) {
       const double al = r.wheel_angle[k];
-      const double w = (-std::sin(al) * c.vx + std::cos(al) * c.vy + s.wheel_base * c.omega) /
-                       s.wheel_radius;
+      const double w =
+          (-std::sin(al) * c.vx + std::cos(al) * c.vy + s.wheel_base * c.omega) / s.wheel_radius;
       worst = std::max(worst, std::abs(w));
     }
     if (worst > r.wheel_speed_max) {
@@ -346,7 +354,9 @@ World::CmdResult World::setCommand(int i, const Command& in, bool estop) {
   return sat ? CmdResult::Saturated : CmdResult::Ok;
 }
 
-const Command& World::appliedCommand(int i) const { return robots_.at(i)->cmd; }
+const Command& World::appliedCommand(int i) const {
+  return robots_.at(i)->cmd;
+}
 
 // ---------------------------------------------------------------------------------------
 // Stepping
@@ -574,8 +584,8 @@ void World::recordContact(const GeomInfo* a, const GeomInfo* b, const dContactGe
   const std::string key = a->name + "|" + b->name;
   ++contact_counts_[key];
   // Reported on SIM_STATUS: robot-wall, robot-obstacle, robot-robot, ball-robot.
-  const bool report = (b->kind == K::Robot && (a->kind == K::Wall || a->kind == K::Obstacle ||
-                                               a->kind == K::Robot)) ||
+  const bool report = (b->kind == K::Robot &&
+                       (a->kind == K::Wall || a->kind == K::Obstacle || a->kind == K::Robot)) ||
                       (b->kind == K::Ball && a->kind == K::Robot);
   if (!report) return;
   auto it = contact_index_.find(key);
@@ -653,8 +663,8 @@ void World::obstaclePose(int k, double* x, double* y, double* vx, double* vy) co
   }
 }
 
-double World::castRay(double x, double y, double z, double yaw, double max_range,
-                      int ignore_robot, bool hits_ball) const {
+double World::castRay(double x, double y, double z, double yaw, double max_range, int ignore_robot,
+                      bool hits_ball) const {
   const double dx = std::cos(yaw), dy = std::sin(yaw);
   dGeomRaySetLength(ray_, max_range);
   dGeomRaySet(ray_, x, y, z, dx, dy, 0);

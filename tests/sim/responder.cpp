@@ -32,7 +32,8 @@ int main(int argc, char** argv) {
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const std::string r = robots[i];
     node.subscribe<motionstack::robot_state_t>(
-        ms::channel(r, "STATE"), [&, r, i](const motionstack::robot_state_t& s, const std::string&) {
+        ms::channel(r, "STATE"),
+        [&, r, i](const motionstack::robot_state_t& s, const std::string&) {
           ++count[i];
           if (silent_after >= 0 && count[i] > silent_after) return;
           motionstack::actuation_t a{};

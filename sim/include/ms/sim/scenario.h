@@ -26,7 +26,7 @@ struct TaskSpec {
 /// Range-sensor settings shared by the omni scan, the diffdrive rays and the cart sonar.
 struct RangeSensorCfg {
   bool enabled = true;
-  int n = 0;                     // beams (omni scan) / sonars (cart)
+  int n = 0;  // beams (omni scan) / sonars (cart)
   double min_range = 0.0;
   double max_range = 1.0;
   double cone_half_angle = 0.0;  // rad (sonar)
@@ -73,9 +73,9 @@ struct RobotSpec {
   double v_max = 0.5;
   double v_min = 0.0;  // diffdrive/cart: lowest forward speed (negative allows reverse)
   double omega_max = 2.0;
-  double r_min = 0.3;  // diffdrive minimum turning radius
-  double accel_max = 2.5;      // omni3 linear acceleration limit (motor ramp)
-  double alpha_max = 12.0;     // omni3 angular acceleration limit
+  double r_min = 0.3;       // diffdrive minimum turning radius
+  double accel_max = 2.5;   // omni3 linear acceleration limit (motor ramp)
+  double alpha_max = 12.0;  // omni3 angular acceleration limit
   // omni3
   double wheel_radius = 0.05;
   double wheel_mass = 0.3;

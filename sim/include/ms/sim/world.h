@@ -98,8 +98,7 @@ class World {
   void cameraPose(int i, double* x, double* y, double* z, double* yaw) const;
 
   /// Ground truth now, with the contacts collected since the previous call.
-  motionstack::sim_status_t groundTruth(int64_t tick, bool done, int32_t missed,
-                                        int32_t rejected);
+  motionstack::sim_status_t groundTruth(int64_t tick, bool done, int32_t missed, int32_t rejected);
   /// Contacts seen during the interval so far (not cleared).
   const std::vector<ContactRec>& contacts() const { return contacts_; }
   /// Total contacts of any pair recorded since start, per pair key "a|b" (tests).

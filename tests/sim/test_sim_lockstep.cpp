@@ -1,0 +1,327 @@
+// ms-sim as a process, in lock-step over an isolated LCM URL, with the trivial responder
+// (ms-sim-responder). Checks the interface against the table in sim/README.md.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "harness.h"
+#include "motionstack/actuation_t.hpp"
+#include "motionstack/ball_detection_t.hpp"
+#include "motionstack/image_t.hpp"
+#include "motionstack/range_scan_t.hpp"
+#include "motionstack/robot_state_t.hpp"
+#include "motionstack/sim_status_t.hpp"
+#include "motionstack/task_t.hpp"
+#include "ms/lcm_url.h"
+#include "ms/validate.h"
+
+using namespace ms::test;
+
+namespace {
+
+struct Msg {
+  std::string channel;
+  std::vector<uint8_t> data;
+};
+
+/// Records every message on the URL, in arrival order, from before the sim starts until
+/// it exits.
+class Recorder {
+ public:
+  explicit Recorder(const std::string& url) : lcm_(url) {
+    auto* sub = lcm_.subscribeFunction(
+        ".*",
+        +[](const lcm::ReceiveBuffer* rb, const std::string& ch, std::vector<Msg>* o) {
+          const auto* p = static_cast<const uint8_t*>(rb->data);
+          o->push_back({ch, std::vector<uint8_t>(p, p + rb->data_size)});
+        },
+        &out_);
+    sub->setQueueCapacity(1 << 20);  // LCM's default (30) drops the sim's bursts
+  }
+  std::vector<Msg> until(ProcessGroup& g, pid_t sim, double timeout_s, int* exit_code) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < end && g.alive(sim)) lcm_.handleTimeout(20);
+    for (int k = 0; k < 10; ++k) lcm_.handleTimeout(10);
+    const auto code = g.wait(sim, 0.5);
+    *exit_code = code ? *code : -1;
+    return out_;
+  }
+
+ private:
+  lcm::LCM lcm_;
+  std::vector<Msg> out_;
+};
+
+template <class T>
+bool decodeOk(const Msg& m, T* out = nullptr) {
+  T t;
+  try {
+    if (t.decode(m.data.data(), 0, static_cast<int>(m.data.size())) !=
+        static_cast<int>(m.data.size()))
+      return false;
+  } catch (...) {
+    return false;
+  }
+  std::string why;
+  if (!ms::validate(t, &why)) return false;
+  if (out) *out = t;
+  return true;
+}
+
+template <class T>
+std::vector<T> all(const std::vector<Msg>& v, const std::string& ch) {
+  std::vector<T> out;
+  for (const auto& m : v) {
+    T t;
+    if (m.channel == ch && decodeOk(m, &t)) out.push_back(t);
+  }
+  return out;
+}
+
+struct Row {
+  std::string channel, type, models, published;
+};
+
+/// The interface table of sim/README.md.
+std::vector<Row> readmeTable() {
+  std::ifstream f(src("sim/README.md"));
+  std::string line;
+  std::vector<Row> rows;
+  const std::regex re(R"(^\| `([A-Za-z0-9_.]+)` \| ([a-z_]+) \| ([a-z0-9_, ]+) \| (.*) \|$)");
+  std::smatch m;
+  while (std::getline(f, line))
+    if (std::regex_match(line, m, re)) rows.push_back({m[1], m[2], m[3], m[4]});
+  return rows;
+}
+
+bool decodesAs(const Msg& m, const std::string& type) {
+  if (type == "robot_state_t") return decodeOk<motionstack::robot_state_t>(m);
+  if (type == "range_scan_t") return decodeOk<motionstack::range_scan_t>(m);
+  if (type == "sim_status_t") return decodeOk<motionstack::sim_status_t>(m);
+  if (type == "task_t") return decodeOk<motionstack::task_t>(m);
+  if (type == "ball_detection_t") return decodeOk<motionstack::ball_detection_t>(m);
+  if (type == "image_t") return decodeOk<motionstack::image_t>(m);
+  if (type == "actuation_t") return decodeOk<motionstack::actuation_t>(m);
+  return false;
+}
+
+std::string scen(const std::string& name) {
+  return src("sim/scenarios/" + name);
+}
+
+}  // namespace
+
+// The running sim against the README table: every sim channel of the model is seen, is
+// in the table, decodes as the table's type, at the table's rate; order within an instant.
+TEST(SimLockstep, DiffDriveInterfaceMatchesReadme) {
+  const auto rows = readmeTable();
+  ASSERT_GE(rows.size(), 9u) << "interface table not found in sim/README.md";
+  ProcessGroup g(ms::isolatedUrl());
+  g.spawn(bin("ms-sim-responder"), {"--robots", "dd1", "--vx", "0.3", "--omega", "0.5"});
+  Recorder rec(g.url());
+  const pid_t sim = g.spawn(bin("ms-sim"), {scen("sim_smoke_diffdrive.yaml"), "--lockstep"});
+  int code = -1;
+  const auto msgs = rec.until(g, sim, 60, &code);
+  ASSERT_EQ(code, 0) << g.logOf(sim);
+
+  std::map<std::string, std::string> table;  // concrete channel -> type (diffdrive rows)
+  for (const auto& r : rows) {
+    if (r.models != "all" && r.models.find("diffdrive") == std::string::npos) continue;
+    std::string ch = r.channel;
+    if (ch.rfind("R.", 0) == 0) ch = "dd1." + ch.substr(2);
+    table[ch] = r.type;
+  }
+  std::set<std::string> seen;
+  for (const auto& m : msgs) {
+    if (m.channel == "dd1.NODE_STATUS" || m.channel == "LCM_SELF_TEST") continue;
+    seen.insert(m.channel);
+    ASSERT_TRUE(table.count(m.channel)) << "channel not in sim/README.md: " << m.channel;
+    ASSERT_TRUE(decodesAs(m, table[m.channel])) << m.channel << " is not a " << table[m.channel];
+  }
+  for (const auto& [ch, type] : table) EXPECT_TRUE(seen.count(ch)) << "never seen: " << ch;
+
+  // rates: one STATE, RANGES3 and SIM_STATUS per 20 ms instant over 0..4 s (201 instants;
+  // the first may be repeated while the responder subscribes)
+  auto uniq = [](auto v) {
+    std::set<int64_t> u;
+    for (const auto& m : v) u.insert(m.utime);
+    return u;
+  };
+  const auto st = uniq(all<motionstack::robot_state_t>(msgs, "dd1.STATE"));
+  const auto rg = uniq(all<motionstack::range_scan_t>(msgs, "dd1.RANGES3"));
+  const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+  EXPECT_EQ(st.size(), 201u);
+  EXPECT_EQ(rg, st);
+  EXPECT_EQ(uniq(ss), st);
+  EXPECT_EQ(*st.begin(), 0);
+  EXPECT_EQ(*st.rbegin(), 4000000);
+  for (auto it = std::next(st.begin()); it != st.end(); ++it)
+    EXPECT_EQ(*it - *std::prev(it), 20000);
+  ASSERT_FALSE(ss.empty());
+  EXPECT_TRUE(ss.back().done);
+  for (std::size_t k = 0; k + 1 < ss.size(); ++k) EXPECT_FALSE(ss[k].done);
+  EXPECT_EQ(ss.back().missed_deadlines, 0);
+  EXPECT_EQ(ss.back().rejected_actuation, 0);
+  const auto rs = all<motionstack::range_scan_t>(msgs, "dd1.RANGES3");
+  EXPECT_EQ(rs.front().n, 3);
+
+  // tasks: navigate at t = 0, stop at t = 3 s
+  const auto tasks = all<motionstack::task_t>(msgs, "dd1.TASK");
+  ASSERT_GE(tasks.size(), 2u);
+  EXPECT_EQ(tasks.front().task, "navigate");
+  EXPECT_EQ(tasks.front().utime, 0);
+  EXPECT_TRUE(tasks.front().has_goal);
+  EXPECT_DOUBLE_EQ(tasks.front().goal_x, 2.0);
+  EXPECT_EQ(tasks.back().task, "stop");
+  EXPECT_EQ(tasks.back().utime, 3000000);
+
+  // order within each instant: TASK, SIM_STATUS, RANGES3, STATE
+  std::map<int64_t, std::vector<std::string>> order;
+  for (const auto& m : msgs) {
+    int64_t u = -1;
+    if (m.channel == "dd1.STATE")
+      u = all<motionstack::robot_state_t>({m}, m.channel)[0].utime;
+    else if (m.channel == "dd1.RANGES3")
+      u = all<motionstack::range_scan_t>({m}, m.channel)[0].utime;
+    else if (m.channel == "SIM_STATUS")
+      u = all<motionstack::sim_status_t>({m}, m.channel)[0].utime;
+    else if (m.channel == "dd1.TASK")
+      u = all<motionstack::task_t>({m}, m.channel)[0].utime;
+    if (u > 0) order[u].push_back(m.channel);
+  }
+  EXPECT_EQ(order[3000000],
+            (std::vector<std::string>{"dd1.TASK", "SIM_STATUS", "dd1.RANGES3", "dd1.STATE"}));
+  EXPECT_EQ(order[20000], (std::vector<std::string>{"SIM_STATUS", "dd1.RANGES3", "dd1.STATE"}));
+
+  // the responder's constant command moved the robot on an arc: (v, w) = (0.3, 0.5)
+  const auto& last = ss.back();
+  ASSERT_GE(last.n_bodies, 1);
+  EXPECT_EQ(last.bodies[0].name, "dd1");
+  EXPECT_NEAR(last.bodies[0].theta, 0.5 * 4.0, 1e-9);  // the responder ignores tasks
+}
+
+// Nobody answers: the sim does not hang, holds zero, counts every missed deadline.
+TEST(SimLockstep, NoResponderCountsMissedDeadlines) {
+  ProcessGroup g(ms::isolatedUrl());
+  Recorder rec(g.url());
+  const pid_t sim = g.spawn(bin("ms-sim"), {scen("sim_smoke_diffdrive.yaml"), "--deadline-ms", "20",
+                                            "--startup-timeout-s", "0.5"});
+  int code = -1;
+  const auto msgs = rec.until(g, sim, 60, &code);
+  ASSERT_EQ(code, 0) << g.logOf(sim);
+  const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+  ASSERT_FALSE(ss.empty());
+  EXPECT_TRUE(ss.back().done);
+  EXPECT_EQ(ss.back().missed_deadlines, 200);  // every instant but the final one
+  // zero command held: the robot has not moved
+  EXPECT_DOUBLE_EQ(ss.back().bodies[0].x, -2.0);
+}
+
+// A stack that dies after 50 ticks, and one that sends NaN every 10th tick.
+TEST(SimLockstep, DyingStackAndNanCommandsAreCounted) {
+  {
+    ProcessGroup g(ms::isolatedUrl());
+    g.spawn(bin("ms-sim-responder"), {"--robots", "dd1", "--vx", "0.2", "--silent-after", "50"});
+    Recorder rec(g.url());
+    const pid_t sim =
+        g.spawn(bin("ms-sim"), {scen("sim_smoke_diffdrive.yaml"), "--deadline-ms", "20"});
+    int code = -1;
+    const auto msgs = rec.until(g, sim, 60, &code);
+    ASSERT_EQ(code, 0) << g.logOf(sim);
+    const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+    ASSERT_FALSE(ss.empty());
+    EXPECT_EQ(ss.back().missed_deadlines, 150);
+    // moved for 50 ticks at 0.2 m/s, then held zero
+    EXPECT_NEAR(ss.back().bodies[0].x, -2.0 + 0.2 * 1.0, 1e-9);
+  }
+  {
+    ProcessGroup g(ms::isolatedUrl());
+    g.spawn(bin("ms-sim-responder"), {"--robots", "dd1", "--vx", "0.2", "--nan-every", "10"});
+    Recorder rec(g.url());
+    const pid_t sim = g.spawn(bin("ms-sim"), {scen("sim_smoke_diffdrive.yaml")});
+    int code = -1;
+    const auto msgs = rec.until(g, sim, 60, &code);
+    ASSERT_EQ(code, 0) << g.logOf(sim);
+    const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+    ASSERT_FALSE(ss.empty());
+    EXPECT_EQ(ss.back().missed_deadlines, 0);
+    EXPECT_EQ(ss.back().rejected_actuation, 20);
+    // 20 of the 200 intervals at zero speed
+    EXPECT_NEAR(ss.back().bodies[0].x, -2.0 + 0.2 * 0.02 * 180, 1e-9);
+  }
+}
+
+// Two runs with the same seed: bit-identical ground truth and sensors. Another seed: the
+// same ground truth, different noise.
+TEST(SimLockstep, SameSeedBitIdenticalOtherSeedChangesNoiseOnly) {
+  auto runOnce = [](const std::string& scenario, const std::vector<std::string>& extra,
+                    const std::vector<std::string>& responder) {
+    ProcessGroup g(ms::isolatedUrl());
+    g.spawn(bin("ms-sim-responder"), responder);
+    std::vector<std::string> args = {scen(scenario)};
+    args.insert(args.end(), extra.begin(), extra.end());
+    Recorder rec(g.url());
+    const pid_t sim = g.spawn(bin("ms-sim"), args);
+    int code = -1;
+    auto msgs = rec.until(g, sim, 60, &code);
+    EXPECT_EQ(code, 0) << g.logOf(sim);
+    std::map<std::string, std::map<int64_t, std::vector<uint8_t>>> by;  // channel -> utime -> bytes
+    for (const auto& m : msgs) {
+      int64_t u = -1;
+      motionstack::sim_status_t s;
+      motionstack::range_scan_t r;
+      motionstack::robot_state_t st;
+      if (m.channel == "SIM_STATUS" && decodeOk(m, &s))
+        u = s.utime;
+      else if (m.channel.find(".STATE") != std::string::npos && decodeOk(m, &st))
+        u = st.utime;
+      else if (m.channel.find(".RANGES3") != std::string::npos && decodeOk(m, &r))
+        u = r.utime;
+      if (u >= 0) by[m.channel][u] = m.data;
+    }
+    return by;
+  };
+  const std::vector<std::string> resp = {"--robots", "dd1", "--vx", "0.3", "--omega", "0.4"};
+  const auto a = runOnce("sim_smoke_diffdrive.yaml", {}, resp);
+  const auto b = runOnce("sim_smoke_diffdrive.yaml", {}, resp);
+  const auto c = runOnce("sim_smoke_diffdrive.yaml", {"--seed", "99"}, resp);
+  ASSERT_EQ(a.at("SIM_STATUS").size(), 201u);
+  EXPECT_TRUE(a.at("SIM_STATUS") == b.at("SIM_STATUS"));
+  EXPECT_TRUE(a.at("dd1.RANGES3") == b.at("dd1.RANGES3"));
+  EXPECT_TRUE(a.at("SIM_STATUS") == c.at("SIM_STATUS"));
+  for (const auto& [u, bytes] : a.at("SIM_STATUS")) {
+    if (c.at("SIM_STATUS").at(u) == bytes) continue;
+    motionstack::sim_status_t x, y;
+    x.decode(bytes.data(), 0, bytes.size());
+    y.decode(c.at("SIM_STATUS").at(u).data(), 0, bytes.size());
+    ADD_FAILURE() << "first difference at utime " << u << ": missed " << x.missed_deadlines << "/"
+                  << y.missed_deadlines << " rejected " << x.rejected_actuation << "/"
+                  << y.rejected_actuation << " contacts " << x.n_contacts << "/" << y.n_contacts
+                  << " x " << x.bodies[0].x << "/" << y.bodies[0].x;
+    break;
+  }
+  EXPECT_TRUE(a.at("dd1.STATE") == b.at("dd1.STATE"));
+  EXPECT_FALSE(a.at("dd1.STATE") == c.at("dd1.STATE"));
+}
+
+// A broken scenario: exit 2 and the error names file, line and key.
+TEST(SimLockstep, BrokenScenarioExitsWithFileLineKey) {
+  const std::string dir = tempDir("sim_bad");
+  const std::string file = dir + "/bad.yaml";
+  std::ofstream(file)
+      << "name: bad\nrobots:\n  - name: r\n    model: diffdrive\n    pose: [0, 0]\n"
+         "obstacles:\n  - {shape: cylinder, pose: [1, 1], size: [0.2, 0.5], colour: [1, 2, 3]}\n";
+  ProcessGroup g(ms::isolatedUrl());
+  Recorder rec(g.url());
+  const pid_t sim = g.spawn(bin("ms-sim"), {file}, dir + "/sim.log");
+  const auto code = g.wait(sim, 20);
+  ASSERT_TRUE(code.has_value());
+  EXPECT_EQ(*code, 2);
+  const std::string log = readFile(dir + "/sim.log");
+  EXPECT_NE(log.find(file + ":7"), std::string::npos) << log;
+  EXPECT_NE(log.find("colour"), std::string::npos) << log;
+}
