@@ -14,9 +14,8 @@ using namespace ms::test;
 TEST(Transport, PingPongLosslessAt1kHz) {
   ProcessGroup g(ms::isolatedUrl());
   const pid_t pong = g.spawn(bin("ms-lcm-ping"), {"pong"});
-  const pid_t ping = g.spawn(bin("ms-lcm-ping"),
-                             {"ping", "--sizes", "100", "--count", "2000", "--rate", "1000",
-                              "--require-lossless"});
+  const pid_t ping = g.spawn(bin("ms-lcm-ping"), {"ping", "--sizes", "100", "--count", "2000",
+                                                  "--rate", "1000", "--require-lossless"});
   const auto code = g.wait(ping, 60);
   ASSERT_TRUE(code.has_value()) << "ping did not finish";
   EXPECT_EQ(*code, 0) << g.logOf(ping);

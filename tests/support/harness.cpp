@@ -1,5 +1,6 @@
 #include "harness.h"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -7,7 +8,6 @@
 
 #include <cstdlib>
 #include <cstring>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -17,8 +17,12 @@
 
 namespace ms::test {
 
-std::string bin(const std::string& name) { return std::string(MS_BIN_DIR) + "/" + name; }
-std::string src(const std::string& rel) { return std::string(MS_SOURCE_DIR) + "/" + rel; }
+std::string bin(const std::string& name) {
+  return std::string(MS_BIN_DIR) + "/" + name;
+}
+std::string src(const std::string& rel) {
+  return std::string(MS_SOURCE_DIR) + "/" + rel;
+}
 
 std::string tempDir(const std::string& tag) {
   std::string t = (std::filesystem::temp_directory_path() / ("ms-" + tag + "-XXXXXX")).string();
@@ -36,7 +40,9 @@ std::string readFile(const std::string& path) {
 }
 
 ProcessGroup::ProcessGroup(std::string lcm_url) : url_(std::move(lcm_url)) {}
-ProcessGroup::~ProcessGroup() { stopAll(); }
+ProcessGroup::~ProcessGroup() {
+  stopAll();
+}
 
 pid_t ProcessGroup::spawn(const std::string& exe, const std::vector<std::string>& args,
                           const std::string& log_path,

@@ -9,13 +9,12 @@
 
 #include <chrono>
 #include <functional>
+#include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <lcm/lcm-cpp.hpp>
 
 namespace ms::test {
 
@@ -35,8 +34,7 @@ class ProcessGroup {
   /// Starts `exe args...` with LCM_DEFAULT_URL set to the group's URL; output goes to
   /// `log_path` (default: a file in /tmp named after the process). Returns the pid.
   pid_t spawn(const std::string& exe, const std::vector<std::string>& args,
-              const std::string& log_path = "",
-              const std::map<std::string, std::string>& env = {});
+              const std::string& log_path = "", const std::map<std::string, std::string>& env = {});
   /// True while the process runs (reaps it if it exited).
   bool alive(pid_t pid);
   /// Waits for exit up to timeout_s; returns the exit code (128+signal), or nullopt.
@@ -82,16 +80,19 @@ std::optional<T> Listener::waitFor(const std::string& channel, double timeout_s,
     std::optional<T>* got;
     std::function<bool(const T&)>* pred;
   } ctx{&got, &pred};
-  auto* s = lcm_.subscribeFunction(channel, +[](const lcm::ReceiveBuffer* rb, const std::string&, Ctx* c) {
-    if (*c->got) return;
-    T m;
-    try {
-      if (m.decode(rb->data, 0, rb->data_size) < 0) return;
-    } catch (...) {
-      return;
-    }
-    if (!*c->pred || (*c->pred)(m)) *c->got = m;
-  }, &ctx);
+  auto* s = lcm_.subscribeFunction(
+      channel,
+      +[](const lcm::ReceiveBuffer* rb, const std::string&, Ctx* c) {
+        if (*c->got) return;
+        T m;
+        try {
+          if (m.decode(rb->data, 0, rb->data_size) < 0) return;
+        } catch (...) {
+          return;
+        }
+        if (!*c->pred || (*c->pred)(m)) *c->got = m;
+      },
+      &ctx);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (!got && std::chrono::steady_clock::now() < end) lcm_.handleTimeout(20);
   lcm_.unsubscribe(s);
@@ -101,15 +102,18 @@ std::optional<T> Listener::waitFor(const std::string& channel, double timeout_s,
 template <class T>
 std::vector<T> Listener::collect(const std::string& channel, double duration_s) {
   std::vector<T> out;
-  auto* s = lcm_.subscribeFunction(channel, +[](const lcm::ReceiveBuffer* rb, const std::string&, std::vector<T>* o) {
-    T m;
-    try {
-      if (m.decode(rb->data, 0, rb->data_size) < 0) return;
-    } catch (...) {
-      return;
-    }
-    o->push_back(m);
-  }, &out);
+  auto* s = lcm_.subscribeFunction(
+      channel,
+      +[](const lcm::ReceiveBuffer* rb, const std::string&, std::vector<T>* o) {
+        T m;
+        try {
+          if (m.decode(rb->data, 0, rb->data_size) < 0) return;
+        } catch (...) {
+          return;
+        }
+        o->push_back(m);
+      },
+      &out);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
   while (std::chrono::steady_clock::now() < end) lcm_.handleTimeout(20);
   lcm_.unsubscribe(s);

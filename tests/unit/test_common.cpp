@@ -133,7 +133,7 @@ TEST(Node, GuardedDecodeCountsRejects) {
   std::vector<uint8_t> buf(s.getEncodedSize());
   s.encode(buf.data(), 0, static_cast<int>(buf.size()));
 
-  node.lcm().publish("r.STATE", buf.data(), buf.size());  // valid
+  node.lcm().publish("r.STATE", buf.data(), buf.size());      // valid
   node.lcm().publish("r.STATE", buf.data(), buf.size() / 2);  // truncated
   std::vector<uint8_t> garbage(64, 0xff);
   node.lcm().publish("r.STATE", garbage.data(), garbage.size());  // wrong fingerprint

@@ -5,8 +5,8 @@
 #include "ms/cli.h"
 #include "ms/params.h"
 
-using ms::Params;
 using ms::ParamError;
+using ms::Params;
 
 namespace {
 std::string errorOf(const std::function<void()>& f) {
@@ -20,7 +20,8 @@ std::string errorOf(const std::function<void()>& f) {
 }  // namespace
 
 TEST(Params, ReadsValuesAndDefaults) {
-  const Params p = Params::parse("gain: 2.5\nname: omni\nlist: [1, 2, 3]\nsub:\n  k: 4\n", "t.yaml");
+  const Params p =
+      Params::parse("gain: 2.5\nname: omni\nlist: [1, 2, 3]\nsub:\n  k: 4\n", "t.yaml");
   EXPECT_DOUBLE_EQ(p.get<double>("gain"), 2.5);
   EXPECT_EQ(p.get<std::string>("name"), "omni");
   EXPECT_EQ(p.get<std::vector<double>>("list").size(), 3u);
@@ -65,8 +66,8 @@ TEST(Cli, StandardOptionsAndErrors) {
   cli.flag("--verbose", "talk", &verbose);
   cli.positional("FILE", "input", &file);
   {
-    const char* argv[] = {"prog", "in.yaml", "--gain", "2.5", "--robot", "omni1", "--verbose",
-                          "--lcm-url=udpm://239.255.76.67:9999"};
+    const char* argv[] = {"prog",    "in.yaml", "--gain",    "2.5",
+                          "--robot", "omni1",   "--verbose", "--lcm-url=udpm://239.255.76.67:9999"};
     EXPECT_EQ(cli.tryParse(8, const_cast<char**>(argv)), "");
   }
   EXPECT_DOUBLE_EQ(gain, 2.5);

@@ -17,10 +17,9 @@ struct Fired {
 
 TEST(TickSync, ExactFiresOncePerCompleteTickAnyOrder) {
   std::vector<Fired> fired;
-  TickSync sync(TickSync::Mode::Exact, {"a", "b"}, {},
-                [&](int64_t u, const TickSync::Inputs& in) {
-                  fired.push_back({u, *in.get<int>("a"), *in.get<int>("b"), -1});
-                });
+  TickSync sync(TickSync::Mode::Exact, {"a", "b"}, {}, [&](int64_t u, const TickSync::Inputs& in) {
+    fired.push_back({u, *in.get<int>("a"), *in.get<int>("b"), -1});
+  });
   sync.push("b", 100, 2);
   EXPECT_TRUE(fired.empty());
   sync.push("a", 100, 1);
@@ -93,11 +92,12 @@ TEST(TickSync, ExactIsDeterministicUnderShuffledArrival) {
 
 TEST(TickSync, LatestFiresOnTrigger) {
   std::vector<std::pair<int64_t, int>> fired;
-  TickSync sync(TickSync::Mode::Latest, {"state", "ball"}, {},
-                [&](int64_t u, const TickSync::Inputs& in) {
-                  fired.push_back({u, *in.get<int>("ball")});
-                },
-                "state");
+  TickSync sync(
+      TickSync::Mode::Latest, {"state", "ball"}, {},
+      [&](int64_t u, const TickSync::Inputs& in) {
+        fired.push_back({u, *in.get<int>("ball")});
+      },
+      "state");
   sync.push("state", 10, 0);  // ball never seen: no fire
   EXPECT_TRUE(fired.empty());
   EXPECT_EQ(sync.dropped(), 1);

@@ -99,7 +99,8 @@ int main(int argc, char** argv) {
   int count = 1000;
   double rate = 0, max_rate_probe = 0;
   bool require_lossless = false;
-  ms::Cli cli("ms-lcm-ping", "LCM transport baseline: `pong` echoes PING on PONG; `ping` measures.");
+  ms::Cli cli("ms-lcm-ping",
+              "LCM transport baseline: `pong` echoes PING on PONG; `ping` measures.");
   cli.positional("ROLE", "ping | pong", &role);
   cli.option("--sizes", "LIST", "comma-separated payload sizes in bytes (ping)", &sizes);
   cli.option("--count", "N", "pings per size (ping; default 1000)", &count);
@@ -136,28 +137,30 @@ int main(int argc, char** argv) {
     ms::Node node(cli.lcm_url, "ms-lcm-ping-pong");
     if (!node.good()) return 1;
     node.enableStatus("PONG.NODE_STATUS");
-    node.subscribe<motionstack::ping_t>("PING", [&](const motionstack::ping_t& m, const std::string&) {
-      motionstack::ping_t r = m;
-      r.recv_utime = monoUs();
-      node.publish("PONG", r);
-    });
+    node.subscribe<motionstack::ping_t>("PING",
+                                        [&](const motionstack::ping_t& m, const std::string&) {
+                                          motionstack::ping_t r = m;
+                                          r.recv_utime = monoUs();
+                                          node.publish("PONG", r);
+                                        });
     return node.run();
   }
 
   ms::Node node(cli.lcm_url, "ms-lcm-ping");
   if (!node.good()) return 1;
   Collector col;
-  node.subscribe<motionstack::ping_t>("PONG", [&](const motionstack::ping_t& m, const std::string&) {
-    if (m.seq == -1) col.pong_up = true;
-    Result* r = col.r;
-    if (!r || m.size != r->size || m.seq < 0 || m.seq >= static_cast<int64_t>(col.seen.size()) ||
-        col.seen[m.seq])
-      return;
-    col.seen[m.seq] = true;
-    ++r->received;
-    r->hop_us.push_back(static_cast<double>(m.recv_utime - m.send_utime));
-    r->rtt_us.push_back(static_cast<double>(monoUs() - m.send_utime));
-  });
+  node.subscribe<motionstack::ping_t>(
+      "PONG", [&](const motionstack::ping_t& m, const std::string&) {
+        if (m.seq == -1) col.pong_up = true;
+        Result* r = col.r;
+        if (!r || m.size != r->size || m.seq < 0 ||
+            m.seq >= static_cast<int64_t>(col.seen.size()) || col.seen[m.seq])
+          return;
+        col.seen[m.seq] = true;
+        ++r->received;
+        r->hop_us.push_back(static_cast<double>(m.recv_utime - m.send_utime));
+        r->rtt_us.push_back(static_cast<double>(monoUs() - m.send_utime));
+      });
   // Wait until the pong answers (it may still be starting).
   {
     motionstack::ping_t probe;
@@ -181,9 +184,9 @@ int main(int argc, char** argv) {
     Result r = runSize(node, col, size, count, rate, 1.0);
     const double loss = 100.0 * (r.sent - r.received) / std::max<long>(1, r.sent);
     if (r.received != r.sent) lossless = false;
-    std::printf("%10d %8ld %8ld %8.2f %10.1f %10.1f %10.1f %10.1f %10.1f\n", size, r.sent, r.received,
-                loss, pct(r.hop_us, 0.5), pct(r.hop_us, 0.99), pct(r.hop_us, 1.0), pct(r.rtt_us, 0.5),
-                pct(r.rtt_us, 0.99));
+    std::printf("%10d %8ld %8ld %8.2f %10.1f %10.1f %10.1f %10.1f %10.1f\n", size, r.sent,
+                r.received, loss, pct(r.hop_us, 0.5), pct(r.hop_us, 0.99), pct(r.hop_us, 1.0),
+                pct(r.rtt_us, 0.5), pct(r.rtt_us, 0.99));
     std::fflush(stdout);
   }
   if (max_rate_probe > 0) {
@@ -192,7 +195,8 @@ int main(int argc, char** argv) {
       const long c = static_cast<long>(std::max(1000.0, hz * 0.5));
       Result r = runSize(node, col, 100, c, hz, 1.0);
       const bool ok = r.received == r.sent;
-      std::printf("rate %8.0f Hz: %ld/%ld received%s\n", hz, r.received, r.sent, ok ? "" : "  (loss)");
+      std::printf("rate %8.0f Hz: %ld/%ld received%s\n", hz, r.received, r.sent,
+                  ok ? "" : "  (loss)");
       if (!ok) break;
       best = hz;
     }

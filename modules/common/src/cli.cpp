@@ -21,13 +21,24 @@ Cli::Cli(std::string program, std::string summary, std::string default_robot)
 }
 
 void Cli::flag(const std::string& name, const std::string& help, bool* out) {
-  Opt o{name, "", help, [out](const std::string&) { *out = true; return true; }, true, false};
+  Opt o{name,
+        "",
+        help,
+        [out](const std::string&) {
+          *out = true;
+          return true;
+        },
+        true,
+        false};
   opts_.push_back(o);
 }
 
 void Cli::option(const std::string& name, const std::string& metavar, const std::string& help,
                  std::string* out) {
-  opts_.push_back({name, metavar, help, [out](const std::string& v) { *out = v; return true; }});
+  opts_.push_back({name, metavar, help, [out](const std::string& v) {
+                     *out = v;
+                     return true;
+                   }});
 }
 
 void Cli::option(const std::string& name, const std::string& metavar, const std::string& help,
@@ -54,7 +65,10 @@ void Cli::option(const std::string& name, const std::string& metavar, const std:
 
 void Cli::multi(const std::string& name, const std::string& metavar, const std::string& help,
                 std::vector<std::string>* out) {
-  Opt o{name, metavar, help, [out](const std::string& v) { out->push_back(v); return true; }};
+  Opt o{name, metavar, help, [out](const std::string& v) {
+          out->push_back(v);
+          return true;
+        }};
   o.is_multi = true;
   opts_.push_back(o);
 }

@@ -36,7 +36,9 @@ int isolatedPort() {
   return 20000 + static_cast<int>(getpid() % 40000);
 }
 
-std::string isolatedUrl() { return udpmUrl(kDefaultGroup, isolatedPort()); }
+std::string isolatedUrl() {
+  return udpmUrl(kDefaultGroup, isolatedPort());
+}
 
 namespace {
 
@@ -87,7 +89,8 @@ bool checkTransport(const std::string& url, const std::string& program) {
     once("rmem", "warning: kernel caps the UDP receive buffer at " + std::to_string(rmem) +
                      " B < " + std::to_string(want) +
                      " B needed; large messages (images) will be lost. Fix: sysctl -w "
-                     "net.core.rmem_max=" + std::to_string(want));
+                     "net.core.rmem_max=" +
+                     std::to_string(want));
   if (!haveMulticastRoute())
     once("route",
          "error: no route for UDP multicast (224.0.0.0/4); LCM udpm cannot send. Fix: ip route "

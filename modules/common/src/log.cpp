@@ -14,7 +14,9 @@ void vlog(const char* level, const char* fmt, va_list ap) {
 }
 }  // namespace
 
-void setLogName(const std::string& name) { g_name = name; }
+void setLogName(const std::string& name) {
+  g_name = name;
+}
 
 void logInfo(const char* fmt, ...) {
   va_list ap;

@@ -7,7 +7,9 @@
 namespace ms {
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
-void onSignal(int) { g_stop = 1; }
+void onSignal(int) {
+  g_stop = 1;
+}
 }  // namespace
 
 std::string channel(const std::string& robot, const std::string& topic) {
@@ -22,16 +24,21 @@ void installStopHandlers() {
   sigaction(SIGTERM, &sa, nullptr);
   std::signal(SIGPIPE, SIG_IGN);
 }
-bool stopRequested() { return g_stop != 0; }
-void requestStop() { g_stop = 1; }
+bool stopRequested() {
+  return g_stop != 0;
+}
+void requestStop() {
+  g_stop = 1;
+}
 
 Node::Node(const std::string& url, const std::string& name) : name_(name) {
   const std::string u = withRecvBuf(url.empty() ? defaultUrl() : url);
   checkTransport(u, name);
   lcm_ = std::make_unique<lcm::LCM>(u);
   if (!lcm_->good())
-    logError("cannot open LCM on %s (is UDP multicast routed? Fix: ip route add 224.0.0.0/4 dev lo)",
-             u.c_str());
+    logError(
+        "cannot open LCM on %s (is UDP multicast routed? Fix: ip route add 224.0.0.0/4 dev lo)",
+        u.c_str());
 }
 
 Node::~Node() = default;
@@ -42,12 +49,11 @@ bool Node::spinOnce(int timeout_ms) {
 }
 
 void Node::every(double period_s, std::function<void()> fn) {
-  periodic_.push_back(
-      {period_s,
-       std::chrono::steady_clock::now() +
-           std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-               std::chrono::duration<double>(period_s)),
-       std::move(fn)});
+  periodic_.push_back({period_s,
+                       std::chrono::steady_clock::now() +
+                           std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                               std::chrono::duration<double>(period_s)),
+                       std::move(fn)});
 }
 
 int Node::run() {
@@ -110,6 +116,7 @@ void Node::reject(const std::string& chan, const std::string& why) {
   if (limiter_.allow(chan, &held))
     logWarn("rejected message on %s: %s (%ld rejected on this channel%s)", chan.c_str(),
             why.c_str(), rejected_[chan], held ? ", some not shown" : "");
+  if (on_reject_) on_reject_(chan, why);
 }
 
 }  // namespace ms

@@ -99,7 +99,8 @@ void Params::requireOnly(const std::vector<std::string>& allowed) const {
     if (!ok.count(k)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-      Params(it->first, file_, childPath(k)).fail("", "unknown key (expected one of: " + list + ")");
+      Params(it->first, file_, childPath(k))
+          .fail("", "unknown key (expected one of: " + list + ")");
     }
   }
 }
@@ -107,18 +108,45 @@ void Params::requireOnly(const std::vector<std::string>& allowed) const {
 namespace {
 template <class T>
 const char* typeName();
-template <> const char* typeName<double>() { return "a number"; }
-template <> const char* typeName<int>() { return "an integer"; }
-template <> const char* typeName<long>() { return "an integer"; }
-template <> const char* typeName<bool>() { return "true or false"; }
-template <> const char* typeName<std::string>() { return "a string"; }
-template <> const char* typeName<std::vector<double>>() { return "a list of numbers"; }
-template <> const char* typeName<std::vector<std::string>>() { return "a list of strings"; }
+template <>
+const char* typeName<double>() {
+  return "a number";
+}
+template <>
+const char* typeName<int>() {
+  return "an integer";
+}
+template <>
+const char* typeName<long>() {
+  return "an integer";
+}
+template <>
+const char* typeName<bool>() {
+  return "true or false";
+}
+template <>
+const char* typeName<std::string>() {
+  return "a string";
+}
+template <>
+const char* typeName<std::vector<double>>() {
+  return "a list of numbers";
+}
+template <>
+const char* typeName<std::vector<std::string>>() {
+  return "a list of strings";
+}
 
 template <class T>
-bool finiteValue(const T&) { return true; }
-template <> bool finiteValue<double>(const double& v) { return std::isfinite(v); }
-template <> bool finiteValue<std::vector<double>>(const std::vector<double>& v) {
+bool finiteValue(const T&) {
+  return true;
+}
+template <>
+bool finiteValue<double>(const double& v) {
+  return std::isfinite(v);
+}
+template <>
+bool finiteValue<std::vector<double>>(const std::vector<double>& v) {
   for (double x : v)
     if (!std::isfinite(x)) return false;
   return true;
@@ -127,7 +155,8 @@ template <> bool finiteValue<std::vector<double>>(const std::vector<double>& v) 
 
 template <class T>
 T Params::as() const {
-  if (!node_ || !node_.IsDefined() || node_.IsNull()) fail("", std::string("expected ") + typeName<T>());
+  if (!node_ || !node_.IsDefined() || node_.IsNull())
+    fail("", std::string("expected ") + typeName<T>());
   try {
     if constexpr (std::is_same_v<T, std::string>) {
       if (!node_.IsScalar()) throw YAML::BadConversion(node_.Mark());
@@ -136,7 +165,7 @@ T Params::as() const {
     if (!finiteValue(v)) fail("", "value must be finite");
     return v;
   } catch (const YAML::Exception&) {
-    std::string got = node_.IsScalar() ? "'" + node_.Scalar() + "'"
+    std::string got = node_.IsScalar()     ? "'" + node_.Scalar() + "'"
                       : node_.IsSequence() ? "a list"
                       : node_.IsMap()      ? "a map"
                                            : "nothing";
@@ -147,7 +176,8 @@ T Params::as() const {
 template <class T>
 T Params::get(const std::string& key) const {
   YAML::Node n = child(key);
-  if (!n.IsDefined() || n.IsNull()) fail(key, std::string("missing required key (") + typeName<T>() + ")");
+  if (!n.IsDefined() || n.IsNull())
+    fail(key, std::string("missing required key (") + typeName<T>() + ")");
   return Params(n, file_, childPath(key)).as<T>();
 }
 
@@ -158,9 +188,9 @@ T Params::get(const std::string& key, const T& def) const {
   return Params(n, file_, childPath(key)).as<T>();
 }
 
-#define MS_PARAMS_INSTANTIATE(T)                                   \
-  template T Params::as<T>() const;                                \
-  template T Params::get<T>(const std::string&) const;             \
+#define MS_PARAMS_INSTANTIATE(T)                       \
+  template T Params::as<T>() const;                    \
+  template T Params::get<T>(const std::string&) const; \
   template T Params::get<T>(const std::string&, const T&) const;
 MS_PARAMS_INSTANTIATE(double)
 MS_PARAMS_INSTANTIATE(int)

@@ -2,8 +2,8 @@
 
 namespace ms {
 
-TickSync::TickSync(Mode mode, std::vector<std::string> required,
-                   std::vector<std::string> optional, FireFn fire, std::string trigger)
+TickSync::TickSync(Mode mode, std::vector<std::string> required, std::vector<std::string> optional,
+                   FireFn fire, std::string trigger)
     : mode_(mode),
       required_(std::move(required)),
       required_set_(required_.begin(), required_.end()),

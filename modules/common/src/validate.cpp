@@ -43,21 +43,34 @@ bool time(int64_t utime, std::string* why) {
 
 bool validate(const motionstack::robot_state_t& m, std::string* why) {
   if (!time(m.utime, why)) return false;
-  MS_FIN(x); MS_FIN(y); MS_FIN(theta); MS_FIN(vx); MS_FIN(vy); MS_FIN(omega);
-  MS_FIN(pan); MS_FIN(pan_rate);
+  MS_FIN(x);
+  MS_FIN(y);
+  MS_FIN(theta);
+  MS_FIN(vx);
+  MS_FIN(vy);
+  MS_FIN(omega);
+  MS_FIN(pan);
+  MS_FIN(pan_rate);
   return true;
 }
 
 bool validate(const motionstack::actuation_t& m, std::string* why) {
   if (!time(m.utime, why)) return false;
-  MS_FIN(vx); MS_FIN(vy); MS_FIN(omega); MS_FIN(pan_rate);
+  MS_FIN(vx);
+  MS_FIN(vy);
+  MS_FIN(omega);
+  MS_FIN(pan_rate);
   return true;
 }
 
 bool validate(const motionstack::controller_cmd_t& m, std::string* why) {
   if (!time(m.utime, why)) return false;
-  MS_FIN(vx); MS_FIN(vy); MS_FIN(omega); MS_FIN(pan_rate);
-  if (m.status < motionstack::controller_cmd_t::IDLE || m.status > motionstack::controller_cmd_t::FAILED)
+  MS_FIN(vx);
+  MS_FIN(vy);
+  MS_FIN(omega);
+  MS_FIN(pan_rate);
+  if (m.status < motionstack::controller_cmd_t::IDLE ||
+      m.status > motionstack::controller_cmd_t::FAILED)
     return fail("status out of range", why);
   if (!sized(m.n_diag, m.diag_names.size(), "diag_names", why)) return false;
   if (!sized(m.n_diag, m.diag_values.size(), "diag_values", why)) return false;
@@ -69,7 +82,9 @@ bool validate(const motionstack::task_t& m, std::string* why) {
   if (!time(m.utime, why)) return false;
   if (m.task.empty()) return fail("empty task name", why);
   if (m.has_goal) {
-    MS_FIN(goal_x); MS_FIN(goal_y); MS_FIN(goal_theta);
+    MS_FIN(goal_x);
+    MS_FIN(goal_y);
+    MS_FIN(goal_theta);
   }
   if (!sized(m.n_params, m.param_names.size(), "param_names", why)) return false;
   if (!sized(m.n_params, m.param_values.size(), "param_values", why)) return false;
@@ -79,7 +94,9 @@ bool validate(const motionstack::task_t& m, std::string* why) {
 bool validate(const motionstack::ball_detection_t& m, std::string* why) {
   if (!time(m.utime, why)) return false;
   if (m.detected) {
-    MS_FIN(x); MS_FIN(y); MS_FIN(sigma);
+    MS_FIN(x);
+    MS_FIN(y);
+    MS_FIN(sigma);
     if (m.sigma < 0) return fail("negative sigma", why);
   }
   return true;
@@ -88,7 +105,12 @@ bool validate(const motionstack::ball_detection_t& m, std::string* why) {
 bool validate(const motionstack::ball_state_t& m, std::string* why) {
   if (!time(m.utime, why)) return false;
   if (m.valid) {
-    MS_FIN(x); MS_FIN(y); MS_FIN(vx); MS_FIN(vy); MS_FIN(ax); MS_FIN(ay);
+    MS_FIN(x);
+    MS_FIN(y);
+    MS_FIN(vx);
+    MS_FIN(vy);
+    MS_FIN(ax);
+    MS_FIN(ay);
     for (int i = 0; i < 36; ++i)
       if (!std::isfinite(m.cov[i])) return fail("non-finite cov", why);
   }
@@ -99,7 +121,9 @@ bool validate(const motionstack::range_scan_t& m, std::string* why) {
   if (!time(m.utime, why)) return false;
   if (!sized(m.n, m.angles.size(), "angles", why)) return false;
   if (!sized(m.n, m.ranges.size(), "ranges", why)) return false;
-  MS_FIN(cone_half_angle); MS_FIN(min_range); MS_FIN(max_range);
+  MS_FIN(cone_half_angle);
+  MS_FIN(min_range);
+  MS_FIN(max_range);
   if (!finArray(m.angles, "angles", why)) return false;
   return finArray(m.ranges, "ranges", why);
 }
@@ -108,8 +132,8 @@ bool validate(const motionstack::obstacle_list_t& m, std::string* why) {
   if (!time(m.utime, why)) return false;
   if (!sized(m.n, m.obstacles.size(), "obstacles", why)) return false;
   for (const auto& o : m.obstacles) {
-    if (!std::isfinite(o.x) || !std::isfinite(o.y) || !std::isfinite(o.r) ||
-        !std::isfinite(o.vx) || !std::isfinite(o.vy) || o.r < 0)
+    if (!std::isfinite(o.x) || !std::isfinite(o.y) || !std::isfinite(o.r) || !std::isfinite(o.vx) ||
+        !std::isfinite(o.vy) || o.r < 0)
       return fail("bad obstacle " + std::to_string(o.id), why);
   }
   return true;
@@ -118,7 +142,11 @@ bool validate(const motionstack::obstacle_list_t& m, std::string* why) {
 bool validate(const motionstack::closest_obstacle_t& m, std::string* why) {
   if (!time(m.utime, why)) return false;
   if (m.valid) {
-    MS_FIN(d_ob); MS_FIN(alpha); MS_FIN(R); MS_FIN(x); MS_FIN(y);
+    MS_FIN(d_ob);
+    MS_FIN(alpha);
+    MS_FIN(R);
+    MS_FIN(x);
+    MS_FIN(y);
     if (m.R <= 0) return fail("non-positive curvature radius R", why);
   }
   return true;
@@ -126,15 +154,25 @@ bool validate(const motionstack::closest_obstacle_t& m, std::string* why) {
 
 bool validate(const motionstack::image_t& m, std::string* why) {
   if (!time(m.utime, why)) return false;
-  MS_FIN(fx); MS_FIN(fy); MS_FIN(cx); MS_FIN(cy);
+  MS_FIN(fx);
+  MS_FIN(fy);
+  MS_FIN(cx);
+  MS_FIN(cy);
   if (m.width <= 0 || m.height <= 0 || m.width > 16384 || m.height > 16384)
     return fail("bad image size", why);
   int bpp = 0;
   switch (m.pixel_format) {
-    case motionstack::image_t::RGB8: bpp = 3; break;
-    case motionstack::image_t::GRAY8: bpp = 1; break;
-    case motionstack::image_t::DEPTH16_MM: bpp = 2; break;
-    default: return fail("unknown pixel_format", why);
+    case motionstack::image_t::RGB8:
+      bpp = 3;
+      break;
+    case motionstack::image_t::GRAY8:
+      bpp = 1;
+      break;
+    case motionstack::image_t::DEPTH16_MM:
+      bpp = 2;
+      break;
+    default:
+      return fail("unknown pixel_format", why);
   }
   if (m.stride < m.width * bpp) return fail("stride smaller than width*bpp", why);
   if (!sized(m.size, m.data.size(), "data", why)) return false;
@@ -147,8 +185,8 @@ bool validate(const motionstack::image_t& m, std::string* why) {
 bool validate(const motionstack::image_features_t& m, std::string* why) {
   if (!time(m.utime, why)) return false;
   const std::size_t n = m.n_points;
-  if (m.n_points < 0 || m.x.size() != n || m.y.size() != n || m.u.size() != n ||
-      m.v.size() != n || m.Z.size() != n || m.visible.size() != n)
+  if (m.n_points < 0 || m.x.size() != n || m.y.size() != n || m.u.size() != n || m.v.size() != n ||
+      m.Z.size() != n || m.visible.size() != n)
     return fail("array size mismatch for points", why);
   for (std::size_t i = 0; i < n; ++i) {
     if (!m.visible[i]) continue;  // hidden points carry no meaningful values
@@ -163,14 +201,17 @@ bool validate(const motionstack::image_features_t& m, std::string* why) {
         !std::isfinite(o.v_bottom) || !std::isfinite(o.depth))
       return fail("non-finite occluder", why);
   if (m.occluder_present) {
-    MS_FIN(D_occ); MS_FIN(D_bord);
+    MS_FIN(D_occ);
+    MS_FIN(D_bord);
   }
   return true;
 }
 
 bool validate(const motionstack::arbiter_status_t& m, std::string* why) {
   if (!time(m.utime, why)) return false;
-  MS_FIN(mu_occ); MS_FIN(mu_coll); MS_FIN(mu_o2a);
+  MS_FIN(mu_occ);
+  MS_FIN(mu_coll);
+  MS_FIN(mu_o2a);
   return true;
 }
 
@@ -198,7 +239,9 @@ bool validate(const motionstack::ping_t& m, std::string* why) {
   return sized(m.size, m.payload.size(), "payload", why);
 }
 
-bool validate(const motionstack::node_status_t&, std::string*) { return true; }
+bool validate(const motionstack::node_status_t&, std::string*) {
+  return true;
+}
 
 #undef MS_FIN
 

@@ -35,7 +35,7 @@ class Cli {
 
   std::string lcm_url;  // defaults to ms::defaultUrl()
   std::string robot;
-  std::string params;   // "" when not given
+  std::string params;  // "" when not given
 
  private:
   struct Opt {

@@ -6,11 +6,10 @@
 // never passed to the callback.
 #pragma once
 
-#include <lcm/lcm-cpp.hpp>
-
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <memory>
 #include <string>
@@ -71,6 +70,10 @@ class Node {
   /// Publishes node_status_t on `channel` whenever the counters changed (checked every
   /// 0.2 s in run()) and at least once per second.
   void enableStatus(const std::string& channel);
+  /// Called (after counting) for every rejected message, e.g. to report a refused task.
+  void onReject(std::function<void(const std::string& channel, const std::string& why)> fn) {
+    on_reject_ = std::move(fn);
+  }
   void publishStatus();
 
  private:
@@ -118,6 +121,7 @@ class Node {
   long received_total_ = 0;
   std::string last_reject_;
   std::string status_channel_;
+  std::function<void(const std::string&, const std::string&)> on_reject_;
   RateLimiter limiter_{1.0};
 };
 

@@ -74,9 +74,9 @@ class TickSync {
   std::set<std::string> required_set_, optional_set_;
   FireFn fire_;
   std::string trigger_;
-  std::map<int64_t, std::map<std::string, std::any>> pending_;       // exact mode
-  std::map<std::string, std::map<int64_t, std::any>> history_;      // optional inputs
-  std::map<std::string, std::pair<int64_t, std::any>> latest_;      // latest mode
+  std::map<int64_t, std::map<std::string, std::any>> pending_;  // exact mode
+  std::map<std::string, std::map<int64_t, std::any>> history_;  // optional inputs
+  std::map<std::string, std::pair<int64_t, std::any>> latest_;  // latest mode
   int64_t last_fired_ = INT64_MIN;
   long fired_ = 0, dropped_ = 0, late_ = 0, unknown_ = 0;
 };

@@ -1,0 +1,5 @@
+add_library(ms_arbiter arbiter_core.cpp)
+target_include_directories(ms_arbiter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ms_arbiter PUBLIC ms::common)
+add_executable(ms-arbiter main.cpp)
+target_link_libraries(ms-arbiter PRIVATE ms_arbiter)
