@@ -94,6 +94,7 @@ std::optional<T> Listener::waitFor(const std::string& channel, double timeout_s,
       },
       &ctx);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  if (s) s->setQueueCapacity(10000);
   while (!got && std::chrono::steady_clock::now() < end) lcm_.handleTimeout(20);
   lcm_.unsubscribe(s);
   return got;
@@ -115,6 +116,7 @@ std::vector<T> Listener::collect(const std::string& channel, double duration_s) 
       },
       &out);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
+  if (s) s->setQueueCapacity(10000);
   while (std::chrono::steady_clock::now() < end) lcm_.handleTimeout(20);
   lcm_.unsubscribe(s);
   return out;

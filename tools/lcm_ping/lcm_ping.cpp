@@ -16,6 +16,8 @@
 
 namespace {
 
+long g_send_failures = 0;  // publish() errors (e.g. ENOBUFS on a full socket buffer)
+
 int64_t monoUs() {
   timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -75,7 +77,7 @@ Result runSize(ms::Node& node, Collector& col, int size, long count, double rate
     }
     p.seq = i;
     p.send_utime = monoUs();
-    node.publish("PING", p);
+    if (node.publish("PING", p) != 0) ++g_send_failures;
     ++r.sent;
     if (period == 0) {  // one in flight: wait for the echo (or 100 ms)
       const int64_t deadline = monoUs() + 100000;
@@ -141,9 +143,12 @@ int main(int argc, char** argv) {
                                         [&](const motionstack::ping_t& m, const std::string&) {
                                           motionstack::ping_t r = m;
                                           r.recv_utime = monoUs();
-                                          node.publish("PONG", r);
+                                          if (node.publish("PONG", r) != 0) ++g_send_failures;
                                         });
-    return node.run();
+    const int rc = node.run();
+    std::fprintf(stderr, "pong: %ld received, %ld send failures\n", node.received(),
+                 g_send_failures);
+    return rc;
   }
 
   ms::Node node(cli.lcm_url, "ms-lcm-ping");
@@ -202,5 +207,6 @@ int main(int argc, char** argv) {
     }
     std::printf("max lossless rate (100 B): %.0f Hz\n", best);
   }
+  if (g_send_failures) std::printf("send failures: %ld\n", g_send_failures);
   return (require_lossless && !lossless) ? 1 : 0;
 }

@@ -44,9 +44,13 @@ class Node {
   template <class T>
   using Handler = std::function<void(const T&, const std::string& channel)>;
 
-  /// Subscribes with decode guard and validation.
+  /// Subscribes with decode guard and validation. `queue_capacity` is LCM's per-
+  /// subscription queue: LCM's default of 30 silently drops messages whenever the process
+  /// falls more than 30 messages behind on a channel (e.g. a 30 ms stall at 1 kHz).
   template <class T>
-  void subscribe(const std::string& channel, Handler<T> fn);
+  void subscribe(const std::string& channel, Handler<T> fn, int queue_capacity = kQueueCapacity);
+
+  static constexpr int kQueueCapacity = 1000;
 
   template <class T>
   int publish(const std::string& channel, const T& msg) {
@@ -126,11 +130,12 @@ class Node {
 };
 
 template <class T>
-void Node::subscribe(const std::string& channel, Handler<T> fn) {
+void Node::subscribe(const std::string& channel, Handler<T> fn, int queue_capacity) {
   auto s = std::make_unique<Sub<T>>();
   s->node = this;
   s->fn = std::move(fn);
-  lcm_->subscribe(channel, &Sub<T>::handle, s.get());
+  lcm::Subscription* sub = lcm_->subscribe(channel, &Sub<T>::handle, s.get());
+  if (sub) sub->setQueueCapacity(queue_capacity);
   subs_.push_back(std::move(s));
 }
 
