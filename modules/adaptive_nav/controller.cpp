@@ -92,7 +92,28 @@ NavOutput Controller::step(int64_t utime, double x, double y, double theta, cons
   } else {
     held_side_ = 0;
   }
-  const Decision d = decideMode(theta, o.theta_t, av, r);
+  Decision d = decideMode(theta, o.theta_t, av, r);
+  // Decided (not in the paper, whose robot is a point): in cases (d) and (e) the paper
+  // drives straight on. A robot with a body of radius b sweeps a corridor of half-width b;
+  // a side hit at lateral offset (origin_radius + d) sin psi < b lies inside it and would be
+  // grazed (or hit) going straight, e.g. a corner passing by the flank. We then treat it as
+  // an obstacle ahead and turn away from that side at the maximal rate (theta_a = theta -+
+  // pi/2, recomputed every tick like case (f)) until the hit leaves the corridor.
+  if (p_.body_radius > 0 && r.dc <= 0) {
+    const double lat_l = r.dl > 0 ? (g.origin_radius + r.dl) * std::sin(g.psi) : 1e9;
+    const double lat_r = r.dr > 0 ? (g.origin_radius + r.dr) * std::sin(g.psi) : 1e9;
+    const double lat = std::min(lat_l, lat_r);
+    if (lat < p_.body_radius) {
+      const double away = lat_l <= lat_r ? -kPi / 2 : kPi / 2;
+      av.theta_a = wrapAngle(theta + away);
+      av.delta = away;
+      d.mode = Mode::Avoidance;
+      d.theta_d = av.theta_a;
+      held_side_ = 0;
+      o.held = false;
+      o.corridor = true;
+    }
+  }
   o.detection = av.detection;
   o.theta_a = av.theta_a;
   o.theta_d = d.theta_d;

@@ -30,6 +30,9 @@ struct NavParams {
   /// Hold a wall-parallel theta_a through case (e) (see Controller::step). false = the
   /// paper's theta_a = theta in case (e).
   bool hold_wall_direction = true;
+  /// Half-width of the corridor the robot's body sweeps (m); 0 = the paper's point robot.
+  /// See Controller::step: a side hit inside it is treated as an obstacle ahead.
+  double body_radius = 0.0;
   /// Control period used for the first tick of the final-mode ramp, before two STATE
   /// utimes have given the period.
   double default_period_s = 0.02;
@@ -40,10 +43,11 @@ struct NavParams {
 
 /// What the controller proposes for one tick, with the diagnostics it publishes.
 struct NavOutput {
-  double v = 0.0;      // m/s, forward speed (actuation vx)
-  double omega = 0.0;  // rad/s, heading rate (actuation omega)
-  bool done = false;   // final mode finished: v = 0 and the robot has arrived
-  bool held = false;   // theta_a is a wall direction held through case (e)
+  double v = 0.0;         // m/s, forward speed (actuation vx)
+  double omega = 0.0;     // rad/s, heading rate (actuation omega)
+  bool done = false;      // final mode finished: v = 0 and the robot has arrived
+  bool held = false;      // theta_a is a wall direction held through case (e)
+  bool corridor = false;  // a side hit inside the body's corridor forced a turn away
   Mode mode = Mode::Navigation;
   Detection detection = Detection::None;
   double theta = 0, theta_t = 0, theta_a = 0, theta_d = 0;

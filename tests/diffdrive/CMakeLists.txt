@@ -2,3 +2,12 @@
 # integration tests (lock-step over loopback LCM) and the scenarios.
 ms_add_gtest(test_diffdrive_unit test_nav_law.cpp test_ranges3_filter.cpp
              LIBS ms_adaptive_nav ms_range_fusion LABELS unit)
+
+set(MS_DD_STACK ms-sim ms-range-fusion ms-adaptive-nav ms-arbiter)
+ms_add_gtest(test_diffdrive_scenarios test_diffdrive_scenarios.cpp
+             LIBS ms_adaptive_nav LABELS scenario)
+foreach(t ${MS_DD_STACK})
+  if(TARGET ${t})
+    add_dependencies(test_diffdrive_scenarios ${t})
+  endif()
+endforeach()

@@ -1,0 +1,188 @@
+// Runs a diffdrive scenario through the real processes in lock-step: ms-sim (the scenario
+// file), ms-range-fusion --mode ranges3, ms-adaptive-nav and ms-arbiter (the stack of
+// tools/launch/diffdrive.yaml, with the same parameter files), each its own process on an
+// isolated LCM URL. Judged from SIM_STATUS ground truth; the controller's diagnostics give
+// theta(t_f) and theta_t(t_f) for the arrival-error formula.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "harness.h"
+#include "motionstack/controller_cmd_t.hpp"
+#include "motionstack/node_status_t.hpp"
+#include "motionstack/sim_status_t.hpp"
+#include "ms/lcm_url.h"
+#include "ms/params.h"
+#include "ms/validate.h"
+#include "plant.h"
+
+namespace ms::test::dd {
+
+struct TrackPoint {
+  double t, x, y, theta;
+};
+
+struct ScenarioResult {
+  bool finished = false;  // SIM_STATUS.done seen
+  int sim_exit = -1;
+  double sim_time = 0;
+  std::vector<TrackPoint> track;     // ground truth of the robot
+  std::set<std::string> hit_bodies;  // bodies the robot touched
+  int contact_ticks = 0;             // SIM_STATUS messages with a robot-obstacle contact
+  int missed_deadlines = 0;
+  int rejected_actuation = 0;
+  double final_x = NAN, final_y = NAN;
+  // From CMD_ADAPTIVE_NAV.
+  int8_t last_status = -1;
+  std::string last_info;
+  double theta_f = NAN, theta_t_f = NAN, rho_f = NAN, e_f = NAN, t_f = NAN;
+  int avoidance_ticks = 0;
+  double min_clearance = INFINITY;  // robot disc to the scenario's boxes, from the track
+  std::vector<std::string> logs;    // process log files (for failure messages)
+  std::string logText() const {
+    std::string s;
+    for (const auto& f : logs) s += "---- " + f + "\n" + readFile(f).substr(0, 4000);
+    return s;
+  }
+};
+
+inline ScenarioResult runScenario(const std::string& scenario, const std::string& robot,
+                                  double timeout_s = 120.0) {
+  ScenarioResult res;
+  const std::string url = ms::isolatedUrl();
+  ProcessGroup g(url);
+  const std::string dir = tempDir("dd_" + scenario);
+  const std::string params = src("modules/adaptive_nav/params");
+  Listener l(url);
+  struct Ctx {
+    ScenarioResult* r;
+    std::string robot;
+    std::set<std::string> nodes;
+  } ctx{&res, robot, {}};
+  auto* s1 = l.lcm().subscribeFunction(
+      "SIM_STATUS",
+      +[](const lcm::ReceiveBuffer* rb, const std::string&, Ctx* c) {
+        motionstack::sim_status_t m;
+        try {
+          if (m.decode(rb->data, 0, rb->data_size) < 0) return;
+        } catch (...) {
+          return;
+        }
+        for (const auto& b : m.bodies)
+          if (b.name == c->robot) {
+            c->r->track.push_back({m.sim_time, b.x, b.y, b.theta});
+            c->r->final_x = b.x;
+            c->r->final_y = b.y;
+          }
+        bool contact = false;
+        for (const auto& k : m.contacts)
+          if (k.a == c->robot || k.b == c->robot) {
+            c->r->hit_bodies.insert(k.a == c->robot ? k.b : k.a);
+            contact = true;
+          }
+        if (contact) ++c->r->contact_ticks;
+        c->r->missed_deadlines = m.missed_deadlines;
+        c->r->rejected_actuation = m.rejected_actuation;
+        c->r->sim_time = m.sim_time;
+        if (m.done) c->r->finished = true;
+      },
+      &ctx);
+  auto* s2 = l.lcm().subscribeFunction(
+      robot + ".CMD_ADAPTIVE_NAV",
+      +[](const lcm::ReceiveBuffer* rb, const std::string&, Ctx* c) {
+        motionstack::controller_cmd_t m;
+        try {
+          if (m.decode(rb->data, 0, rb->data_size) < 0) return;
+        } catch (...) {
+          return;
+        }
+        c->r->last_status = m.status;
+        c->r->last_info = m.info;
+        const double tf = ms::cmdDiag(m, "theta_f", NAN);
+        if (std::isfinite(tf)) {
+          c->r->theta_f = tf;
+          c->r->theta_t_f = ms::cmdDiag(m, "theta_t_f", NAN);
+          c->r->rho_f = ms::cmdDiag(m, "rho_f", NAN);
+          c->r->e_f = ms::cmdDiag(m, "e_f", NAN);
+          c->r->t_f = ms::cmdDiag(m, "t_f", NAN);
+        }
+        if (ms::cmdDiag(m, "mode", -1) == 1) ++c->r->avoidance_ticks;
+      },
+      &ctx);
+  auto* s3 = l.lcm().subscribeFunction(
+      robot + ".NODE_STATUS",
+      +[](const lcm::ReceiveBuffer* rb, const std::string&, Ctx* c) {
+        motionstack::node_status_t m;
+        try {
+          if (m.decode(rb->data, 0, rb->data_size) < 0) return;
+        } catch (...) {
+          return;
+        }
+        c->nodes.insert(m.node);
+      },
+      &ctx);
+
+  auto log = [&](const std::string& n) {
+    res.logs.push_back(dir + "/" + n + ".log");
+    return res.logs.back();
+  };
+  g.spawn(
+      bin("ms-range-fusion"),
+      {"--mode", "ranges3", "--robot", robot, "--params", params + "/range_fusion_ranges3.yaml"},
+      log("range_fusion"));
+  g.spawn(bin("ms-adaptive-nav"), {"--robot", robot, "--params", params + "/adaptive_nav.yaml"},
+          log("adaptive_nav"));
+  g.spawn(bin("ms-arbiter"), {"--robot", robot, "--mode", "select"}, log("arbiter"));
+  // Start the sim once the whole stack reports (as ms-scenario does).
+  const auto t0 = std::chrono::steady_clock::now();
+  while (ctx.nodes.size() < 3 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20))
+    l.lcm().handleTimeout(50);
+  EXPECT_EQ(ctx.nodes.size(), 3u) << "stack did not come up\n" << res.logText();
+  const pid_t sim = g.spawn(bin("ms-sim"),
+                            {src("sim/scenarios/" + scenario + ".yaml"), "--lockstep"}, log("sim"));
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  while (!res.finished && std::chrono::steady_clock::now() < end) {
+    l.lcm().handleTimeout(50);
+    if (!g.alive(sim)) {
+      // Drain what is still queued, then stop.
+      for (int i = 0; i < 20; ++i) l.lcm().handleTimeout(10);
+      break;
+    }
+  }
+  const auto code = g.wait(sim, 10);
+  res.sim_exit = code ? *code : -1;
+  for (int i = 0; i < 10; ++i) l.lcm().handleTimeout(10);
+  l.lcm().unsubscribe(s1);
+  l.lcm().unsubscribe(s2);
+  l.lcm().unsubscribe(s3);
+  // Clearance of the robot's disc to the boxes of the scenario file, along the true track.
+  const ms::Params sc = ms::Params::load(src("sim/scenarios/" + scenario + ".yaml"));
+  double radius = 0.15;
+  for (const auto& rb : sc.items("robots"))
+    if (rb.get<std::string>("name") == robot && rb.has("params"))
+      radius = rb["params"].get<double>("radius", radius);
+  std::vector<Rect> boxes;
+  for (const auto& o : sc.items("obstacles")) {
+    if (o.get<std::string>("shape") != "box") continue;
+    const auto pose = o.get<std::vector<double>>("pose");
+    const auto size = o.get<std::vector<double>>("size");
+    boxes.push_back({pose[0], pose[1], size[0], size[1], pose.size() > 2 ? pose[2] : 0.0});
+  }
+  if (!boxes.empty())
+    for (const auto& p : res.track)
+      res.min_clearance = std::min(res.min_clearance, clearance(p.x, p.y, radius, boxes));
+  return res;
+}
+
+inline double finalError(const ScenarioResult& r) {
+  return std::hypot(r.final_x, r.final_y);
+}
+
+}  // namespace ms::test::dd
