@@ -11,3 +11,6 @@ foreach(t ${MS_DD_STACK})
     add_dependencies(test_diffdrive_scenarios ${t})
   endif()
 endforeach()
+
+ms_add_gtest(test_diffdrive_processes test_diffdrive_processes.cpp LABELS integration)
+add_dependencies(test_diffdrive_processes ms-adaptive-nav ms-range-fusion)

@@ -493,3 +493,60 @@ TEST(FinalMode, RampTakesTsAndTravelsRhoF) {
   EXPECT_NEAR(std::hypot(q.x, q.y), 0.0, 1e-9);
   EXPECT_EQ(o.v, 0.0);
 }
+
+// ---------------------------------------------------------------------------------------
+// The two controller rules beyond the paper (controller.cpp): holding the wall direction
+// through case (e), and the optional body corridor.
+
+TEST(ControllerRules, WallDirectionIsHeldThroughCaseEOnTheWallSide) {
+  NavParams p;
+  Controller c;
+  c.start(10, -5, p);  // goal to the right, so case (e) on the right means "avoid"
+  // (b): wall receding left at 60 deg (same hand-computed wall as Fig3.CaseB).
+  NavOutput o = c.step(0, 0, 0, 0.2, {1.0, -1.0, kS3 / 2}, geom30());
+  EXPECT_EQ(o.detection, Detection::B_CentreRight);
+  EXPECT_NEAR(o.theta_a, 0.2 + 60 * kDeg, 1e-12);
+  // The centre leaves the wall, only the right beam (the wall side) sees it: held.
+  o = c.step(20000, 0.01, 0.005, 0.4, {-1.0, -1.0, 0.6}, geom30());
+  EXPECT_EQ(o.detection, Detection::E_OneSide);
+  EXPECT_TRUE(o.held);
+  EXPECT_EQ(o.mode, Mode::Avoidance);
+  EXPECT_NEAR(o.theta_d, 0.2 + 60 * kDeg, 1e-12);  // world direction of the wall
+  EXPECT_GT(o.omega, 0.0);                         // still turning toward parallel
+  // Nothing seen: released, navigation.
+  o = c.step(40000, 0.02, 0.01, 0.45, {-1.0, -1.0, -1.0}, geom30());
+  EXPECT_EQ(o.mode, Mode::Navigation);
+  o = c.step(60000, 0.03, 0.01, 0.45, {-1.0, -1.0, 0.6}, geom30());
+  EXPECT_FALSE(o.held);
+  EXPECT_NEAR(o.theta_d, 0.45, 1e-12);  // the paper's theta_a = theta again
+  // With the rule off, case (e) is the paper's straight on.
+  p.hold_wall_direction = false;
+  Controller q;
+  q.start(10, -5, p);
+  q.step(0, 0, 0, 0.2, {1.0, -1.0, kS3 / 2}, geom30());
+  o = q.step(20000, 0.01, 0.005, 0.4, {-1.0, -1.0, 0.6}, geom30());
+  EXPECT_FALSE(o.held);
+  EXPECT_NEAR(o.theta_d, 0.4, 1e-12);
+}
+
+TEST(ControllerRules, SideHitInsideTheBodyCorridorTurnsAway) {
+  NavParams p;
+  p.body_radius = 0.2;
+  const SensorGeometry g{60 * kDeg, 0.15};
+  Controller c;
+  c.start(10, -5, p);  // goal to the right
+  // Right hit 0.05 m out: lateral offset (0.15 + 0.05) sin 60 = 0.173 m < 0.2 m.
+  NavOutput o = c.step(0, 0, 0, 0.0, {-1.0, -1.0, 0.05}, g);
+  EXPECT_TRUE(o.corridor);
+  EXPECT_EQ(o.mode, Mode::Avoidance);
+  EXPECT_NEAR(o.theta_d, kPi / 2, 1e-12);  // away from the right side
+  // Farther out (lateral 0.26 m): the paper's rule, navigate to the free... here the goal
+  // is on the detected side, so straight on.
+  o = c.step(20000, 0, 0, 0.0, {-1.0, -1.0, 0.15}, g);
+  EXPECT_FALSE(o.corridor);
+  EXPECT_NEAR(o.theta_d, 0.0, 1e-12);
+  // body_radius = 0 (default): never.
+  Controller d;
+  d.start(10, -5, NavParams{});
+  EXPECT_FALSE(d.step(0, 0, 0, 0.0, {-1.0, -1.0, 0.05}, g).corridor);
+}
