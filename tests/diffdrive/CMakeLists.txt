@@ -14,3 +14,14 @@ endforeach()
 
 ms_add_gtest(test_diffdrive_processes test_diffdrive_processes.cpp LABELS integration)
 add_dependencies(test_diffdrive_processes ms-adaptive-nav ms-range-fusion)
+
+if(MS_BUILD_BENCHMARKS)
+  add_executable(ms-bench-diffdrive bench_diffdrive.cpp)
+  target_link_libraries(ms-bench-diffdrive PRIVATE ms_adaptive_nav ms_range_fusion
+                        ms_test_harness benchmark::benchmark)
+  foreach(t ${MS_DD_STACK})
+    if(TARGET ${t})
+      add_dependencies(ms-bench-diffdrive ${t})
+    endif()
+  endforeach()
+endif()

@@ -44,8 +44,15 @@ struct ScenarioResult {
   std::string last_info;
   double theta_f = NAN, theta_t_f = NAN, rho_f = NAN, e_f = NAN, t_f = NAN;
   int avoidance_ticks = 0;
-  double min_clearance = INFINITY;  // robot disc to the scenario's boxes, from the track
-  std::vector<std::string> logs;    // process log files (for failure messages)
+  double min_clearance = INFINITY;
+  // Wall-clock span between the first and the last SIM_STATUS, and the sim time covered.
+  std::chrono::steady_clock::time_point wall_first{}, wall_last{};
+  double sim_first = NAN;
+  double realtimeFactor() const {
+    const double w = std::chrono::duration<double>(wall_last - wall_first).count();
+    return w > 0 ? (sim_time - sim_first) / w : NAN;
+  }                               // robot disc to the scenario's boxes, from the track
+  std::vector<std::string> logs;  // process log files (for failure messages)
   std::string logText() const {
     std::string s;
     for (const auto& f : logs) s += "---- " + f + "\n" + readFile(f).substr(0, 4000);
@@ -91,6 +98,11 @@ inline ScenarioResult runScenario(const std::string& scenario, const std::string
         c->r->missed_deadlines = m.missed_deadlines;
         c->r->rejected_actuation = m.rejected_actuation;
         c->r->sim_time = m.sim_time;
+        c->r->wall_last = std::chrono::steady_clock::now();
+        if (std::isnan(c->r->sim_first)) {
+          c->r->sim_first = m.sim_time;
+          c->r->wall_first = c->r->wall_last;
+        }
         if (m.done) c->r->finished = true;
       },
       &ctx);
