@@ -263,9 +263,9 @@ void World::buildRobot(int i) {
       dJointID h = dJointCreateHinge(world_, nullptr);
       dJointAttach(h, r->body, w);
       dJointSetHingeAnchor(h, r->x + s.wheel_base * c, r->y + s.wheel_base * sn, zc);
-      // Axis pointing inward: a positive wheel speed moves the wheel along
-      // d = (-sin al, cos al) (CCW tangential direction).
-      dJointSetHingeAxis(h, -c, -sn, 0);
+      // Radial axis, pointing outward: with the chassis as body 1, a positive hinge rate
+      // moves the wheel centre along d = (-sin al, cos al) (CCW tangential direction).
+      dJointSetHingeAxis(h, c, sn, 0);
       dJointSetHingeParam(h, dParamFMax, r->torque_max);
       dJointSetHingeParam(h, dParamVel, 0);
       r->wheel[k] = w;

@@ -17,6 +17,7 @@
 #include "motionstack/sim_status_t.hpp"
 #include "motionstack/task_t.hpp"
 #include "ms/lcm_url.h"
+#include "ms/sim/world.h"
 #include "ms/validate.h"
 
 using namespace ms::test;
@@ -202,6 +203,68 @@ TEST(SimLockstep, DiffDriveInterfaceMatchesReadme) {
   ASSERT_GE(last.n_bodies, 1);
   EXPECT_EQ(last.bodies[0].name, "dd1");
   EXPECT_NEAR(last.bodies[0].theta, 0.5 * 4.0, 1e-9);  // the responder ignores tasks
+}
+
+// The same interface check for the omni3 and cart_pan smoke scenarios.
+void checkInterface(const std::string& scenario, const std::string& robot, const std::string& model,
+                    int instants, int64_t period_us, const std::vector<std::string>& absent) {
+  const auto rows = readmeTable();
+  ProcessGroup g(ms::isolatedUrl());
+  g.spawn(bin("ms-sim-responder"), {"--robots", robot, "--vx", "0.3", "--omega", "0.2"});
+  Recorder rec(g.url());
+  const pid_t sim = g.spawn(bin("ms-sim"), {scen(scenario)});
+  int code = -1;
+  const auto msgs = rec.until(g, sim, 60, &code);
+  ASSERT_EQ(code, 0) << g.logOf(sim);
+  std::map<std::string, std::string> table;
+  for (const auto& r : rows) {
+    if (r.models != "all" && r.models.find(model) == std::string::npos) continue;
+    std::string ch = r.channel;
+    if (ch.rfind("R.", 0) == 0) ch = robot + "." + ch.substr(2);
+    table[ch] = r.type;
+  }
+  std::map<std::string, std::set<int64_t>> utimes;
+  for (const auto& m : msgs) {
+    if (m.channel == robot + ".NODE_STATUS" || m.channel == "LCM_SELF_TEST") continue;
+    ASSERT_TRUE(table.count(m.channel)) << "channel not in sim/README.md: " << m.channel;
+    ASSERT_TRUE(decodesAs(m, table[m.channel])) << m.channel << " is not a " << table[m.channel];
+    int64_t u = -1;
+    motionstack::robot_state_t st;
+    motionstack::range_scan_t rs;
+    motionstack::ball_detection_t bd;
+    motionstack::image_t im;
+    if (decodeOk(m, &st) && m.channel == robot + ".STATE")
+      u = st.utime;
+    else if (table[m.channel] == "range_scan_t" && decodeOk(m, &rs))
+      u = rs.utime;
+    else if (table[m.channel] == "ball_detection_t" && decodeOk(m, &bd))
+      u = bd.utime;
+    else if (table[m.channel] == "image_t" && decodeOk(m, &im))
+      u = im.utime;
+    if (u >= 0) utimes[m.channel].insert(u);
+  }
+  for (const auto& [ch, type] : table) {
+    if (std::find(absent.begin(), absent.end(), ch) != absent.end() || type == "task_t" ||
+        type == "sim_status_t" || type == "actuation_t")
+      continue;
+    ASSERT_TRUE(utimes.count(ch)) << "never seen: " << ch;
+    EXPECT_EQ(utimes[ch].size(), static_cast<std::size_t>(instants)) << ch;
+    EXPECT_EQ(*utimes[ch].rbegin(), (instants - 1) * period_us) << ch;
+  }
+  const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+  ASSERT_FALSE(ss.empty());
+  EXPECT_TRUE(ss.back().done);
+  EXPECT_EQ(ss.back().missed_deadlines, 0);
+}
+
+TEST(SimLockstep, OmniInterfaceMatchesReadme) {
+  checkInterface("sim_smoke_omni.yaml", "omni1", "omni3", 151, 20000, {});
+}
+
+TEST(SimLockstep, CartInterfaceMatchesReadme) {
+  std::vector<std::string> absent;
+  if (!ms::sim::haveRenderer()) absent = {"cart1.IMAGE", "cart1.DEPTH"};
+  checkInterface("sim_smoke_cart.yaml", "cart1", "cart_pan", 21, 150000, absent);
 }
 
 // Nobody answers: the sim does not hang, holds zero, counts every missed deadline.

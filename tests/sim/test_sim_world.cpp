@@ -92,7 +92,7 @@ TEST(SimScenario, UnknownModelShapePathAndTask) {
 }
 
 TEST(SimScenario, SmokeScenariosLoad) {
-  for (const char* f : {"sim_smoke_diffdrive.yaml"}) {
+  for (const char* f : {"sim_smoke_diffdrive.yaml", "sim_smoke_omni.yaml", "sim_smoke_cart.yaml"}) {
     const Scenario s = loadScenario(std::string(MS_SOURCE_DIR) + "/sim/scenarios/" + f);
     EXPECT_FALSE(s.robots.empty()) << f;
   }
@@ -206,4 +206,357 @@ TEST(SimContacts, DiffDriveTouchesCylinderBoxAndWall) {
   const auto gt = w.groundTruth(0, false, 0, 0);
   ASSERT_GT(gt.n_contacts, 0);
   EXPECT_EQ(gt.contacts[0].a.size(), 1u);
+}
+
+// ---------------------------------------------------------------------------------------
+// omni3
+
+namespace {
+const char* kOmni = "robots:\n  - {name: o, model: omni3, pose: [0, 0, 0.3]}\n";
+
+// Body-frame velocity of the truth.
+void bodyVel(const Truth& t, double* bvx, double* bvy) {
+  const double c = std::cos(t.theta), s = std::sin(t.theta);
+  *bvx = c * t.vx + s * t.vy;
+  *bvy = -s * t.vx + c * t.vy;
+}
+}  // namespace
+
+TEST(SimOmni3, ReachesCommandedBodyVelocityWithin2Percent) {
+  const Scenario sc = parseScenario(with(kOmni));
+  const Command cmds[] = {{1.0, 0, 0, 0}, {0, -1.2, 0, 0},    {0.8, 0.6, 0, 0},
+                          {0, 0, 3.0, 0}, {0.5, 0.7, 1.5, 0}, {-1.5, 0.3, -2.0, 0}};
+  for (const Command& c : cmds) {
+    World w(sc, 1);
+    run(w, 0, c, 2.5);
+    const Truth t = w.truth(0);
+    double bvx, bvy;
+    bodyVel(t, &bvx, &bvy);
+    const double vn = std::hypot(c.vx, c.vy);
+    EXPECT_LE(std::hypot(bvx - c.vx, bvy - c.vy), 0.02 * std::max(vn, 0.1))
+        << c.vx << " " << c.vy << " " << c.omega << ": " << bvx << " " << bvy;
+    EXPECT_LE(std::abs(t.omega - c.omega), 0.02 * std::max(std::abs(c.omega), 0.1)) << t.omega;
+  }
+}
+
+TEST(SimOmni3, TopSpeedAndAccelerationStayWithinLimits) {
+  const Scenario sc =
+      parseScenario(with("robots:\n  - {name: o, model: omni3, pose: [0, 0, 0], params: {v_max: "
+                         "1.8, accel_max: 2.0}}\n"));
+  for (const Command& c : {Command{5.0, 0, 0, 0}, Command{-3, 3, 0, 0}, Command{0, 4, 0, 0}}) {
+    World w(sc, 1);
+    EXPECT_EQ(w.setCommand(0, c), World::CmdResult::Saturated);
+    double vmax = 0, amax = 0;
+    Truth prev = w.truth(0);
+    const double dt = w.stepUs() * 1e-6;
+    double t_reach = -1;
+    for (int k = 0; k < 3000; ++k) {
+      w.step();
+      const Truth t = w.truth(0);
+      const double v = std::hypot(t.vx, t.vy);
+      vmax = std::max(vmax, v);
+      amax = std::max(amax, std::hypot(t.vx - prev.vx, t.vy - prev.vy) / dt);
+      if (t_reach < 0 && v >= 0.98 * 1.8) t_reach = (k + 1) * dt;
+      prev = t;
+    }
+    EXPECT_LE(vmax, 1.8 * 1.01);
+    EXPECT_GE(vmax, 1.8 * 0.98);
+    EXPECT_LE(amax, 2.0 * 1.05);
+    // and it does accelerate near the limit: 0 -> 98 % of 1.8 m/s takes ~0.88 s at 2 m/s^2
+    EXPECT_NEAR(t_reach, 0.98 * 1.8 / 2.0, 0.05);
+  }
+  // braking from speed is limited too
+  World w(sc, 1);
+  run(w, 0, {1.8, 0, 0, 0}, 1.5);
+  Truth prev = w.truth(0);
+  w.setCommand(0, {0, 0, 0, 0});
+  double amax = 0;
+  for (int k = 0; k < 1500; ++k) {
+    w.step();
+    const Truth t = w.truth(0);
+    amax = std::max(amax, std::hypot(t.vx - prev.vx, t.vy - prev.vy) / 1e-3);
+    prev = t;
+  }
+  EXPECT_LE(amax, 2.0 * 1.05);
+  EXPECT_LT(std::hypot(prev.vx, prev.vy), 0.01);
+}
+
+// ---------------------------------------------------------------------------------------
+// ball
+
+TEST(SimBall, RollingDecelerationWithin5Percent) {
+  for (const double decel : {0.025, 0.1, 0.4}) {
+    const Scenario sc = parseScenario(with(
+        std::string(kOmni) +
+        "ball: {position: [0, 2], velocity: [0.7, 0.7], decel: " + std::to_string(decel) + "}\n"));
+    World w(sc, 1);
+    w.advanceTo(500000);  // settle the contact
+    double x, y, vx0, vy0, vx1, vy1;
+    w.ball(&x, &y, &vx0, &vy0);
+    w.advanceTo(w.timeUs() + 1500000);
+    w.ball(&x, &y, &vx1, &vy1);
+    const double measured = (std::hypot(vx0, vy0) - std::hypot(vx1, vy1)) / 1.5;
+    EXPECT_NEAR(measured, decel, 0.05 * decel) << "decel " << decel;
+    // the motion stays along the diagonal
+    EXPECT_NEAR(std::atan2(vy1, vx1), ms::kPi / 4, 1e-3);
+  }
+  // the per-axis form (seed 000): each axis decelerates by the given value on a diagonal
+  const Scenario sc = parseScenario(
+      with(std::string(kOmni) +
+           "ball: {position: [0, 2], velocity: [0.7, 0.7], decel_per_axis: 0.025}\n"));
+  World w(sc, 1);
+  w.advanceTo(500000);
+  double x, y, vx0, vy0, vx1, vy1;
+  w.ball(&x, &y, &vx0, &vy0);
+  w.advanceTo(w.timeUs() + 2000000);
+  w.ball(&x, &y, &vx1, &vy1);
+  EXPECT_NEAR((vx0 - vx1) / 2.0, 0.025, 0.05 * 0.025);
+  EXPECT_NEAR((vy0 - vy1) / 2.0, 0.025, 0.05 * 0.025);
+}
+
+TEST(SimBall, StopsAndStaysAtRest) {
+  const Scenario sc = parseScenario(
+      with(std::string(kOmni) + "ball: {position: [0, 2], velocity: [0.2, 0], decel: 0.5}\n"));
+  World w(sc, 1);
+  w.advanceTo(2000000);
+  double x, y, vx, vy;
+  w.ball(&x, &y, &vx, &vy);
+  EXPECT_LT(std::hypot(vx, vy), 1e-3);
+  EXPECT_NEAR(x, 0.2 * 0.2 / (2 * 0.5), 0.01);  // v^2 / 2d
+}
+
+TEST(SimBall, BouncesOffCylinderAndBox) {
+  for (const char* obst : {"{shape: cylinder, pose: [1.5, 2.0], size: [0.25, 0.5]}",
+                           "{shape: box, pose: [1.5, 2.0, 0], size: [0.2, 1.0, 0.5]}"}) {
+    const Scenario sc =
+        parseScenario(with(std::string(kOmni) +
+                           "ball: {position: [0, 2], velocity: [1.0, 0], decel: 0.02}\n"
+                           "obstacles:\n  - " +
+                           obst + "\n"));
+    World w(sc, 1);
+    w.advanceTo(3000000);
+    double x, y, vx, vy;
+    w.ball(&x, &y, &vx, &vy);
+    EXPECT_LT(vx, -0.2) << obst;  // came back
+    EXPECT_LT(x, 1.5 - 0.11) << obst;
+    EXPECT_NEAR(y, 2.0, 0.02) << obst;  // head-on: straight back
+    EXPECT_GT(w.contactCounts().count(std::string(sc.obstacles[0].name) + "|ball"), 0u);
+  }
+}
+
+// Every collider pair the scenarios rely on produces contacts.
+TEST(SimContacts, OmniAndBallAgainstEverything) {
+  const std::string field = "field: {x_min: -3, x_max: 3, y_min: -3, y_max: 3, walls: true}\n";
+  {
+    const Scenario sc = parseScenario(
+        with(field + "robots:\n"
+                     "  - {name: o1, model: omni3, pose: [0, 0, 0]}\n"
+                     "  - {name: o2, model: omni3, pose: [0, 1.2, 0]}\n"
+                     "  - {name: o3, model: omni3, pose: [0, -1.5, 0]}\n"
+                     "obstacles:\n"
+                     "  - {name: cyl, shape: cylinder, pose: [1.0, 0.0], size: [0.2, 0.5]}\n"
+                     "  - {name: box, shape: box, pose: [1.0, 1.2, 0], size: [0.3, 0.3, 0.5]}\n"));
+    World w(sc, 1);
+    w.setCommand(0, {1.0, 0, 0, 0});   // o1 -> cylinder
+    w.setCommand(1, {1.0, 0, 0, 0});   // o2 -> box
+    w.setCommand(2, {0, -1.0, 0, 0});  // o3 -> south wall
+    w.advanceTo(2500000);
+    const auto& cc = w.contactCounts();
+    for (const char* k : {"cyl|o1", "box|o2", "wall_south|o3"}) EXPECT_GT(cc.count(k), 0u) << k;
+    // the dynamic omni stops at the cylinder instead of passing through
+    EXPECT_LT(w.truth(0).x, 1.0 - 0.2 - 0.25 + 0.02);
+    EXPECT_LT(w.truth(2).y, -3 + 0.25 + 0.02);
+    EXPECT_GT(w.truth(2).y, -3 + 0.25 - 0.05);
+  }
+  {  // robot-robot (omni-omni, omni-diffdrive), ball-robot, moving obstacle-robot
+    const Scenario sc = parseScenario(
+        with(field +
+             "robots:\n"
+             "  - {name: o1, model: omni3, pose: [-2, 0, 0]}\n"
+             "  - {name: o2, model: omni3, pose: [-0.2, 0, 0]}\n"
+             "  - {name: d1, model: diffdrive, pose: [1.5, 0, 3.14159], params: {v_max: 1}}\n"
+             "  - {name: o3, model: omni3, pose: [1.0, -2.0, 0]}\n"
+             "ball: {position: [-1.0, 0.3], velocity: [0, 0]}\n"
+             "obstacles:\n"
+             "  - {name: mover, shape: cylinder, pose: [-2, -2], size: [0.2, 0.5],\n"
+             "     path: {type: line, points: [[-2, -2], [2, -2]], speed: 1.0}}\n"));
+    World w(sc, 1);
+    w.setCommand(0, {1.0, 0, 0, 0});  // o1 -> past the ball, into o2 (standing)
+    w.setCommand(2, {0.5, 0, 0, 0});  // d1 -> west, into o2
+    w.advanceTo(3000000);
+    const auto& cc = w.contactCounts();
+    auto pair = [&](const std::string& a, const std::string& b) {
+      return cc.count(a + "|" + b) + cc.count(b + "|" + a);
+    };
+    EXPECT_GT(pair("o1", "o2"), 0u);
+    EXPECT_GT(pair("o2", "d1"), 0u);
+    EXPECT_GT(cc.count("o1|ball"), 0u);
+    EXPECT_GT(cc.count("mover|o3"), 0u);
+  }
+  {  // ball against the walls and the floor
+    const Scenario sb = parseScenario(
+        with(field + std::string(kOmni) + "ball: {position: [2, 1], velocity: [2.0, 0]}\n"));
+    World wb(sb, 1);
+    wb.advanceTo(1000000);
+    EXPECT_GT(wb.contactCounts().count("wall_east|ball"), 0u);
+    EXPECT_GT(wb.contactCounts().count("floor|ball"), 0u);
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// omni sensors, cart sonar
+
+namespace {
+/// Distance along a ray from o in direction u to a circle (centre c, radius r), -1 if none.
+double rayCircle(const Eigen::Vector2d& o, const Eigen::Vector2d& u, const Eigen::Vector2d& c,
+                 double r) {
+  const double b = u.dot(o - c), q = (o - c).squaredNorm() - r * r;
+  const double disc = b * b - q;
+  if (disc < 0) return -1;
+  const double t = -b - std::sqrt(disc);
+  return t >= 0 ? t : -1;
+}
+/// Distance to the inner faces of the square field [-L, L]^2.
+double rayField(const Eigen::Vector2d& o, const Eigen::Vector2d& u, double L) {
+  double best = 1e9;
+  for (int ax = 0; ax < 2; ++ax)
+    for (double f : {-L, L})
+      if (std::abs(u[ax]) > 1e-12) {
+        const double t = (f - o[ax]) / u[ax];
+        if (t > 0) best = std::min(best, t);
+      }
+  return best;
+}
+}  // namespace
+
+TEST(SimSensors, OmniScanMatchesWallsCylinderAndRobot) {
+  const Scenario sc = parseScenario(
+      with("field: {x_min: -2, x_max: 2, y_min: -2, y_max: 2, walls: true}\n"
+           "robots:\n"
+           "  - {name: o, model: omni3, pose: [0.1, 0.2, 0.3], sensors: {scan: {n: 180, max_range: "
+           "8}}}\n"
+           "  - {name: o2, model: omni3, pose: [1.0, -1.0, 0]}\n"
+           "obstacles:\n  - {shape: cylinder, pose: [-1.0, 0.5], size: [0.3, 0.5]}\n"));
+  World w(sc, 1);
+  const auto m = w.ranges(0);
+  ASSERT_EQ(m.n, 180);
+  EXPECT_DOUBLE_EQ(m.origin_radius, 0.25);
+  int hits_cyl = 0, hits_robot = 0;
+  for (int k = 0; k < m.n; ++k) {
+    EXPECT_NEAR(m.angles[k], ms::wrapAngle(2 * ms::kPi * k / 180), 1e-12);
+    const double yaw = 0.3 + m.angles[k];
+    const Eigen::Vector2d u(std::cos(yaw), std::sin(yaw));
+    const Eigen::Vector2d o = Eigen::Vector2d(0.1, 0.2) + 0.25 * u;
+    double d = rayField(o, u, 2.0);
+    const double dc = rayCircle(o, u, {-1.0, 0.5}, 0.3);
+    const double dr = rayCircle(o, u, {1.0, -1.0}, 0.25);
+    if (dc >= 0 && dc < d) {
+      d = dc;
+      ++hits_cyl;
+    }
+    if (dr >= 0 && dr < d) {
+      d = dr;
+      ++hits_robot;
+    }
+    EXPECT_NEAR(m.ranges[k], d, 1e-3) << "beam " << k;
+  }
+  EXPECT_GT(hits_cyl, 5);
+  EXPECT_GT(hits_robot, 5);
+}
+
+TEST(SimSensors, BallDetectionRangeOcclusionAndNoise) {
+  const std::string robots =
+      "robots:\n  - {name: o, model: omni3, pose: [0, 0, 0], sensors: {ball: {max_range: 3.0, "
+      "noise: NOISE}}}\n";
+  auto scen = [&](const std::string& ball, const std::string& noise, const std::string& obst) {
+    std::string r = robots;
+    r.replace(r.find("NOISE"), 5, noise);
+    return parseScenario(with(r + ball + obst));
+  };
+  {
+    World w(scen("ball: {position: [1.5, 0.5]}\n", "0.0", ""), 1);
+    const auto d = w.ballDetection(0);
+    EXPECT_TRUE(d.detected);
+    EXPECT_NEAR(d.x, 1.5, 1e-6);
+    EXPECT_NEAR(d.y, 0.5, 1e-6);
+  }
+  {
+    World w(scen("ball: {position: [3.5, 0.0]}\n", "0.0", ""), 1);
+    EXPECT_FALSE(w.ballDetection(0).detected);  // out of range
+  }
+  {
+    World w(scen("ball: {position: [2.0, 0.0]}\n", "0.0",
+                 "obstacles:\n  - {shape: cylinder, pose: [1.0, 0.05], size: [0.15, 0.5]}\n"),
+            1);
+    EXPECT_FALSE(w.ballDetection(0).detected);  // hidden
+  }
+  {
+    World w(scen("ball: {position: [1.0, 1.0]}\n", "0.05", ""), 3);
+    double s = 0, s2 = 0;
+    const int n = 4000;
+    for (int k = 0; k < n; ++k) {
+      const auto d = w.ballDetection(0);
+      ASSERT_TRUE(d.detected);
+      EXPECT_DOUBLE_EQ(d.sigma, 0.05);
+      s += d.x - 1.0;
+      s2 += (d.x - 1.0) * (d.x - 1.0);
+    }
+    const double mean = s / n, sd = std::sqrt(s2 / n - mean * mean);
+    EXPECT_NEAR(mean, 0.0, 0.005);
+    EXPECT_NEAR(sd, 0.05, 0.005);
+  }
+}
+
+TEST(SimSensors, SonarMatchesWallAndReturnsNearestInCone) {
+  const Scenario sc = parseScenario(
+      with("field: {x_min: -5, x_max: 2.0, y_min: -5, y_max: 5, walls: true}\n"
+           "robots:\n  - {name: c, model: cart_pan, pose: [0, 0, 0],\n"
+           "     sensors: {sonar: {cone_half_angle: 0.1309, rays_per_cone: 7, max_range: 3.0}}}\n"
+           // on the ray at +5 deg of the front sonar, nearer than the wall
+           "obstacles:\n  - {shape: cylinder, pose: [1.196575, 0.078440], size: [0.05, 0.5]}\n"));
+  World w(sc, 1);
+  const auto m = w.ranges(0);
+  ASSERT_EQ(m.n, 16);
+  EXPECT_NEAR(m.angles[4], ms::kPi / 2, 1e-12);
+  EXPECT_NEAR(m.cone_half_angle, 0.1309, 1e-12);
+  // front sonar starts at (0.3, 0); the cylinder centre is 0.9 m from it along +5 deg
+  const Eigen::Vector2d o(0.3, 0), c(1.196575, 0.078440);
+  EXPECT_NEAR(m.ranges[0], (c - o).norm() - 0.05, 1e-3);
+  // sonar at -22.5 deg sees the wall x = 2 only; the nearest ray is the one closest to the
+  // wall normal (-15 deg edge of the cone): distance (2 - 0.3 cos 22.5) / cos 15
+  const double a = -ms::kPi / 8, edge = a + 7.5 * ms::kPi / 180;
+  EXPECT_NEAR(m.ranges[15], (2.0 - 0.3 * std::cos(a)) / std::cos(edge), 1e-3);
+  // the rear sonars see nothing within 3 m
+  EXPECT_LT(m.ranges[8], 0);
+}
+
+// ---------------------------------------------------------------------------------------
+// cart_pan
+
+TEST(SimCartPan, PanFollowsRateWithinLimitsAndBaseIsUnicycle) {
+  const Scenario sc = parseScenario(
+      with("robots:\n  - {name: c, model: cart_pan, pose: [0, 0, 0], control_period_s: 0.15,\n"
+           "     params: {pan_rate_max: 1.0, pan_max: 1.2, pan_min: -1.2}}\n"));
+  World w(sc, 1);
+  run(w, 0, {0.0, 0, 0.5, 0.4}, 1.5);
+  EXPECT_NEAR(w.truth(0).pan, 0.6, 1e-9);
+  EXPECT_NEAR(w.truth(0).pan_rate, 0.4, 1e-9);
+  EXPECT_NEAR(w.truth(0).theta, 0.75, 1e-9);  // turning on the spot is allowed
+  EXPECT_EQ(w.setCommand(0, {0, 0, 0, -3.0}), World::CmdResult::Saturated);
+  w.advanceTo(w.timeUs() + 1000000);
+  EXPECT_NEAR(w.truth(0).pan, -0.4, 1e-9);
+  w.advanceTo(w.timeUs() + 2000000);
+  EXPECT_NEAR(w.truth(0).pan, -1.2, 1e-9);  // stops at the limit
+  EXPECT_NEAR(w.truth(0).pan_rate, 0.0, 1e-9);
+  // camera pose: pan axis at (Dx, 0), optical centre (a, b) in the pan frame
+  const Scenario s2 = parseScenario(
+      with("robots:\n  - {name: c, model: cart_pan, pose: [1, 2, 0.5],\n"
+           "     params: {Dx: 0.1, a: 0.05, b: 0.02, camera_height: 0.6, pan0: 0.3}}\n"));
+  World w2(s2, 1);
+  double x, y, z, yaw;
+  w2.cameraPose(0, &x, &y, &z, &yaw);
+  EXPECT_NEAR(x, 1 + 0.1 * std::cos(0.5) + 0.05 * std::cos(0.8) - 0.02 * std::sin(0.8), 1e-12);
+  EXPECT_NEAR(y, 2 + 0.1 * std::sin(0.5) + 0.05 * std::sin(0.8) + 0.02 * std::cos(0.8), 1e-12);
+  EXPECT_DOUBLE_EQ(z, 0.6);
+  EXPECT_NEAR(yaw, 0.8, 1e-12);
 }
