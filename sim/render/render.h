@@ -47,12 +47,12 @@ struct Cylinder {
 struct Target {
   Eigen::Vector3d center;  // centre of the dot square, world
   double yaw = 0;
-  double square = 0.2;     // side of the dot square, m
+  double square = 0.2;  // side of the dot square, m
   double dot_radius = 0.02;
   double plate_margin = 0.06;  // plate extends this far beyond the dots
   cv::Vec3b plate_rgb{255, 255, 255};
-  std::array<cv::Vec3b, 4> dot_rgb{cv::Vec3b{255, 0, 0}, cv::Vec3b{0, 255, 0},
-                                   cv::Vec3b{0, 0, 255}, cv::Vec3b{255, 255, 0}};
+  std::array<cv::Vec3b, 4> dot_rgb{cv::Vec3b{255, 0, 0}, cv::Vec3b{0, 255, 0}, cv::Vec3b{0, 0, 255},
+                                   cv::Vec3b{255, 255, 0}};
   /// World positions of the dot centres in the order above.
   std::array<Eigen::Vector3d, 4> dotCenters() const;
 };
@@ -61,15 +61,19 @@ struct Scene {
   std::vector<Box> boxes;
   std::vector<Cylinder> cylinders;
   std::vector<Target> targets;
-  bool floor = true;                  // z = 0 plane
+  bool floor = true;  // z = 0 plane
   cv::Vec3b floor_rgb{90, 110, 90};
   cv::Vec3b background_rgb{40, 40, 60};
-  double max_depth = 20.0;            // beyond: depth 0 (no return)
+  double max_depth = 20.0;  // beyond: depth 0 (no return)
+  double near_clip = 0.01;  // m; nothing closer to the optical centre (camera z) is drawn
 };
 
 struct Frame {
   cv::Mat rgb;       // CV_8UC3, RGB order
   cv::Mat depth_mm;  // CV_16UC1, millimetres, 0 = nothing
+  /// CV_32FC1 camera-frame z in metres of the nearest surface, 0 = nothing; not limited by
+  /// max_depth (the unquantized z-buffer, for tests and ground truth).
+  cv::Mat depth_m;
 };
 
 /// Renders the scene; reuses out's buffers when the size matches.
