@@ -44,6 +44,8 @@ Scene benchScene() {
   return s;
 }
 
+// mode 0: level cart camera moving its heading; 1: tilted and rolled (per-pixel floor path);
+// 2: close to a cylinder that fills most of the image (full-image analytic scan) + shading.
 void BM_Render(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   Intrinsics K;
@@ -52,24 +54,41 @@ void BM_Render(benchmark::State& state) {
   K.fx = K.fy = 500.0 * w / 640.0;
   K.cx = (w - 1) / 2.0;
   K.cy = (h - 1) / 2.0;
-  const Scene scene = benchScene();
+  const int mode = static_cast<int>(state.range(2));
+  Scene scene = benchScene();
+  if (mode == 2) {
+    Cylinder near;
+    near.base = Vector3d(0.35, 0.05, 0);
+    near.radius = 0.2;
+    near.height = 1.0;
+    scene.cylinders.push_back(near);
+    scene.shading = true;
+  }
   Frame f;
   double yaw = 0;
   for (auto _ : state) {
-    const CameraPose cam = CameraPose::horizontal(Vector3d(0, 0, 0.5), 0.15 * std::sin(yaw));
+    CameraPose cam = CameraPose::horizontal(Vector3d(0, 0, 0.5), 0.15 * std::sin(yaw));
+    if (mode == 1)
+      cam.world_R_cam = cam.world_R_cam *
+                        Eigen::AngleAxisd(-0.2, Vector3d::UnitX()).toRotationMatrix() *
+                        Eigen::AngleAxisd(0.1, Vector3d::UnitZ()).toRotationMatrix();
     yaw += 0.01;
     render(scene, cam, K, &f);
     benchmark::DoNotOptimize(f.rgb.data);
     benchmark::ClobberMemory();
   }
-  state.SetLabel(std::to_string(w) + "x" + std::to_string(h) + " colour+depth, Time = ms/frame");
+  static const char* kMode[] = {"level", "tilted+rolled", "close cylinder, shaded"};
+  state.SetLabel(std::to_string(w) + "x" + std::to_string(h) + " " + kMode[mode] +
+                 ": colour+depth, Time = ms/frame");
 }
 
 }  // namespace
 
 BENCHMARK(BM_Render)
-    ->Args({320, 240})
-    ->Args({640, 480})
-    ->Args({1280, 960})
+    ->Args({320, 240, 0})
+    ->Args({640, 480, 0})
+    ->Args({1280, 960, 0})
+    ->Args({640, 480, 1})
+    ->Args({640, 480, 2})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

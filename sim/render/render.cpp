@@ -11,14 +11,16 @@
 //    so they are exact at every pixel centre;
 //  - target dots: a plate pixel is a dot pixel when its ray hits the plate inside the dot's
 //    circle (true circles on the plane, no tessellation);
-//  - vertical cylinders: analytic ray/cylinder (side + caps) per pixel inside the projected
-//    bounding box, so the silhouette and depth are exact (no facets).
+//  - vertical cylinders and spheres: analytic ray intersection (cylinder: side, then caps)
+//    per pixel inside the projected bounding box, so silhouettes and depth are exact (no
+//    facets).
 #include "render.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 namespace ms::render {
 
@@ -63,6 +65,18 @@ struct Ctx {
   // z is 1, so a hit at ray parameter s has camera depth s.
   Affine dotRay(const Eigen::Vector3d& v) const {
     return {v.x() / fx, v.y() / fy, v.z() - v.x() * cx / fx - v.y() * cy / fy};
+  }
+  bool shading = false;
+  std::vector<double> colS;     // per-column scratch (cylinders, level camera)
+  std::vector<cv::Vec3b> colC;  // per-column scratch colours
+  /// Colour lit by a fixed directional light (only when shading is on): ambient 0.55 plus
+  /// diffuse 0.45 * max(0, n . L), n the world unit normal.
+  cv::Vec3b shaded(const cv::Vec3b& rgb, const Eigen::Vector3d& n) const {
+    if (!shading) return rgb;
+    static const Eigen::Vector3d L = Eigen::Vector3d(0.45, 0.3, 0.84).normalized();
+    const double f = 0.55 + 0.45 * std::max(0.0, n.dot(L));
+    return cv::Vec3b(static_cast<uint8_t>(rgb[0] * f + 0.5), static_cast<uint8_t>(rgb[1] * f + 0.5),
+                     static_cast<uint8_t>(rgb[2] * f + 0.5));
   }
   void put(int idx, float zz, const cv::Vec3b& c) {
     z[idx] = zz;
@@ -206,9 +220,18 @@ Affine inverseDepth(const Ctx& c, const Eigen::Vector3d& n_c, double d) {
 
 // ---- primitives ----------------------------------------------------------------------
 
-void drawFloor(Ctx& c, const cv::Vec3b& rgb) {
+// Clears the buffers to the background and draws the floor in the same pass (it is the
+// first primitive, so no depth test is needed).
+void drawBackgroundAndFloor(Ctx& c, bool floor, const cv::Vec3b& floor_rgb,
+                            const cv::Vec3b& bg_rgb) {
+  constexpr float kInf = std::numeric_limits<float>::infinity();
   const double h = c.t.z();
-  if (!(h > 0)) return;  // camera on or below the floor: the floor is not seen from above
+  // Camera on or below the floor: the floor is not seen from above, not drawn.
+  if (!floor || !(h > 0)) {
+    c.rgb->setTo(cv::Scalar(bg_rgb[0], bg_rgb[1], bg_rgb[2]));
+    std::fill(c.z, c.z + static_cast<size_t>(c.W) * c.H, kInf);
+    return;
+  }
   // World z of camera ray (i, j) at depth s: h + s * (R.row(2) . ray) = 0.
   const Eigen::Vector3d up_c = c.R.row(2).transpose();  // world z axis in camera frame
   Affine inv = c.dotRay(up_c);                          // 1/z = -(up_c . ray)/h
@@ -219,13 +242,28 @@ void drawFloor(Ctx& c, const cv::Vec3b& rgb) {
   const double maxInv = 1.0 / c.znear;
   for (int j = 0; j < c.H; ++j) {
     const double rowc = inv.b * j + inv.c;
+    float* zr = c.z + static_cast<size_t>(j) * c.W;
+    uint8_t* pr = c.rgb->ptr<uint8_t>(j);
+    if (inv.a == 0) {  // level camera (no roll): the whole row is at one depth
+      const bool hit = rowc > minInv && rowc < maxInv;
+      const float zz = hit ? static_cast<float>(1.0 / rowc) : kInf;
+      const cv::Vec3b col = hit ? floor_rgb : bg_rgb;
+      std::fill(zr, zr + c.W, zz);
+      for (int i = 0; i < c.W; ++i) {
+        pr[3 * i] = col[0];
+        pr[3 * i + 1] = col[1];
+        pr[3 * i + 2] = col[2];
+      }
+      continue;
+    }
     for (int i = 0; i < c.W; ++i) {
       const double iz = inv.a * i + rowc;
-      if (iz > minInv && iz < maxInv) {
-        const float zz = static_cast<float>(1.0 / iz);
-        const int idx = j * c.W + i;
-        if (zz < c.z[idx]) c.put(idx, zz, rgb);
-      }
+      const bool hit = iz > minInv && iz < maxInv;
+      zr[i] = hit ? static_cast<float>(1.0 / iz) : kInf;
+      const cv::Vec3b& col = hit ? floor_rgb : bg_rgb;
+      pr[3 * i] = col[0];
+      pr[3 * i + 1] = col[1];
+      pr[3 * i + 2] = col[2];
     }
   }
 }
@@ -254,7 +292,7 @@ void drawBox(Ctx& c, const Box& b) {
       const double d = n_c.dot(c.toCam(fc));
       if (!(std::abs(d) > 1e-12)) continue;
       const Affine inv = inverseDepth(c, n_c, d);
-      const cv::Vec3b rgb = b.rgb;
+      const cv::Vec3b rgb = c.shaded(b.rgb, n_w);
       rasterPolygon(c, poly, [&](int i, int j) {
         const double iz = inv.at(i, j);
         if (!(iz > 0)) return;
@@ -266,6 +304,39 @@ void drawBox(Ctx& c, const Box& b) {
   }
 }
 
+// Pixel rectangle containing the projection of the world AABB [lo, hi]. Returns false when
+// it is entirely behind the near plane or off the image; the whole image when the box
+// straddles the near plane (its projection is unbounded).
+bool screenBounds(const Ctx& c, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, int* i0,
+                  int* i1, int* j0, int* j1) {
+  double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
+  int front = 0;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d w((k & 1) ? hi.x() : lo.x(), (k & 2) ? hi.y() : lo.y(),
+                            (k & 4) ? hi.z() : lo.z());
+    const Eigen::Vector3d X = c.toCam(w);
+    if (X.z() > c.znear) {
+      ++front;
+      const double u = c.fx * X.x() / X.z() + c.cx, v = c.fy * X.y() / X.z() + c.cy;
+      umin = std::min(umin, u);
+      umax = std::max(umax, u);
+      vmin = std::min(vmin, v);
+      vmax = std::max(vmax, v);
+    }
+  }
+  *i0 = 0;
+  *i1 = c.W - 1;
+  *j0 = 0;
+  *j1 = c.H - 1;
+  if (front == 0) return false;
+  if (front < 8) return true;
+  *i0 = static_cast<int>(std::max(0.0, std::floor(umin)));
+  *i1 = static_cast<int>(std::min<double>(c.W - 1, std::ceil(umax)));
+  *j0 = static_cast<int>(std::max(0.0, std::floor(vmin)));
+  *j1 = static_cast<int>(std::min<double>(c.H - 1, std::ceil(vmax)));
+  return *i0 <= *i1 && *j0 <= *j1;
+}
+
 void drawCylinder(Ctx& c, const Cylinder& cy) {
   if (!finite3(cy.base) || !std::isfinite(cy.radius) || !std::isfinite(cy.height)) return;
   if (!(cy.radius > 0 && cy.height > 0)) return;
@@ -273,44 +344,73 @@ void drawCylinder(Ctx& c, const Cylinder& cy) {
   const double ox = c.t.x() - cy.base.x(), oy = c.t.y() - cy.base.y(), oz = c.t.z();
   const double cc = ox * ox + oy * oy - r * r;
   if (cc <= 0 && oz >= zb && oz <= zt) return;  // camera inside the cylinder: skip it
-
-  // Screen bounds from the 8 corners of the world AABB.
-  int i0 = 0, i1 = c.W - 1, j0 = 0, j1 = c.H - 1;
-  {
-    double umin = 1e300, umax = -1e300, vmin = 1e300, vmax = -1e300;
-    int front = 0;
-    for (int k = 0; k < 8; ++k) {
-      const Eigen::Vector3d w(cy.base.x() + ((k & 1) ? r : -r), cy.base.y() + ((k & 2) ? r : -r),
-                              (k & 4) ? zt : zb);
-      const Eigen::Vector3d X = c.toCam(w);
-      if (X.z() > c.znear) {
-        ++front;
-        const double u = c.fx * X.x() / X.z() + c.cx, v = c.fy * X.y() / X.z() + c.cy;
-        umin = std::min(umin, u);
-        umax = std::max(umax, u);
-        vmin = std::min(vmin, v);
-        vmax = std::max(vmax, v);
-      }
-    }
-    if (front == 0) return;  // entirely behind the near plane
-    if (front == 8) {        // otherwise the projection is unbounded: scan the whole image
-      i0 = static_cast<int>(std::max(0.0, std::floor(umin)));
-      i1 = static_cast<int>(std::min<double>(c.W - 1, std::ceil(umax)));
-      j0 = static_cast<int>(std::max(0.0, std::floor(vmin)));
-      j1 = static_cast<int>(std::min<double>(c.H - 1, std::ceil(vmax)));
-      if (i0 > i1 || j0 > j1) return;
-    }
-  }
+  int i0, i1, j0, j1;
+  if (!screenBounds(c, Eigen::Vector3d(cy.base.x() - r, cy.base.y() - r, zb),
+                    Eigen::Vector3d(cy.base.x() + r, cy.base.y() + r, zt), &i0, &i1, &j0, &j1))
+    return;
+  const cv::Vec3b capTop = c.shaded(cy.rgb, Eigen::Vector3d(0, 0, 1));
+  const cv::Vec3b capBottom = c.shaded(cy.rgb, Eigen::Vector3d(0, 0, -1));
   // World direction of camera ray (i, j) (camera z component 1, so parameter = depth).
   const Eigen::Vector3d Di = c.R.col(0) / c.fx, Dj = c.R.col(1) / c.fy;
   const Eigen::Vector3d D0 = c.R.col(2) - Di * c.cx - Dj * c.cy;
   const double r2 = r * r;
+  constexpr double kNone = std::numeric_limits<double>::infinity();
+  const bool capSeen = oz > zt || oz < zb;
+  const double zcap = oz > zt ? zt : zb;
+  if (Dj.x() == 0 && Dj.y() == 0 && cc > 0) {
+    // Level camera (image columns are vertical in the world): the horizontal ray direction,
+    // hence the side entry depth and its shade, depends on the column only. A column whose
+    // ray misses the circle cannot hit a cap either (caps lie inside the infinite cylinder).
+    double* colS = c.colS.data();
+    cv::Vec3b* colC = c.colC.data();
+    int a0 = i1 + 1, a1 = i0 - 1;
+    for (int i = i0; i <= i1; ++i) {
+      const double dx = D0.x() + Di.x() * i, dy = D0.y() + Di.y() * i;
+      const double a = dx * dx + dy * dy, bh = ox * dx + oy * dy, disc = bh * bh - a * cc;
+      colS[i] = kNone;
+      if (!(a > 0 && disc >= 0 && bh < 0)) continue;
+      const double sd = (-bh - std::sqrt(disc)) / a;
+      colS[i] = sd;
+      colC[i] = c.shaded(cy.rgb, Eigen::Vector3d((ox + sd * dx) / r, (oy + sd * dy) / r, 0));
+      a0 = std::min(a0, i);
+      a1 = std::max(a1, i);
+    }
+    const cv::Vec3b& capC = oz > zt ? capTop : capBottom;
+    for (int j = j0; j <= j1; ++j) {
+      const double dzRow = D0.z() + Dj.z() * j;
+      for (int i = a0; i <= a1; ++i) {
+        const double sd = colS[i];
+        if (sd == kNone) continue;
+        const double dz = dzRow + Di.z() * i;
+        const double zh = oz + sd * dz;
+        double best = kNone;
+        const cv::Vec3b* col = &colC[i];
+        if (zh >= zb && zh <= zt) {
+          best = sd;
+        } else if (capSeen && dz != 0) {
+          const double s = (zcap - oz) / dz;
+          const double px = ox + s * (D0.x() + Di.x() * i), py = oy + s * (D0.y() + Di.y() * i);
+          if (s > 0 && px * px + py * py <= r2) {
+            best = s;
+            col = &capC;
+          }
+        }
+        if (best > c.znear && best < kNone) {
+          const float zz = static_cast<float>(best);
+          const int idx = j * c.W + i;
+          if (zz < c.z[idx]) c.put(idx, zz, *col);
+        }
+      }
+    }
+    return;
+  }
   for (int j = j0; j <= j1; ++j) {
     const Eigen::Vector3d Drow = D0 + Dj * j;
     for (int i = i0; i <= i1; ++i) {
       const double dx = Drow.x() + Di.x() * i, dy = Drow.y() + Di.y() * i,
                    dz = Drow.z() + Di.z() * i;
-      double best = std::numeric_limits<double>::infinity();
+      double best = kNone;
+      bool side = false;
       // Side: |o + s d|_xy = r, entry root (camera outside radially).
       const double a = dx * dx + dy * dy;
       if (cc > 0 && a > 0) {
@@ -319,25 +419,59 @@ void drawCylinder(Ctx& c, const Cylinder& cy) {
         if (disc >= 0 && bh < 0) {
           const double s = (-bh - std::sqrt(disc)) / a;
           const double zh = oz + s * dz;
-          if (zh >= zb && zh <= zt) best = s;
-        }
-      }
-      // Caps: top when the camera is above it, bottom when below.
-      if (best == std::numeric_limits<double>::infinity() && dz != 0) {
-        const double zc = oz > zt ? zt : (oz < zb ? zb : std::nan(""));
-        if (std::isfinite(zc)) {
-          const double s = (zc - oz) / dz;
-          if (s > 0) {
-            const double px = ox + s * dx, py = oy + s * dy;
-            if (px * px + py * py <= r2) best = s;
+          if (zh >= zb && zh <= zt) {
+            best = s;
+            side = true;
           }
         }
       }
-      if (best > c.znear && best < std::numeric_limits<double>::infinity()) {
+      // Caps: top when the camera is above it, bottom when below.
+      if (best == kNone && dz != 0 && capSeen) {
+        const double s = (zcap - oz) / dz;
+        if (s > 0) {
+          const double px = ox + s * dx, py = oy + s * dy;
+          if (px * px + py * py <= r2) best = s;
+        }
+      }
+      if (best > c.znear && best < kNone) {
         const float zz = static_cast<float>(best);
         const int idx = j * c.W + i;
-        if (zz < c.z[idx]) c.put(idx, zz, cy.rgb);
+        if (zz < c.z[idx]) {
+          if (!c.shading) {
+            c.put(idx, zz, cy.rgb);
+          } else if (side) {
+            const Eigen::Vector3d n((ox + best * dx) / r, (oy + best * dy) / r, 0);
+            c.put(idx, zz, c.shaded(cy.rgb, n));
+          } else {
+            c.put(idx, zz, oz > zt ? capTop : capBottom);
+          }
+        }
       }
+    }
+  }
+}
+
+void drawSphere(Ctx& c, const Sphere& sp) {
+  if (!finite3(sp.center) || !std::isfinite(sp.radius) || !(sp.radius > 0)) return;
+  const Eigen::Vector3d o = c.t - sp.center;
+  const double r = sp.radius, cc = o.squaredNorm() - r * r;
+  if (cc <= 0) return;  // camera inside the sphere: skip it
+  const Eigen::Vector3d ext(r, r, r);
+  int i0, i1, j0, j1;
+  if (!screenBounds(c, sp.center - ext, sp.center + ext, &i0, &i1, &j0, &j1)) return;
+  const Eigen::Vector3d Di = c.R.col(0) / c.fx, Dj = c.R.col(1) / c.fy;
+  const Eigen::Vector3d D0 = c.R.col(2) - Di * c.cx - Dj * c.cy;
+  for (int j = j0; j <= j1; ++j) {
+    const Eigen::Vector3d Drow = D0 + Dj * j;
+    for (int i = i0; i <= i1; ++i) {
+      const Eigen::Vector3d d = Drow + Di * i;
+      const double a = d.squaredNorm(), bh = o.dot(d), disc = bh * bh - a * cc;
+      if (!(disc >= 0 && bh < 0)) continue;
+      const double s = (-bh - std::sqrt(disc)) / a;
+      if (!(s > c.znear)) continue;
+      const float zz = static_cast<float>(s);
+      const int idx = j * c.W + i;
+      if (zz < c.z[idx]) c.put(idx, zz, c.shading ? c.shaded(sp.rgb, (o + s * d) / r) : sp.rgb);
     }
   }
 }
@@ -452,9 +586,6 @@ void render(const Scene& scene, const CameraPose& cam, const Intrinsics& K, Fram
     out->depth_m.setTo(cv::Scalar::all(0));
     return;
   }
-  const cv::Vec3b bg = scene.background_rgb;
-  out->rgb.setTo(cv::Scalar(bg[0], bg[1], bg[2]));
-  out->depth_m.setTo(cv::Scalar::all(std::numeric_limits<float>::infinity()));
 
   Ctx c;
   c.W = K.width;
@@ -469,27 +600,32 @@ void render(const Scene& scene, const CameraPose& cam, const Intrinsics& K, Fram
   c.znear = std::isfinite(scene.near_clip) && scene.near_clip > 1e-6 ? scene.near_clip : 0.01;
   c.z = out->depth_m.ptr<float>();
   c.rgb = &out->rgb;
+  c.shading = scene.shading;
+  if (!scene.cylinders.empty()) {
+    c.colS.resize(c.W);
+    c.colC.resize(c.W);
+  }
 
-  if (scene.floor) drawFloor(c, scene.floor_rgb);
+  drawBackgroundAndFloor(c, scene.floor, scene.floor_rgb, scene.background_rgb);
   for (const Box& b : scene.boxes) drawBox(c, b);
   for (const Cylinder& cy : scene.cylinders) drawCylinder(c, cy);
+  for (const Sphere& sp : scene.spheres) drawSphere(c, sp);
   for (const Target& tg : scene.targets) drawTarget(c, tg);
 
   // Depth images: z-buffer +inf -> 0; millimetres rounded, 0 beyond max_depth.
   const double maxd = std::isfinite(scene.max_depth) ? scene.max_depth : 0.0;
-  const double maxmm = std::min(maxd * 1000.0, 65535.0);
+  // m = z*1000 + 0.5 is kept when floor(m) <= max_depth in mm (and fits 16 bits).
+  const double maxmm = std::floor(std::min(maxd * 1000.0, 65535.0)) + 1.0;
   const int n = c.W * c.H;
   float* zf = c.z;
   uint16_t* mm = out->depth_mm.ptr<uint16_t>();
   for (int k = 0; k < n; ++k) {
+    // z > 0 always (near clip); +inf fails the range test. Rounding of a positive value.
     const float zz = zf[k];
-    if (zz == std::numeric_limits<float>::infinity()) {
-      zf[k] = 0.f;
-      mm[k] = 0;
-    } else {
-      const double m = std::round(static_cast<double>(zz) * 1000.0);
-      mm[k] = (m <= maxmm && m > 0) ? static_cast<uint16_t>(m) : 0;
-    }
+    const double m = static_cast<double>(zz) * 1000.0 + 0.5;
+    const bool ok = m < maxmm;
+    mm[k] = ok ? static_cast<uint16_t>(m) : 0;
+    zf[k] = zz == std::numeric_limits<float>::infinity() ? 0.f : zz;
   }
 }
 

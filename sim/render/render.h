@@ -28,24 +28,31 @@ struct CameraPose {
 };
 
 struct Box {
-  Eigen::Vector3d center;  // world, centre of the box
-  Eigen::Vector3d size;    // lx, ly, lz (before yaw)
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // world, centre of the box
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();    // lx, ly, lz (before yaw)
   double yaw = 0;
   cv::Vec3b rgb{128, 128, 128};
 };
 
 /// A vertical cylinder standing on z = base.z().
 struct Cylinder {
-  Eigen::Vector3d base;  // centre of the bottom disc
+  Eigen::Vector3d base = Eigen::Vector3d::Zero();  // centre of the bottom disc
   double radius = 0.2, height = 0.5;
   cv::Vec3b rgb{128, 128, 128};
+};
+
+/// A sphere (e.g. the ball).
+struct Sphere {
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();
+  double radius = 0.11;
+  cv::Vec3b rgb{255, 140, 0};
 };
 
 /// A vertical plate with four coloured dots at the corners of a square. The plate's front
 /// faces the direction `yaw` (its outward normal); the dots, seen from the front, are in
 /// the order top-left, top-right, bottom-right, bottom-left.
 struct Target {
-  Eigen::Vector3d center;  // centre of the dot square, world
+  Eigen::Vector3d center = Eigen::Vector3d::Zero();  // centre of the dot square, world
   double yaw = 0;
   double square = 0.2;  // side of the dot square, m
   double dot_radius = 0.02;
@@ -61,11 +68,16 @@ struct Scene {
   std::vector<Box> boxes;
   std::vector<Cylinder> cylinders;
   std::vector<Target> targets;
+  std::vector<Sphere> spheres;
   bool floor = true;  // z = 0 plane
   cv::Vec3b floor_rgb{90, 110, 90};
   cv::Vec3b background_rgb{40, 40, 60};
   double max_depth = 20.0;  // beyond: depth 0 (no return)
   double near_clip = 0.01;  // m; nothing closer to the optical centre (camera z) is drawn
+  /// Lambert shading of boxes, cylinders and spheres by a fixed light (ambient 0.55), for
+  /// images people look at; off by default so every surface is exactly its rgb. The floor,
+  /// target plates and dots are never shaded.
+  bool shading = false;
 };
 
 struct Frame {

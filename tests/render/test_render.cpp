@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <limits>
+#include <opencv2/imgproc.hpp>
+#include <set>
 
 #include "render.h"
 
@@ -755,4 +757,177 @@ TEST(RenderFrame, ReusesBuffers) {
   render(Scene{}, CameraPose::horizontal(Vector3d(0, 0, 0.6), 1), K, &f);
   EXPECT_EQ(f.rgb.data, p);
   EXPECT_EQ(f.depth_mm.data, q);
+}
+
+TEST(RenderDepth, SphereMatchesAnalyticWithin1mm) {
+  Intrinsics K;
+  Sphere ball;
+  ball.center = Vector3d(1.8, 0.3, 0.11);
+  ball.radius = 0.11;
+  Scene s;
+  s.spheres.push_back(ball);
+  const CameraPose cam = CameraPose::horizontal(Vector3d(0, 0, 0.4), deg(8));
+  Frame f;
+  render(s, cam, K, &f);
+  int tested = 0, expected = 0;
+  for (int v = 0; v < K.height; ++v)
+    for (int u = 0; u < K.width; ++u) {
+      const Vector3d d = rayDir(cam, K, u, v);
+      const Vector3d o = cam.world_t_cam - ball.center;
+      const double A = d.squaredNorm(), B = o.dot(d), C = o.squaredNorm() - 0.11 * 0.11;
+      const double disc = B * B - A * C;
+      const bool hit = disc >= 0;
+      expected += hit;
+      EXPECT_EQ(f.rgb.at<cv::Vec3b>(v, u) == ball.rgb, hit) << u << "," << v;
+      if (hit && disc > 1e-3 * B * B) {
+        EXPECT_NEAR(f.depth_mm.at<uint16_t>(v, u), (-B - std::sqrt(disc)) / A * 1000.0, 1.0);
+        ++tested;
+      }
+    }
+  EXPECT_GT(tested, 500);
+  EXPECT_EQ(blobOf(f, ball.rgb).count, expected);
+}
+
+// Shading changes box/cylinder/sphere colours (by face orientation) but never depth, the
+// floor, the plate or the dots.
+TEST(RenderShading, ChangesColoursOnlyOfSolids) {
+  Intrinsics K;
+  Scene s;
+  Box b;
+  b.center = Vector3d(3, 0.8, 0.4);
+  b.size = Vector3d(0.6, 0.6, 0.8);
+  b.yaw = deg(35);
+  b.rgb = cv::Vec3b(200, 200, 200);
+  Cylinder cy;
+  cy.base = Vector3d(3, -0.8, 0);
+  cy.rgb = cv::Vec3b(200, 100, 100);
+  Target tg;
+  tg.center = Vector3d(3, 0, 0.5);
+  tg.yaw = kPi;
+  s.boxes = {b};
+  s.cylinders = {cy};
+  s.targets = {tg};
+  const CameraPose cam = CameraPose::horizontal(Vector3d(0, 0, 0.9), 0);
+  Frame flat, lit;
+  render(s, cam, K, &flat);
+  s.shading = true;
+  render(s, cam, K, &lit);
+  EXPECT_EQ(cv::norm(flat.depth_mm, lit.depth_mm, cv::NORM_INF), 0);
+  EXPECT_EQ(blobOf(flat, b.rgb).count > 1000, true);
+  EXPECT_EQ(blobOf(lit, b.rgb).count, 0);  // every visible face is darkened by some factor
+  for (int k = 0; k < 4; ++k)
+    EXPECT_EQ(blobOf(flat, tg.dot_rgb[k]).count, blobOf(lit, tg.dot_rgb[k]).count);
+  EXPECT_EQ(blobOf(flat, s.floor_rgb).count, blobOf(lit, s.floor_rgb).count);
+  // Several box faces are visible, with different shades.
+  std::set<std::array<int, 3>> shades;
+  for (int v = 0; v < K.height; ++v)
+    for (int u = 0; u < K.width; ++u)
+      if (flat.rgb.at<cv::Vec3b>(v, u) == b.rgb) {
+        const cv::Vec3b c = lit.rgb.at<cv::Vec3b>(v, u);
+        shades.insert({c[0], c[1], c[2]});
+      }
+  EXPECT_GE(shades.size(), 2u);  // the top (camera above it) is lit differently from the sides
+}
+
+// Seams between the faces of a box (and the diagonals of each face) leave no hole: every
+// pixel centre well inside the projected silhouette is the box, at random oblique poses.
+TEST(RenderRaster, BoxSilhouetteHasNoHoles) {
+  Intrinsics K;
+  K.width = 320;
+  K.height = 240;
+  K.fx = K.fy = 260;
+  K.cx = 159.5;
+  K.cy = 119.5;
+  cv::RNG rng(12345);
+  int totalInside = 0;
+  for (int trial = 0; trial < 25; ++trial) {
+    Box b;
+    b.center = Vector3d(rng.uniform(1.0, 4.0), rng.uniform(-0.8, 0.8), rng.uniform(0.2, 1.0));
+    b.size = Vector3d(rng.uniform(0.1, 1.0), rng.uniform(0.1, 1.0), rng.uniform(0.1, 1.0));
+    b.yaw = rng.uniform(-kPi, kPi);
+    b.rgb = cv::Vec3b(255, 0, 255);
+    Scene s = emptyScene();
+    s.boxes = {b};
+    CameraPose cam = CameraPose::horizontal(Vector3d(0, 0, rng.uniform(0.2, 1.6)), 0);
+    cam.world_R_cam =
+        cam.world_R_cam *
+        Eigen::AngleAxisd(rng.uniform(-0.4, 0.4), Vector3d::UnitX()).toRotationMatrix() *
+        Eigen::AngleAxisd(rng.uniform(-0.3, 0.3), Vector3d::UnitZ()).toRotationMatrix();
+    Frame f;
+    render(s, cam, K, &f);
+    std::vector<cv::Point2f> pts;
+    const Eigen::Matrix3d Rb = Eigen::AngleAxisd(b.yaw, Vector3d::UnitZ()).toRotationMatrix();
+    bool allFront = true;
+    for (int k = 0; k < 8; ++k) {
+      const Vector3d corner = b.center + Rb * Vector3d((k & 1 ? 0.5 : -0.5) * b.size.x(),
+                                                       (k & 2 ? 0.5 : -0.5) * b.size.y(),
+                                                       (k & 4 ? 0.5 : -0.5) * b.size.z());
+      Vector2d uv;
+      allFront = allFront && project(cam, K, corner, &uv);
+      pts.emplace_back(static_cast<float>(uv.x()), static_cast<float>(uv.y()));
+    }
+    ASSERT_TRUE(allFront);
+    std::vector<cv::Point2f> hull;
+    cv::convexHull(pts, hull);
+    int inside = 0, outsideDrawn = 0;
+    for (int v = 0; v < K.height; ++v)
+      for (int u = 0; u < K.width; ++u) {
+        const double dist = cv::pointPolygonTest(hull, cv::Point2f(u, v), true);
+        const bool drawn = f.rgb.at<cv::Vec3b>(v, u) == b.rgb;
+        if (dist > 0.02) {
+          ++inside;
+          EXPECT_TRUE(drawn) << "trial " << trial << " hole at " << u << "," << v;
+        } else if (dist < -0.02) {
+          outsideDrawn += drawn;
+        }
+      }
+    EXPECT_EQ(outsideDrawn, 0) << "trial " << trial;
+    if (::testing::Test::HasFailure()) return;
+    totalInside += inside;
+  }
+  EXPECT_GT(totalInside, 20000);  // the boxes were actually in view
+}
+
+// A level camera takes the per-column cylinder path; a camera rolled by 1e-9 rad the generic
+// per-pixel one. Both must give the same image (top cap seen from above included).
+TEST(RenderDepth, CylinderLevelAndGenericPathsAgree) {
+  Intrinsics K;
+  Scene s = emptyScene();
+  s.shading = true;
+  Cylinder a, b;
+  a.base = Vector3d(1.2, 0.3, 0.0);
+  a.radius = 0.3;
+  a.height = 0.9;  // top below the camera: cap visible
+  b.base = Vector3d(2.5, -0.6, 0.2);
+  b.radius = 0.2;
+  b.height = 1.8;
+  b.rgb = cv::Vec3b(30, 200, 90);
+  s.cylinders = {a, b};
+  const CameraPose level = CameraPose::horizontal(Vector3d(0, 0, 1.1), deg(-4));
+  CameraPose rolled = level;
+  rolled.world_R_cam =
+      level.world_R_cam * Eigen::AngleAxisd(1e-9, Vector3d::UnitZ()).toRotationMatrix();
+  Frame f1, f2;
+  render(s, level, K, &f1);
+  render(s, rolled, K, &f2);
+  cv::Mat diff;
+  cv::absdiff(f1.depth_mm, f2.depth_mm, diff);
+  EXPECT_LE(cv::countNonZero(diff > 1), 10);  // at most a few silhouette pixels
+  cv::Mat rgbDiff;
+  cv::absdiff(f1.rgb, f2.rgb, rgbDiff);
+  EXPECT_LE(cv::countNonZero(rgbDiff.reshape(1) > 2), 30);
+  EXPECT_GT(cv::countNonZero(f1.depth_mm), 20000);
+  // The cap is there: pixels below the horizon whose depth is that of the top plane.
+  int cap = 0;
+  for (int v = 0; v < K.height; ++v)
+    for (int u = 0; u < K.width; ++u) {
+      const Vector3d d = rayDir(level, K, u, v);
+      const double sc = (0.9 - 1.1) / d.z();
+      const Vector3d p = level.world_t_cam + sc * d;
+      if (sc > 0 && (p.head<2>() - a.base.head<2>()).norm() < 0.29) {
+        EXPECT_NEAR(f1.depth_mm.at<uint16_t>(v, u), sc * 1000.0, 1.0);
+        ++cap;
+      }
+    }
+  EXPECT_GT(cap, 100);
 }
