@@ -560,6 +560,53 @@ std::array<Eigen::Vector3d, 4> Target::dotCenters() const {
           center - right * h - up * h};
 }
 
+std::array<DotView, 4> targetView(const Target& tg, const CameraPose& cam, const Intrinsics& K,
+                                  const Frame& frame) {
+  std::array<DotView, 4> out{};
+  if (!validPose(cam) || !validIntrinsics(K) || !finite3(tg.center) || !std::isfinite(tg.yaw))
+    return out;
+  const bool haveDepth = frame.depth_m.type() == CV_32FC1 && frame.depth_m.cols == K.width &&
+                         frame.depth_m.rows == K.height;
+  const Eigen::Vector3d n_w(std::cos(tg.yaw), std::sin(tg.yaw), 0);
+  const Eigen::Vector3d right(-std::sin(tg.yaw), std::cos(tg.yaw), 0), up(0, 0, 1);
+  const bool front = n_w.dot(cam.world_t_cam - tg.center) > 0;
+  const Eigen::Matrix3d Rt = cam.world_R_cam.transpose();
+  const Eigen::Vector3d n_c = Rt * n_w;
+  const double d = n_c.dot(Rt * (tg.center - cam.world_t_cam));
+  // Is world point p, on the plate, seen (not hidden) at its nearest pixel?
+  auto seen = [&](const Eigen::Vector3d& p, Eigen::Vector2d* uvOut, bool* inImage) {
+    Eigen::Vector2d uv;
+    if (!project(cam, K, p, &uv)) return false;
+    if (uvOut) *uvOut = uv;
+    const long i = std::lround(uv.x()), j = std::lround(uv.y());
+    const bool in = i >= 0 && j >= 0 && i < K.width && j < K.height;
+    if (inImage) *inImage = in;
+    if (!in || !haveDepth || !front) return false;
+    const Eigen::Vector3d ray((i - K.cx) / K.fx, (j - K.cy) / K.fy, 1.0);
+    const double den = n_c.dot(ray);
+    if (den == 0) return false;
+    const double zPlate = d / den;
+    const float zPix = frame.depth_m.at<float>(static_cast<int>(j), static_cast<int>(i));
+    return zPix > 0 && std::abs(zPix - zPlate) <= 1e-3;
+  };
+  const auto centres = tg.dotCenters();
+  for (int k = 0; k < 4; ++k) {
+    DotView& v = out[k];
+    v.in_front = project(cam, K, centres[k], &v.uv, &v.depth);
+    if (!v.in_front) continue;
+    v.visible = seen(centres[k], nullptr, &v.in_image);
+    int ok = v.visible ? 1 : 0;
+    for (int m = 0; m < 16; ++m) {
+      const double a = 2.0 * 3.14159265358979323846 * m / 16.0;
+      const Eigen::Vector3d p =
+          centres[k] + 0.9 * tg.dot_radius * (std::cos(a) * right + std::sin(a) * up);
+      ok += seen(p, nullptr, nullptr) ? 1 : 0;
+    }
+    v.visible_fraction = ok / 17.0;
+  }
+  return out;
+}
+
 bool project(const CameraPose& cam, const Intrinsics& K, const Eigen::Vector3d& world,
              Eigen::Vector2d* uv, double* depth) {
   const Eigen::Vector3d X = cam.world_R_cam.transpose() * (world - cam.world_t_cam);
@@ -577,6 +624,10 @@ void render(const Scene& scene, const CameraPose& cam, const Intrinsics& K, Fram
     out->depth_m.release();
     return;
   }
+  // The renderer indexes the buffers linearly: a caller's non-continuous view (ROI) of the
+  // right size is replaced, not written through.
+  for (cv::Mat* m : {&out->rgb, &out->depth_mm, &out->depth_m})
+    if (!m->isContinuous()) m->release();
   out->rgb.create(K.height, K.width, CV_8UC3);
   out->depth_mm.create(K.height, K.width, CV_16UC1);
   out->depth_m.create(K.height, K.width, CV_32FC1);

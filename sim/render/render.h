@@ -91,6 +91,24 @@ struct Frame {
 /// Renders the scene; reuses out's buffers when the size matches.
 void render(const Scene& scene, const CameraPose& cam, const Intrinsics& K, Frame* out);
 
+/// Ground truth about one target dot in a rendered frame.
+struct DotView {
+  Eigen::Vector2d uv{0, 0};  // analytic projection of the dot centre (valid when in_front)
+  double depth = 0;          // camera-frame z of the dot centre
+  bool in_front = false;     // in front of the camera
+  bool in_image = false;     // the centre's nearest pixel is inside the image
+  bool visible = false;      // in the image, seen from the plate's front, centre pixel not hidden
+  /// Fraction of 17 sample points (centre + 16 on a circle of 0.9 dot radius) that are in
+  /// the image and not hidden by anything (1 = the whole dot is seen).
+  double visible_fraction = 0;
+};
+
+/// Per-dot visibility of `target` in `frame` (rendered from `cam`, `K`): a point counts as
+/// not hidden when the frame's depth_m at its nearest pixel is within 1 mm of the plate's
+/// depth on that pixel's ray.
+std::array<DotView, 4> targetView(const Target& target, const CameraPose& cam, const Intrinsics& K,
+                                  const Frame& frame);
+
 /// Analytic pinhole projection of a world point (pixel coordinates, u right, v down);
 /// returns false when the point is behind the camera.
 bool project(const CameraPose& cam, const Intrinsics& K, const Eigen::Vector3d& world,

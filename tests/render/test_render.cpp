@@ -449,11 +449,37 @@ TEST(RenderOcclusion, BoxHidesDotsBehindIt) {
   ASSERT_TRUE(project(cam, K, Vector3d(1.45, 0.2, 0.5), &uvPost));
   EXPECT_EQ(f.depth_mm.at<uint16_t>(static_cast<int>(uvPost.y()), static_cast<int>(uvPost.x())),
             1450);
+  // Ground-truth visibility agrees.
+  auto view = targetView(tg, cam, K, f);
+  EXPECT_FALSE(view[0].visible);
+  EXPECT_FALSE(view[3].visible);
+  EXPECT_EQ(view[0].visible_fraction, 0.0);
+  EXPECT_TRUE(view[1].visible);
+  EXPECT_TRUE(view[2].visible);
+  EXPECT_EQ(view[1].visible_fraction, 1.0);
+  for (int k = 0; k < 4; ++k) EXPECT_TRUE(view[k].in_image);
   // Without the post, the left dots are there.
   s.boxes.clear();
   render(s, cam, K, &f);
   EXPECT_GT(blobOf(f, tg.dot_rgb[0]).count, 20);
   EXPECT_GT(blobOf(f, tg.dot_rgb[3]).count, 20);
+  view = targetView(tg, cam, K, f);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(view[k].visible_fraction, 1.0) << k;
+  // A thin post in front of one dot's edge: partly visible.
+  Cylinder pole;
+  pole.base = Vector3d(1.5, centres[1].y() * 0.5 - 0.0102 * 0.5, 0);
+  pole.radius = 0.004;
+  pole.height = 2;
+  s.cylinders = {pole};
+  render(s, cam, K, &f);
+  view = targetView(tg, cam, K, f);
+  EXPECT_GT(view[1].visible_fraction, 0.0);
+  EXPECT_LT(view[1].visible_fraction, 1.0);
+  // From behind the plate nothing is visible; behind the camera nothing is in front.
+  view = targetView(tg, CameraPose::horizontal(Vector3d(6, 0, 0.5), kPi), K, f);
+  for (int k = 0; k < 4; ++k) EXPECT_FALSE(view[k].visible);
+  view = targetView(tg, CameraPose::horizontal(Vector3d(0, 0, 0.5), kPi), K, f);
+  for (int k = 0; k < 4; ++k) EXPECT_FALSE(view[k].in_front);
 }
 
 TEST(RenderOcclusion, NearestWinsWhateverTheOrder) {
@@ -757,6 +783,13 @@ TEST(RenderFrame, ReusesBuffers) {
   render(Scene{}, CameraPose::horizontal(Vector3d(0, 0, 0.6), 1), K, &f);
   EXPECT_EQ(f.rgb.data, p);
   EXPECT_EQ(f.depth_mm.data, q);
+  // A caller's non-continuous view of the right size is not written through.
+  cv::Mat big(K.height + 10, K.width + 10, CV_8UC3, cv::Scalar::all(7));
+  Frame roi;
+  roi.rgb = big(cv::Rect(5, 5, K.width, K.height));
+  render(Scene{}, CameraPose::horizontal(Vector3d(0, 0, 0.6), 1), K, &roi);
+  EXPECT_EQ(cv::norm(roi.rgb, f.rgb, cv::NORM_INF), 0);
+  EXPECT_EQ(cv::countNonZero(big.reshape(1) != 7), 0);
 }
 
 TEST(RenderDepth, SphereMatchesAnalyticWithin1mm) {
