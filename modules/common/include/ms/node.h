@@ -6,11 +6,10 @@
 // never passed to the callback.
 #pragma once
 
-#include <lcm/lcm-cpp.hpp>
-
 #include <atomic>
 #include <chrono>
 #include <functional>
+#include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <memory>
 #include <string>
@@ -45,9 +44,13 @@ class Node {
   template <class T>
   using Handler = std::function<void(const T&, const std::string& channel)>;
 
-  /// Subscribes with decode guard and validation.
+  /// Subscribes with decode guard and validation. `queue_capacity` is LCM's per-
+  /// subscription queue: LCM's default of 30 silently drops messages whenever the process
+  /// falls more than 30 messages behind on a channel (e.g. a 30 ms stall at 1 kHz).
   template <class T>
-  void subscribe(const std::string& channel, Handler<T> fn);
+  void subscribe(const std::string& channel, Handler<T> fn, int queue_capacity = kQueueCapacity);
+
+  static constexpr int kQueueCapacity = 1000;
 
   template <class T>
   int publish(const std::string& channel, const T& msg) {
@@ -71,6 +74,10 @@ class Node {
   /// Publishes node_status_t on `channel` whenever the counters changed (checked every
   /// 0.2 s in run()) and at least once per second.
   void enableStatus(const std::string& channel);
+  /// Called (after counting) for every rejected message, e.g. to report a refused task.
+  void onReject(std::function<void(const std::string& channel, const std::string& why)> fn) {
+    on_reject_ = std::move(fn);
+  }
   void publishStatus();
 
  private:
@@ -118,15 +125,17 @@ class Node {
   long received_total_ = 0;
   std::string last_reject_;
   std::string status_channel_;
+  std::function<void(const std::string&, const std::string&)> on_reject_;
   RateLimiter limiter_{1.0};
 };
 
 template <class T>
-void Node::subscribe(const std::string& channel, Handler<T> fn) {
+void Node::subscribe(const std::string& channel, Handler<T> fn, int queue_capacity) {
   auto s = std::make_unique<Sub<T>>();
   s->node = this;
   s->fn = std::move(fn);
-  lcm_->subscribe(channel, &Sub<T>::handle, s.get());
+  lcm::Subscription* sub = lcm_->subscribe(channel, &Sub<T>::handle, s.get());
+  if (sub) sub->setQueueCapacity(queue_capacity);
   subs_.push_back(std::move(s));
 }
 
