@@ -45,7 +45,8 @@ Scene benchScene() {
 }
 
 // mode 0: level cart camera moving its heading; 1: tilted and rolled (per-pixel floor path);
-// 2: close to a cylinder that fills most of the image (full-image analytic scan) + shading.
+// 2: close to a cylinder that fills most of the image (full-image analytic scan) + shading;
+// 3: 1000 more obstacles scattered around (most off-screen or hidden).
 void BM_Render(benchmark::State& state) {
   const int w = static_cast<int>(state.range(0)), h = static_cast<int>(state.range(1));
   Intrinsics K;
@@ -64,6 +65,20 @@ void BM_Render(benchmark::State& state) {
     scene.cylinders.push_back(near);
     scene.shading = true;
   }
+  if (mode == 3) {  // 500 boxes and 500 cylinders scattered over a 40 m x 40 m field
+    cv::RNG rng(7);
+    for (int k = 0; k < 500; ++k) {
+      Box b;
+      b.center = Vector3d(rng.uniform(-20.0, 20.0), rng.uniform(-20.0, 20.0), 0.3);
+      b.size = Vector3d(rng.uniform(0.2, 0.8), rng.uniform(0.2, 0.8), 0.6);
+      b.yaw = rng.uniform(-3.0, 3.0);
+      scene.boxes.push_back(b);
+      Cylinder c;
+      c.base = Vector3d(rng.uniform(-20.0, 20.0), rng.uniform(-20.0, 20.0), 0);
+      c.radius = rng.uniform(0.1, 0.3);
+      scene.cylinders.push_back(c);
+    }
+  }
   Frame f;
   double yaw = 0;
   for (auto _ : state) {
@@ -77,7 +92,8 @@ void BM_Render(benchmark::State& state) {
     benchmark::DoNotOptimize(f.rgb.data);
     benchmark::ClobberMemory();
   }
-  static const char* kMode[] = {"level", "tilted+rolled", "close cylinder, shaded"};
+  static const char* kMode[] = {"level", "tilted+rolled", "close cylinder, shaded",
+                                "1011 obstacles"};
   state.SetLabel(std::to_string(w) + "x" + std::to_string(h) + " " + kMode[mode] +
                  ": colour+depth, Time = ms/frame");
 }
@@ -90,5 +106,6 @@ BENCHMARK(BM_Render)
     ->Args({1280, 960, 0})
     ->Args({640, 480, 1})
     ->Args({640, 480, 2})
+    ->Args({640, 480, 3})
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();

@@ -273,21 +273,27 @@ void drawBox(Ctx& c, const Box& b) {
   if (!(b.size.x() > 0 && b.size.y() > 0 && b.size.z() > 0)) return;
   const Eigen::Matrix3d Rb = Eigen::AngleAxisd(b.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Vector3d h = 0.5 * b.size;
-  // Faces: axis k, sign s; corners in CCW order seen from outside (order only matters for
-  // being a simple polygon).
+  // The 8 corners, computed once so the faces sharing an edge use bit-identical vertices
+  // (bit 0/1/2 of the index: +x/+y/+z half of the box frame).
+  Eigen::Vector3d corner[8];
+  for (int q = 0; q < 8; ++q)
+    corner[q] =
+        c.toCam(b.center + Rb * Eigen::Vector3d((q & 1) ? h.x() : -h.x(), (q & 2) ? h.y() : -h.y(),
+                                                (q & 4) ? h.z() : -h.z()));
+  // Faces: axis k, sign s; the corners with bit k set (s > 0) or clear, in cyclic order
+  // over the other two axes.
   for (int k = 0; k < 3; ++k) {
     for (int s = -1; s <= 1; s += 2) {
       const Eigen::Vector3d n_w = Rb.col(k) * s;
       const Eigen::Vector3d fc = b.center + n_w * h[k];  // face centre
       if (n_w.dot(c.t - fc) <= 0) continue;              // back face (or camera in plane)
-      const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
-      const Eigen::Vector3d e1 = Rb.col(k1) * h[k1], e2 = Rb.col(k2) * h[k2];
+      const int bk = s > 0 ? (1 << k) : 0, b1 = 1 << ((k + 1) % 3), b2 = 1 << ((k + 2) % 3);
       Poly poly;
       poly.n = 4;
-      poly.v[0] = c.toCam(fc - e1 - e2);
-      poly.v[1] = c.toCam(fc + e1 - e2);
-      poly.v[2] = c.toCam(fc + e1 + e2);
-      poly.v[3] = c.toCam(fc - e1 + e2);
+      poly.v[0] = corner[bk];
+      poly.v[1] = corner[bk | b1];
+      poly.v[2] = corner[bk | b1 | b2];
+      poly.v[3] = corner[bk | b2];
       const Eigen::Vector3d n_c = c.Rt * n_w;
       const double d = n_c.dot(c.toCam(fc));
       if (!(std::abs(d) > 1e-12)) continue;
