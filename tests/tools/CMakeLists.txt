@@ -1,0 +1,2 @@
+ms_add_gtest(test_launch test_launch.cpp LIBS ms_launch LABELS integration)
+add_dependencies(test_launch ms-launch)
