@@ -1,0 +1,238 @@
+// Scenario metrics on synthetic logs, the visibility-graph shortest path, scenario-file
+// errors and expect evaluation. Expected values are computed here independently of the
+// library, from the scene definition.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "harness.h"
+#include "metrics.h"
+#include "scenario_file.h"
+#include "synth_log.h"
+
+using namespace ms::tools;
+using synth::Scene;
+
+TEST(ShortestPath, StraightWhenFree) {
+  auto L = shortestPath({-2, 0}, {2, 1}, {}, 0.5);
+  ASSERT_TRUE(L);
+  EXPECT_NEAR(*L, std::hypot(4.0, 1.0), 1e-12);
+}
+
+TEST(ShortestPath, AroundInflatedCircleMatchesTangentArcFormula) {
+  Shape2 c;
+  c.c = {0, 0};
+  c.r = 0.5;
+  const double s = 0.3, R = c.r + s, d = 2.0;
+  // Two tangent segments plus the arc between the tangent points.
+  const double exact = 2 * std::sqrt(d * d - R * R) + R * (M_PI - 2 * std::acos(R / d));
+  auto L = shortestPath({-d, 0}, {d, 0}, {c}, s);
+  ASSERT_TRUE(L);
+  std::printf("circle detour: %.5f m (exact %.5f m)\n", *L, exact);
+  EXPECT_GE(*L, exact - 1e-9);
+  EXPECT_LE(*L, exact * (1.0 / std::cos(M_PI / 32)));
+}
+
+TEST(ShortestPath, OverBoxCornersExactWithoutInflation) {
+  Shape2 b;
+  b.c = {0, 0};
+  b.lx = 1.0;
+  b.ly = 2.0;
+  auto L = shortestPath({-2, 0}, {2, 0}, {b}, 0.0);
+  ASSERT_TRUE(L);
+  EXPECT_NEAR(*L, 2 * std::hypot(1.5, 1.0) + 1.0, 1e-9);
+  // Rotated by 90 degrees the box is 2 long in x and 1 high: over (+-1, 0.5).
+  b.yaw = M_PI / 2;
+  L = shortestPath({-2, 0}, {2, 0}, {b}, 0.0);
+  ASSERT_TRUE(L);
+  EXPECT_NEAR(*L, 2 * std::hypot(1.0, 0.5) + 2.0, 1e-9);
+}
+
+TEST(ShortestPath, UnreachableInsideClosedWalls) {
+  std::vector<Shape2> walls(4);
+  walls[0].c = {0, 1};
+  walls[0].lx = 2.2, walls[0].ly = 0.2;
+  walls[1].c = {0, -1};
+  walls[1].lx = 2.2, walls[1].ly = 0.2;
+  walls[2].c = {1, 0};
+  walls[2].lx = 0.2, walls[2].ly = 2.2;
+  walls[3].c = {-1, 0};
+  walls[3].lx = 0.2, walls[3].ly = 2.2;
+  EXPECT_FALSE(shortestPath({0, 0}, {3, 0}, walls, 0.1));
+  walls.pop_back();  // open the left side
+  auto L = shortestPath({0, 0}, {3, 0}, walls, 0.1);
+  ASSERT_TRUE(L);
+  EXPECT_GT(*L, 3.0 + 2.0);
+}
+
+TEST(ShortestPath, SegmentInteriorTest) {
+  const std::vector<Vec2> sq = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  EXPECT_TRUE(segmentCrossesInterior({-1, 0.5}, {2, 0.5}, sq));
+  EXPECT_FALSE(segmentCrossesInterior({0, 0}, {1, 0}, sq)) << "along an edge";
+  EXPECT_FALSE(segmentCrossesInterior({-1, 1}, {2, 1}, sq)) << "along an edge line";
+  EXPECT_FALSE(segmentCrossesInterior({-1, 0.5}, {-0.1, 0.5}, sq)) << "stops short";
+  EXPECT_TRUE(segmentCrossesInterior({0, 0}, {1, 1}, sq)) << "diagonal";
+  EXPECT_FALSE(segmentCrossesInterior({0, 1}, {-1, 2}, sq)) << "leaves from a vertex";
+}
+
+namespace {
+
+const char* kScenarioYaml = R"(name: synth
+duration_s: 4
+robots:
+  - name: omni1
+    model: omni3
+    pose: [-2, 0, 0]
+    stack: tools/launch/omni.yaml
+    task: {task: stabilize, goal: [2.0, 0.0, 0.0]}
+obstacles:
+  - {shape: cylinder, pose: [0.0, -0.12, 0.0], size: [0.2, 0.5]}
+end: {type: at_goal, robot: omni1, tol_m: 0.05}
+metrics: {safety_radius_m: 0.4}
+expect:
+  collisions: {max: 0}
+  path_length_m: {min: 1, max: 10}
+  outcome: {equals: success}
+)";
+
+struct Expected {
+  double path = 0, min_clear = 1e9, t_goal = -1, intercept = -1, rtf = 2.0;
+  int collisions = 0;
+};
+
+// Independent evaluation of the scene.
+Expected expected() {
+  Expected e;
+  bool prev_touch = false;
+  for (int k = 0; k < Scene::ticks; ++k) {
+    const auto r = Scene::robot(k);
+    if (k) {
+      const auto p = Scene::robot(k - 1);
+      e.path += std::hypot(r.x - p.x, r.y - p.y);
+    }
+    const double clear =
+        std::hypot(r.x - Scene::obs_x, r.y - Scene::obs_y) - Scene::obs_r - Scene::robot_r;
+    e.min_clear = std::min(e.min_clear, clear);
+    const bool touch = clear < 0;
+    if (touch && !prev_touch) ++e.collisions;
+    prev_touch = touch;
+    if (e.t_goal < 0 && std::hypot(r.x - 2.0, r.y) <= 0.05) e.t_goal = k * Scene::dt;
+    const auto b = Scene::ball(k);
+    const double dist = std::hypot(b.x - r.x, b.y - r.y);
+    const double rel = std::hypot(b.vx - r.vx, b.vy - r.vy);
+    if (e.intercept < 0 && dist <= Scene::robot_r + Scene::ball_r + 0.05 && rel <= 0.5)
+      e.intercept = k * Scene::dt;
+  }
+  e.collisions += 1;  // the wall contact episode at ticks 150..152
+  return e;
+}
+
+}  // namespace
+
+TEST(Metrics, SyntheticLogMatchesIndependentValues) {
+  const std::string dir = ms::test::tempDir("metrics");
+  synth::writeScene(dir + "/log.lcm");
+  std::ofstream(dir + "/s.yaml") << kScenarioYaml;
+  const auto spec = loadScenario(dir + "/s.yaml");
+  const auto log = readLog(dir + "/log.lcm");
+  EXPECT_EQ(log.sim_t.size(), static_cast<std::size_t>(Scene::ticks));
+  EXPECT_EQ(log.undecodable, 0);
+  const auto rep = computeReport(log, &spec);
+  const auto e = expected();
+  auto val = [&](const std::string& k) {
+    auto it = rep.metrics.find(k);
+    EXPECT_TRUE(it != rep.metrics.end() && it->second.num) << k;
+    return it != rep.metrics.end() && it->second.num ? *it->second.num : NAN;
+  };
+  EXPECT_NEAR(val("path_length_m"), e.path, 1e-9);
+  EXPECT_NEAR(val("min_clearance_m"), e.min_clear, 1e-9);
+  EXPECT_LT(e.min_clear, 0.0);
+  EXPECT_EQ(val("collisions"), e.collisions);
+  EXPECT_EQ(e.collisions, 2);
+  ASSERT_GT(e.t_goal, 0);
+  EXPECT_NEAR(val("time_to_goal_s"), e.t_goal, 1e-9);
+  ASSERT_GT(e.intercept, 0);
+  EXPECT_NEAR(val("intercept_time_s"), e.intercept, 1e-9);
+  EXPECT_EQ(val("ball_lost"), 1);
+  const auto last = Scene::robot(Scene::ticks - 1);
+  EXPECT_NEAR(val("final_position_error_m"), std::hypot(last.x - 2.0, last.y), 1e-9);
+  EXPECT_NEAR(val("final_heading_error_rad"), std::abs(last.theta), 1e-9);
+  EXPECT_NEAR(val("sim_time_s"), 4.0, 1e-9);
+  EXPECT_NEAR(val("wall_time_s"), 2.0, 1e-9);
+  EXPECT_NEAR(val("realtime_factor"), e.rtf, 1e-9);
+  EXPECT_EQ(val("missed_deadlines"), 2);
+  // D_occ = 100 - 20 t over 1 <= t < 3: minimum at the last tick before 3 s.
+  EXPECT_NEAR(val("min_d_occ_px"), 100.0 - 20.0 * 2.98, 1e-9);
+  int visible = 0;
+  for (int k = 0; k < Scene::ticks; ++k) visible += k % 4 != 0;
+  EXPECT_NEAR(val("target_visible_fraction"), static_cast<double>(visible) / Scene::ticks, 1e-12);
+  // Shortest path: start (-2, 0), goal (2, 0), the cylinder (r 0.2 at (0, -0.12)) inflated
+  // by 0.4: above it, R = 0.6 around a centre offset by 0.12 below the line.
+  Shape2 c;
+  c.c = {Scene::obs_x, Scene::obs_y};
+  c.r = Scene::obs_r;
+  auto sp = shortestPath({-2, 0}, {2, 0}, {c}, 0.4);
+  ASSERT_TRUE(sp);
+  EXPECT_NEAR(val("shortest_path_m"), *sp, 1e-12);
+  EXPECT_GT(*sp, 4.0);
+  EXPECT_LT(*sp, e.path + 0.5);
+  EXPECT_EQ(*rep.metrics.at("outcome").str, "success");
+
+  // expect: collisions fails and is named; the others hold.
+  ASSERT_EQ(rep.checks.size(), 3u);
+  EXPECT_FALSE(rep.pass);
+  EXPECT_EQ(rep.checks[0].metric, "collisions");
+  EXPECT_FALSE(rep.checks[0].pass);
+  EXPECT_EQ(rep.checks[0].why, "collisions = 2 > max 0");
+  EXPECT_TRUE(rep.checks[1].pass) << rep.checks[1].why;
+  EXPECT_TRUE(rep.checks[2].pass) << rep.checks[2].why;
+
+  const std::string json = reportJson(rep);
+  for (const auto& n : metricNames()) EXPECT_NE(json.find("\"" + n + "\""), std::string::npos) << n;
+  EXPECT_NE(json.find("\"pass\": false"), std::string::npos);
+}
+
+TEST(Metrics, WithoutScenarioUsesLogGoalAndBoundingCircles) {
+  const std::string dir = ms::test::tempDir("metrics2");
+  synth::writeScene(dir + "/log.lcm", "from_log");
+  const auto rep = computeReport(readLog(dir + "/log.lcm"), nullptr);
+  EXPECT_EQ(rep.scenario, "from_log");
+  const auto last = Scene::robot(Scene::ticks - 1);
+  EXPECT_NEAR(*rep.metrics.at("final_position_error_m").num, std::hypot(last.x - 2.0, last.y),
+              1e-9);
+  EXPECT_EQ(*rep.metrics.at("outcome").str, "completed");
+  EXPECT_TRUE(rep.metrics.at("shortest_path_m").num);
+  EXPECT_TRUE(rep.checks.empty());
+}
+
+TEST(ScenarioFile, BrokenFilesGiveClearErrors) {
+  const std::string dir = ms::test::tempDir("scenfile");
+  struct Case {
+    std::string text, must;
+  };
+  const std::vector<Case> cases = {
+      {"duration_s: 3\nrobots: [{name: a, stack: x}]\n", "'name'"},
+      {"name: x\nduration_s: -1\nrobots: [{name: a}]\n", "duration_s"},
+      {"name: x\nduration_s: 3\nrobots: []\n", "robots"},
+      {"name: x\nduration_s: 3\nrobots: [{name: a}]\nexpect: {colisions: {max: 0}}\n", "colisions"},
+      {"name: x\nduration_s: 3\nrobots: [{name: a}]\nexpect: {collisions: {maximum: 0}}\n",
+       "maximum"},
+      {"name: x\nduration_s: 3\nrobots: [{name: a}]\nobstacles: [{shape: cone, pose: [0,0], size: "
+       "[1]}]\n",
+       "cone"},
+      {"name: x\nduration_s: 3\nrobots: [{name: a}]\nend: {type: forever}\n", "forever"},
+      {"name: x\nduration_s: [3\n", "parse error"},
+  };
+  for (const auto& c : cases) {
+    std::ofstream(dir + "/bad.yaml") << c.text;
+    try {
+      loadScenario(dir + "/bad.yaml");
+      ADD_FAILURE() << "accepted: " << c.text;
+    } catch (const std::exception& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(dir + "/bad.yaml"), std::string::npos) << msg;
+      EXPECT_NE(msg.find(c.must), std::string::npos) << msg;
+    }
+  }
+}

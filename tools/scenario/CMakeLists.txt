@@ -1,0 +1,9 @@
+# ms-scenario: the scenario runner. Library ms_scenario_lib (log reading, scenario files,
+# metrics) is shared with ms-report and the tests.
+add_library(ms_scenario_lib log_data.cpp scenario_file.cpp metrics.cpp)
+target_include_directories(ms_scenario_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ms_scenario_lib PUBLIC ms::common)
+
+add_executable(ms-scenario main.cpp)
+target_link_libraries(ms-scenario PRIVATE ms_scenario_lib ms_launch)
+target_compile_definitions(ms-scenario PRIVATE MS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

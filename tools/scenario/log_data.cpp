@@ -1,0 +1,129 @@
+#include "log_data.h"
+
+#include <lcm/lcm-cpp.hpp>
+#include <stdexcept>
+
+#include "motionstack/actuation_t.hpp"
+#include "motionstack/arbiter_status_t.hpp"
+#include "motionstack/closest_obstacle_t.hpp"
+#include "motionstack/controller_cmd_t.hpp"
+#include "motionstack/image_features_t.hpp"
+#include "motionstack/sim_status_t.hpp"
+#include "motionstack/task_t.hpp"
+
+namespace ms::tools {
+
+std::vector<std::string> LogData::bodiesOfKind(const std::string& k) const {
+  std::vector<std::string> out;
+  for (const auto& [name, kd] : kind)
+    if (kd == k) out.push_back(name);
+  return out;
+}
+
+double LogData::wallTimeS() const {
+  if (wall_us.size() < 2) return 0.0;
+  return static_cast<double>(wall_us.back() - wall_us.front()) * 1e-6;
+}
+
+namespace {
+
+template <class T>
+bool decode(const lcm::LogEvent* ev, T* m) {
+  try {
+    return m->decode(ev->data, 0, ev->datalen) >= 0;
+  } catch (...) {
+    return false;
+  }
+}
+
+}  // namespace
+
+LogData readLog(const std::string& path) {
+  lcm::LogFile log(path, "r");
+  if (!log.good()) throw std::runtime_error(path + ": cannot open LCM log");
+  LogData d;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    ++d.events;
+    const std::string& ch = ev->channel;
+    if (ch == "SIM_STATUS") {
+      motionstack::sim_status_t m;
+      if (!decode(ev, &m)) {
+        ++d.undecodable;
+        continue;
+      }
+      d.scenario = m.scenario;
+      d.sim_t.push_back(m.sim_time);
+      d.wall_us.push_back(ev->timestamp);
+      d.missed_deadlines = m.missed_deadlines;
+      d.done = m.done;
+      for (const auto& b : m.bodies) {
+        if (!d.kind.count(b.name)) d.order.push_back(b.name);
+        d.kind[b.name] = b.kind;
+        BodySample s;
+        s.t = m.sim_time;
+        s.x = b.x;
+        s.y = b.y;
+        s.theta = b.theta;
+        s.vx = b.vx;
+        s.vy = b.vy;
+        s.omega = b.omega;
+        s.pan = b.pan;
+        s.radius = b.radius;
+        d.bodies[b.name].push_back(s);
+      }
+      std::vector<ContactSample> cs;
+      for (const auto& c : m.contacts) cs.push_back({m.sim_time, c.a, c.b, c.x, c.y});
+      d.contacts.push_back(cs);
+      continue;
+    }
+    const auto dot = ch.find('.');
+    if (dot == std::string::npos) continue;
+    const std::string robot = ch.substr(0, dot), topic = ch.substr(dot + 1);
+    bool ok = true;
+    if (topic == "ACTUATION") {
+      motionstack::actuation_t m;
+      if ((ok = decode(ev, &m)))
+        d.robots[robot].actuation.push_back(
+            {m.ref_utime * 1e-6, m.vx, m.vy, m.omega, m.pan_rate, m.estop != 0});
+    } else if (topic == "ARBITER_STATUS") {
+      motionstack::arbiter_status_t m;
+      if ((ok = decode(ev, &m))) {
+        ArbiterSample s;
+        s.t = m.utime * 1e-6;
+        s.mode = m.mode;
+        s.task = m.task;
+        s.active = m.active;
+        s.reason = m.reason;
+        s.mu_occ = m.mu_occ;
+        s.mu_coll = m.mu_coll;
+        s.mu_o2a = m.mu_o2a;
+        s.watchdog = m.watchdog;
+        s.estop = m.estop;
+        d.robots[robot].arbiter.push_back(s);
+      }
+    } else if (topic == "FEATURES") {
+      motionstack::image_features_t m;
+      if ((ok = decode(ev, &m)))
+        d.robots[robot].features.push_back(
+            {m.utime * 1e-6, m.target_visible != 0, m.occluder_present != 0, m.D_occ, m.D_bord});
+    } else if (topic == "CLOSEST_OBSTACLE") {
+      motionstack::closest_obstacle_t m;
+      if ((ok = decode(ev, &m)))
+        d.robots[robot].closest.push_back({m.utime * 1e-6, m.valid != 0, m.d_ob});
+    } else if (topic == "TASK") {
+      motionstack::task_t m;
+      if ((ok = decode(ev, &m)))
+        d.robots[robot].tasks.push_back(
+            {m.utime * 1e-6, m.task, m.has_goal != 0, m.goal_x, m.goal_y, m.goal_theta});
+    } else if (topic.rfind("CMD_", 0) == 0) {
+      motionstack::controller_cmd_t m;
+      if ((ok = decode(ev, &m)))
+        d.robots[robot].cmds[topic.substr(4)].push_back(
+            {m.ref_utime * 1e-6, m.status, m.vx, m.vy, m.omega, m.pan_rate});
+    }
+    if (!ok) ++d.undecodable;
+  }
+  return d;
+}
+
+}  // namespace ms::tools

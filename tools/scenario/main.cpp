@@ -1,0 +1,464 @@
+// ms-scenario: runs a scenario file end to end on an isolated LCM URL (lcm-logger, the
+// robots' stacks through ms-launch, the simulator in lock-step), then computes the metrics
+// from the log's ground truth, writes report.json, draws the plots (ms-report) and checks
+// the scenario's expect: criteria. Exit 0 only when all of them hold.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <lcm/lcm-cpp.hpp>
+#include <map>
+#include <set>
+#include <thread>
+
+#include "child.h"
+#include "launch_file.h"
+#include "metrics.h"
+#include "motionstack/arbiter_status_t.hpp"
+#include "motionstack/node_status_t.hpp"
+#include "motionstack/ping_t.hpp"
+#include "motionstack/sim_status_t.hpp"
+#include "ms/cli.h"
+#include "ms/lcm_url.h"
+#include "ms/node.h"
+#include "scenario_file.h"
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+volatile sig_atomic_t g_interrupted = 0;
+void onSignal(int) {
+  g_interrupted = 1;
+}
+
+// Exit codes.
+constexpr int kPass = 0, kExpectFailed = 1, kBadInput = 2, kRunError = 3, kInterrupted = 130;
+
+struct Child {
+  std::string name;
+  pid_t pid = -1;
+  bool done = false;
+  int code = -1;
+};
+
+bool poll(Child& c) {
+  if (c.done || c.pid <= 0) return !c.done && c.pid > 0;
+  int st = 0;
+  if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
+    c.done = true;
+    c.code = ms::launch::exitCodeOf(st);
+    ms::launch::signalGroup(c.pid, SIGKILL);  // leftovers in its group
+    return false;
+  }
+  return true;
+}
+
+void stopChild(Child& c, int sig, double grace_s) {
+  if (!poll(c)) return;
+  ms::launch::signalGroup(c.pid, sig);
+  const auto end = Clock::now() + std::chrono::duration<double>(grace_s);
+  while (poll(c) && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  if (poll(c)) {
+    std::fprintf(stderr, "ms-scenario: %s did not stop within %.0f s: SIGKILL\n", c.name.c_str(),
+                 grace_s);
+    ms::launch::signalGroup(c.pid, SIGKILL);
+    int st;
+    waitpid(c.pid, &st, 0);
+    c.done = true;
+    c.code = ms::launch::exitCodeOf(st);
+  }
+}
+
+std::string findFile(const std::string& f, const std::string& scenario_dir) {
+  if (f.empty()) return "";
+  if (fs::path(f).is_absolute()) return f;
+  for (const std::string& base : {std::string("."), std::string(MS_SOURCE_DIR), scenario_dir}) {
+    const fs::path p = fs::path(base) / f;
+    if (fs::exists(p)) return fs::absolute(p).lexically_normal().string();
+  }
+  return "";
+}
+
+struct Progress {
+  double sim_t = 0;
+  std::map<std::string, std::string> active;  // robot -> controller
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scenario_file, out_dir, sim_cmd = "ms-sim";
+  double realtime = 0, startup_s = 30, wall_timeout_s = 0;
+  bool keep_going = false, no_plots = false;
+  ms::Cli cli("ms-scenario",
+              "Runs a scenario: lcm-logger -> OUT/log.lcm, each robot's stack through ms-launch,\n"
+              "then the simulator; writes OUT/report.json and the plots, checks expect:.\n"
+              "Exit 0 all criteria hold, 1 a criterion failed, 2 bad scenario/usage, 3 run\n"
+              "error (stack or simulator failed), 130 interrupted.");
+  cli.positional("SCENARIO.yaml", "scenario file", &scenario_file);
+  cli.option("--out", "DIR", "output directory (required)", &out_dir);
+  cli.option("--realtime", "FACTOR", "run the sim in real time x FACTOR instead of lock-step",
+             &realtime);
+  cli.flag("--keep-going", "keep running when a stack's launcher exits", &keep_going);
+  cli.option("--startup-timeout-s", "S", "wait this long for every module's NODE_STATUS (30)",
+             &startup_s);
+  cli.option("--wall-timeout-s", "S", "abort after this much wall time (default 60 + 20*duration)",
+             &wall_timeout_s);
+  cli.option("--sim", "EXE", "simulator executable (default ms-sim; tests use a stand-in)",
+             &sim_cmd);
+  cli.flag("--no-plots", "do not run ms-report", &no_plots);
+  cli.parse(argc, argv);
+  if (out_dir.empty()) {
+    std::fprintf(stderr, "ms-scenario: --out DIR is required\n%s", cli.usage().c_str());
+    return kBadInput;
+  }
+
+  // --- everything is checked before anything starts -----------------------------------
+  ms::tools::ScenarioSpec spec;
+  try {
+    spec = ms::tools::loadScenario(scenario_file);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ms-scenario: error: %s\nms-scenario: nothing started\n", e.what());
+    return kBadInput;
+  }
+  const std::string bin_dir = ms::launch::selfDir();
+  const std::string scen_abs = fs::absolute(scenario_file).string();
+  const std::string scen_dir = fs::path(scen_abs).parent_path().string();
+  const std::string sim_exe = ms::launch::resolveCommand(sim_cmd, bin_dir);
+  const std::string launch_exe = ms::launch::resolveCommand("ms-launch", bin_dir);
+  const std::string logger_exe = ms::launch::resolveCommand("lcm-logger", bin_dir);
+  const std::string report_exe = ms::launch::resolveCommand("ms-report", bin_dir);
+  auto missing = [&](const std::string& what, const std::string& fix) {
+    std::fprintf(stderr, "ms-scenario: error: %s not found (%s)\nms-scenario: nothing started\n",
+                 what.c_str(), fix.c_str());
+    return kBadInput;
+  };
+  if (sim_exe.empty())
+    return missing("simulator '" + sim_cmd + "'", "build it: cmake --build build --target ms-sim");
+  if (launch_exe.empty()) return missing("ms-launch", "build it");
+  if (logger_exe.empty()) return missing("lcm-logger", "apt-get install liblcm-bin");
+  std::map<std::string, int> expected_status;  // robot -> modules publishing NODE_STATUS
+  std::map<std::string, std::string> stacks;
+  for (const auto& r : spec.robots) {
+    if (r.stack.empty()) {
+      std::fprintf(stderr, "ms-scenario: error: %s: robot '%s' has no stack: launch file\n",
+                   scenario_file.c_str(), r.name.c_str());
+      return kBadInput;
+    }
+    const std::string stack = findFile(r.stack, scen_dir);
+    if (stack.empty()) {
+      std::fprintf(stderr,
+                   "ms-scenario: error: %s: robot '%s': stack launch file '%s' not found\n"
+                   "ms-scenario: nothing started\n",
+                   scenario_file.c_str(), r.name.c_str(), r.stack.c_str());
+      return kBadInput;
+    }
+    ms::launch::LoadOptions lo;
+    lo.bin_dir = bin_dir;
+    lo.set["robot"] = r.name;
+    for (const auto& [k, v] : r.stack_params) lo.set[k] = v;
+    try {
+      const auto ls = ms::launch::loadLaunchFile(stack, lo);
+      int n = 0;
+      for (const auto& p : ls.processes) n += p.status;
+      expected_status[r.name] = n;
+    } catch (const ms::launch::LaunchError& e) {
+      std::fprintf(stderr, "ms-scenario: error: robot '%s': %s\nms-scenario: nothing started\n",
+                   r.name.c_str(), e.what());
+      return kBadInput;
+    }
+    stacks[r.name] = stack;
+  }
+  if (wall_timeout_s <= 0)
+    wall_timeout_s = 60 + 20 * spec.duration_s / (realtime > 0 ? realtime : 1.0);
+
+  std::error_code ec;
+  fs::create_directories(out_dir + "/logs", ec);
+  if (ec) {
+    std::fprintf(stderr, "ms-scenario: error: cannot create %s: %s\n", out_dir.c_str(),
+                 ec.message().c_str());
+    return kBadInput;
+  }
+  out_dir = fs::absolute(out_dir).lexically_normal().string();
+  const std::string log_path = out_dir + "/log.lcm";
+  const std::string url = ms::isolatedUrl();
+  struct sigaction sa {};
+  sa.sa_handler = onSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  signal(SIGPIPE, SIG_IGN);
+
+  lcm::LCM lcm(url);
+  if (!lcm.good()) {
+    std::fprintf(stderr, "ms-scenario: error: cannot open LCM on %s (multicast route?)\n",
+                 url.c_str());
+    return kRunError;
+  }
+  std::printf("ms-scenario: %s on %s, output in %s\n", spec.name.c_str(), url.c_str(),
+              out_dir.c_str());
+  std::fflush(stdout);
+
+  std::vector<Child> stacks_run;
+  Child logger{"lcm-logger"}, sim{"ms-sim"};
+  auto spawn = [&](Child& c, const std::string& exe, const std::vector<std::string>& args,
+                   const std::string& logfile) {
+    ms::launch::SpawnOptions so;
+    so.exe = exe;
+    so.args = args;
+    so.env["LCM_DEFAULT_URL"] = url;
+    so.output_file = logfile;
+    std::string err;
+    c.pid = ms::launch::spawnChild(so, nullptr, &err);
+    if (c.pid < 0)
+      std::fprintf(stderr, "ms-scenario: error: %s: %s\n", c.name.c_str(), err.c_str());
+    return c.pid > 0;
+  };
+  auto stopAll = [&]() {
+    for (auto& s : stacks_run) stopChild(s, SIGTERM, 15);  // ms-launch escalates itself
+    stopChild(sim, SIGTERM, 5);
+    // The logger last, so that it records everything; SIGINT makes it flush and close.
+    stopChild(logger, SIGINT, 5);
+  };
+  int run_error = 0;
+  std::string run_error_text;
+  auto fail = [&](const std::string& why) {
+    if (!run_error) {
+      run_error = kRunError;
+      run_error_text = why;
+      std::fprintf(stderr, "\nms-scenario: error: %s\n", why.c_str());
+    }
+  };
+
+  // 1. The logger, and proof that it records (a probe message reaches the file).
+  fs::remove(log_path, ec);
+  if (!spawn(logger, logger_exe, {"-f", "--flush-interval=100", log_path},
+             out_dir + "/logs/lcm-logger.log"))
+    return kRunError;
+  {
+    const auto end = Clock::now() + std::chrono::seconds(10);
+    motionstack::ping_t probe{};
+    bool ok = false;
+    while (Clock::now() < end && !g_interrupted && poll(logger)) {
+      lcm.publish("MS_SCENARIO_PROBE", &probe);
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      if (fs::exists(log_path) && fs::file_size(log_path, ec) > 0) {
+        ok = true;
+        break;
+      }
+    }
+    if (!ok) fail("lcm-logger did not start recording (see " + out_dir + "/logs/lcm-logger.log)");
+  }
+
+  // 2. The stacks, then wait for every module's NODE_STATUS.
+  std::map<std::string, std::set<std::string>> seen;
+  struct StatusCtx {
+    std::map<std::string, std::set<std::string>>* seen;
+  } sctx{&seen};
+  for (const auto& r : spec.robots) {
+    lcm.subscribeFunction(
+        ms::channel(r.name, "NODE_STATUS"),
+        +[](const lcm::ReceiveBuffer* rb, const std::string& ch, StatusCtx* c) {
+          motionstack::node_status_t m;
+          try {
+            if (m.decode(rb->data, 0, rb->data_size) < 0) return;
+          } catch (...) {
+            return;
+          }
+          (*c->seen)[ch.substr(0, ch.find('.'))].insert(m.node);
+        },
+        &sctx);
+  }
+  if (!run_error) {
+    for (const auto& r : spec.robots) {
+      Child c{"ms-launch " + r.name};
+      std::vector<std::string> args = {stacks[r.name], "--set",     "robot=" + r.name,
+                                       "--quiet",      "--log-dir", out_dir + "/logs/" + r.name};
+      for (const auto& [k, v] : r.stack_params) args.insert(args.end(), {"--set", k + "=" + v});
+      if (!spawn(c, launch_exe, args, out_dir + "/logs/" + r.name + "-ms-launch.log")) {
+        fail("cannot start ms-launch for " + r.name);
+        break;
+      }
+      stacks_run.push_back(c);
+    }
+  }
+  if (!run_error) {
+    const auto end = Clock::now() + std::chrono::duration<double>(startup_s);
+    while (!g_interrupted) {
+      lcm.handleTimeout(50);
+      bool all = true;
+      for (const auto& [robot, n] : expected_status)
+        all = all && static_cast<int>(seen[robot].size()) >= n;
+      if (all) break;
+      for (auto& s : stacks_run)
+        if (!poll(s) && !keep_going)
+          fail(s.name + " exited with code " + std::to_string(s.code) + " during start-up (see " +
+               out_dir + "/logs/)");
+      if (run_error) break;
+      if (Clock::now() > end) {
+        std::string what;
+        for (const auto& [robot, n] : expected_status)
+          if (static_cast<int>(seen[robot].size()) < n) {
+            std::string names;
+            for (const auto& x : seen[robot]) names += (names.empty() ? "" : ", ") + x;
+            what += robot + ": " + std::to_string(seen[robot].size()) + " of " + std::to_string(n) +
+                    " modules reported NODE_STATUS (" + (names.empty() ? "none" : names) + "); ";
+          }
+        fail("stacks not ready after " + std::to_string(static_cast<int>(startup_s)) +
+             " s: " + what);
+        break;
+      }
+    }
+  }
+
+  // 3. The simulator; progress until it ends.
+  Progress prog;
+  lcm.subscribeFunction(
+      "SIM_STATUS",
+      +[](const lcm::ReceiveBuffer* rb, const std::string&, Progress* p) {
+        motionstack::sim_status_t m;
+        try {
+          if (m.decode(rb->data, 0, rb->data_size) >= 0) p->sim_t = m.sim_time;
+        } catch (...) {
+        }
+      },
+      &prog);
+  for (const auto& r : spec.robots)
+    lcm.subscribeFunction(
+        ms::channel(r.name, "ARBITER_STATUS"),
+        +[](const lcm::ReceiveBuffer* rb, const std::string& ch, Progress* p) {
+          motionstack::arbiter_status_t m;
+          try {
+            if (m.decode(rb->data, 0, rb->data_size) >= 0)
+              p->active[ch.substr(0, ch.find('.'))] = m.active.empty() ? "none" : m.active;
+          } catch (...) {
+          }
+        },
+        &prog);
+  const bool tty = isatty(1);
+  const auto t_sim0 = Clock::now();
+  double wall_s = 0;
+  if (!run_error && !g_interrupted) {
+    std::vector<std::string> args = {scen_abs};
+    if (realtime > 0)
+      args.insert(args.end(), {"--realtime", std::to_string(realtime)});
+    else
+      args.push_back("--lockstep");
+    if (!spawn(sim, sim_exe, args, out_dir + "/logs/ms-sim.log"))
+      fail("cannot start the simulator");
+    auto last_print = Clock::now() - std::chrono::hours(1);
+    while (!run_error && !g_interrupted && poll(sim)) {
+      lcm.handleTimeout(50);
+      for (auto& s : stacks_run)
+        if (!poll(s) && !keep_going)
+          fail(s.name + " exited with code " + std::to_string(s.code) + " (see " + out_dir +
+               "/logs/)");
+      if (!poll(logger)) fail("lcm-logger died");
+      const double wall = std::chrono::duration<double>(Clock::now() - t_sim0).count();
+      if (wall > wall_timeout_s)
+        fail("wall-clock timeout after " + std::to_string(static_cast<int>(wall)) + " s");
+      const double since = std::chrono::duration<double>(Clock::now() - last_print).count();
+      if ((tty && since >= 0.2) || (!tty && since >= 5.0)) {
+        last_print = Clock::now();
+        char line[512];
+        int n = std::snprintf(line, sizeof line, "sim %6.2f / %.1f s  x%.2f real time", prog.sim_t,
+                              spec.duration_s, wall > 0 ? prog.sim_t / wall : 0.0);
+        for (const auto& r : spec.robots) {
+          auto it = prog.active.find(r.name);
+          n += std::snprintf(line + n, sizeof line - n, "  %s: %s", r.name.c_str(),
+                             it == prog.active.end() ? "-" : it->second.c_str());
+          if (n >= static_cast<int>(sizeof line)) break;
+        }
+        if (tty)
+          std::printf("\r%-100s", line);
+        else
+          std::printf("%s\n", line);
+        std::fflush(stdout);
+      }
+    }
+    wall_s = std::chrono::duration<double>(Clock::now() - t_sim0).count();
+    if (tty) std::printf("\n");
+    if (sim.done && sim.code != 0)
+      fail("the simulator exited with code " + std::to_string(sim.code) + " (see " + out_dir +
+           "/logs/ms-sim.log)");
+  }
+
+  // 4. Stop everything (the logger last), then the report from the log.
+  stopAll();
+  if (g_interrupted) {
+    std::fprintf(stderr, "ms-scenario: interrupted; everything stopped\n");
+    return kInterrupted;
+  }
+  if (!fs::exists(log_path)) {
+    std::fprintf(stderr, "ms-scenario: error: no log written\n");
+    return kRunError;
+  }
+  ms::tools::Report report;
+  try {
+    const auto log = ms::tools::readLog(log_path);
+    report = ms::tools::computeReport(log, &spec, wall_s > 0 ? wall_s : -1);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ms-scenario: error: %s\n", e.what());
+    return kRunError;
+  }
+  std::map<std::string, std::string> extra = {{"log", log_path},
+                                              {"scenario_file", scen_abs},
+                                              {"mode", realtime > 0 ? "realtime" : "lockstep"}};
+  if (run_error) {
+    report.metrics["outcome"].str = "error";
+    report.metrics["outcome"].num.reset();
+    extra["error"] = run_error_text;
+    report.pass = false;
+  }
+  extra["sim_exit_code"] = std::to_string(sim.code);
+  { std::ofstream(out_dir + "/report.json") << ms::tools::reportJson(report, extra); }
+  if (!no_plots && !report_exe.empty()) {
+    Child rep{"ms-report"};
+    if (spawn(rep, report_exe, {log_path, "--out", out_dir, "--scenario", scen_abs},
+              out_dir + "/logs/ms-report.log")) {
+      int st;
+      waitpid(rep.pid, &st, 0);
+      if (ms::launch::exitCodeOf(st) != 0)
+        std::fprintf(stderr, "ms-scenario: warning: ms-report failed (see %s/logs/ms-report.log)\n",
+                     out_dir.c_str());
+    }
+  }
+
+  std::printf("ms-scenario: %s: outcome %s, sim %.2f s in %.2f s wall\n", spec.name.c_str(),
+              report.metrics["outcome"].str ? report.metrics["outcome"].str->c_str() : "?",
+              report.metrics["sim_time_s"].num.value_or(0), wall_s);
+  for (const auto& name : ms::tools::metricNames()) {
+    const auto& v = report.metrics[name];
+    if (v.str)
+      std::printf("  %-26s %s\n", name.c_str(), v.str->c_str());
+    else if (v.num)
+      std::printf("  %-26s %.4g\n", name.c_str(), *v.num);
+  }
+  int failed = 0;
+  for (const auto& c : report.checks) {
+    std::printf("  expect %-19s %s%s%s\n", c.metric.c_str(), c.pass ? "PASS" : "FAIL",
+                c.why.empty() ? "" : ": ", c.why.c_str());
+    failed += !c.pass;
+  }
+  std::printf("ms-scenario: report %s/report.json, log %s, plots %s/*.png\n", out_dir.c_str(),
+              log_path.c_str(), out_dir.c_str());
+  if (run_error) return kRunError;
+  if (failed) {
+    std::string names;
+    for (const auto& c : report.checks)
+      if (!c.pass) names += (names.empty() ? "" : ", ") + c.why;
+    std::fprintf(stderr, "ms-scenario: FAILED: %s\n", names.c_str());
+    return kExpectFailed;
+  }
+  std::printf("ms-scenario: PASSED (%zu criteria)\n", report.checks.size());
+  return kPass;
+}

@@ -1,0 +1,507 @@
+#include "metrics.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <set>
+#include <sstream>
+
+#include "ms/capture.h"
+#include "ms/geometry.h"
+
+namespace ms::tools {
+
+double distanceToShape(const Vec2& p, const Shape2& s) {
+  if (s.isBox()) {
+    const Vec2 q = rot2(-s.yaw) * (p - s.c);
+    const double dx = std::max(std::abs(q.x()) - s.lx / 2, 0.0);
+    const double dy = std::max(std::abs(q.y()) - s.ly / 2, 0.0);
+    return std::hypot(dx, dy);
+  }
+  return std::max(0.0, (p - s.c).norm() - s.r);
+}
+
+namespace {
+
+std::vector<Vec2> convexHull(std::vector<Vec2> pts) {
+  std::sort(pts.begin(), pts.end(), [](const Vec2& a, const Vec2& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (pts.size() < 3) return pts;
+  std::vector<Vec2> h(2 * pts.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < pts.size(); ++i) {  // lower hull
+    while (k >= 2 && cross2(h[k - 1] - h[k - 2], pts[i] - h[k - 2]) <= 0) --k;
+    h[k++] = pts[i];
+  }
+  for (std::size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {  // upper hull
+    while (k >= t && cross2(h[k - 1] - h[k - 2], pts[i - 1] - h[k - 2]) <= 0) --k;
+    h[k++] = pts[i - 1];
+  }
+  h.resize(k - 1);
+  return h;  // CCW
+}
+
+std::vector<Vec2> circumscribedGon(const Vec2& c, double r, int n) {
+  std::vector<Vec2> v;
+  if (r <= 0) {
+    v.push_back(c);
+    return v;
+  }
+  const double R = r / std::cos(kPi / n);
+  for (int k = 0; k < n; ++k) {
+    const double a = (k + 0.5) * 2.0 * kPi / n;
+    v.push_back(c + R * Vec2(std::cos(a), std::sin(a)));
+  }
+  return v;
+}
+
+bool insidePolygon(const Vec2& p, const std::vector<Vec2>& poly) {
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Vec2& a = poly[i];
+    const Vec2& b = poly[(i + 1) % poly.size()];
+    if (cross2(b - a, p - a) <= 1e-12) return false;
+  }
+  return poly.size() >= 3;
+}
+
+}  // namespace
+
+std::vector<Vec2> inflatedPolygon(const Shape2& s, double inflate, int segments) {
+  if (!s.isBox()) return convexHull(circumscribedGon(s.c, s.r + inflate, segments));
+  std::vector<Vec2> pts;
+  const Eigen::Matrix2d R = rot2(s.yaw);
+  for (int sx : {-1, 1})
+    for (int sy : {-1, 1}) {
+      const Vec2 corner = s.c + R * Vec2(sx * s.lx / 2, sy * s.ly / 2);
+      for (const auto& v : circumscribedGon(corner, inflate, segments)) pts.push_back(v);
+    }
+  return convexHull(pts);
+}
+
+bool segmentCrossesInterior(const Vec2& a, const Vec2& b, const std::vector<Vec2>& poly) {
+  if (poly.size() < 3) return false;
+  // Cyrus-Beck clipping against the open polygon shrunk by eps: the segment crosses the
+  // interior iff the parameter interval where it is strictly inside is non-empty.
+  const double eps = 1e-9;
+  double lo = 0.0, hi = 1.0;
+  const Vec2 d = b - a;
+  for (std::size_t i = 0; i < poly.size(); ++i) {
+    const Vec2& v = poly[i];
+    const Vec2 e = poly[(i + 1) % poly.size()] - v;
+    const double len = e.norm();
+    if (len < 1e-15) continue;
+    const Vec2 n(e.y() / len, -e.x() / len);  // outward for CCW
+    const double num = n.dot(a - v), den = n.dot(d);
+    if (std::abs(den) < 1e-15) {
+      if (num >= -eps) return false;
+      continue;
+    }
+    const double t = (-eps - num) / den;
+    if (den > 0)
+      hi = std::min(hi, t);
+    else
+      lo = std::max(lo, t);
+    if (hi - lo <= 1e-12) return false;
+  }
+  return hi - lo > 1e-12;
+}
+
+std::optional<double> shortestPath(const Vec2& start, const Vec2& goal,
+                                   const std::vector<Shape2>& obstacles, double inflate) {
+  std::vector<std::vector<Vec2>> polys;
+  for (const auto& o : obstacles) {
+    auto p = inflatedPolygon(o, inflate);
+    if (p.size() < 3) continue;
+    if (insidePolygon(start, p) || insidePolygon(goal, p)) continue;
+    polys.push_back(p);
+  }
+  std::vector<Vec2> nodes = {start, goal};
+  for (const auto& p : polys)
+    for (const auto& v : p) {
+      bool free = true;
+      for (const auto& q : polys) free = free && !insidePolygon(v, q);
+      if (free) nodes.push_back(v);
+    }
+  const std::size_t n = nodes.size();
+  auto visible = [&](std::size_t i, std::size_t j) {
+    for (const auto& p : polys)
+      if (segmentCrossesInterior(nodes[i], nodes[j], p)) return false;
+    return true;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> dist(n, inf);
+  std::vector<bool> done(n, false);
+  dist[0] = 0;
+  for (std::size_t it = 0; it < n; ++it) {
+    std::size_t u = n;
+    for (std::size_t i = 0; i < n; ++i)
+      if (!done[i] && dist[i] < inf && (u == n || dist[i] < dist[u])) u = i;
+    if (u == n) break;
+    if (u == 1) return dist[1];
+    done[u] = true;
+    for (std::size_t v = 0; v < n; ++v) {
+      if (done[v]) continue;
+      const double w = (nodes[v] - nodes[u]).norm();
+      if (dist[u] + w < dist[v] && visible(u, v)) dist[v] = dist[u] + w;
+    }
+  }
+  return std::nullopt;
+}
+
+double pathLength(const std::vector<BodySample>& s) {
+  double L = 0;
+  for (std::size_t i = 1; i < s.size(); ++i)
+    L += std::hypot(s[i].x - s[i - 1].x, s[i].y - s[i - 1].y);
+  return L;
+}
+
+namespace {
+
+MetricValue num(double v) {
+  MetricValue m;
+  m.num = v;
+  return m;
+}
+MetricValue str(const std::string& s) {
+  MetricValue m;
+  m.str = s;
+  return m;
+}
+
+struct ObstacleTrack {
+  std::string name;
+  Shape2 geom;  // size and shape; position/yaw taken per tick from the body
+  bool moving = false;
+  bool from_spec = false;
+};
+
+std::vector<ObstacleTrack> obstacleTracks(const LogData& log, const ScenarioSpec* spec) {
+  std::vector<ObstacleTrack> out;
+  std::vector<std::string> names;
+  for (const auto& n : log.order)
+    if (log.kind.at(n) == "obstacle") names.push_back(n);
+  const bool match = spec && spec->obstacles.size() == names.size();
+  for (std::size_t k = 0; k < names.size(); ++k) {
+    ObstacleTrack t;
+    t.name = names[k];
+    const auto& b = log.bodies.at(names[k]);
+    if (match) {
+      const auto& g = spec->obstacles[k];
+      t.from_spec = true;
+      t.moving = g.moving;
+      if (g.shape == "box") {
+        t.geom.lx = g.lx;
+        t.geom.ly = g.ly;
+      } else {
+        t.geom.r = g.r;
+      }
+    } else {
+      t.geom.r = b.empty() ? 0 : b.front().radius;
+      t.moving =
+          !b.empty() && std::hypot(b.back().x - b.front().x, b.back().y - b.front().y) > 1e-6;
+    }
+    out.push_back(t);
+  }
+  return out;
+}
+
+Shape2 shapeAt(const ObstacleTrack& t, const BodySample& b) {
+  Shape2 s = t.geom;
+  s.c = Vec2(b.x, b.y);
+  s.yaw = b.theta;
+  return s;
+}
+
+}  // namespace
+
+Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_time_s) {
+  Report r;
+  r.scenario = spec ? spec->name : log.scenario;
+  if (r.scenario.empty()) r.scenario = log.scenario;
+  std::vector<std::string> robots;
+  if (spec)
+    for (const auto& rs : spec->robots)
+      if (log.bodies.count(rs.name)) robots.push_back(rs.name);
+  for (const auto& n : log.order)
+    if (log.kind.at(n) == "robot" && std::find(robots.begin(), robots.end(), n) == robots.end())
+      robots.push_back(n);
+  std::string ball;
+  for (const auto& n : log.order)
+    if (log.kind.at(n) == "ball") ball = n;
+  const auto tracks = obstacleTracks(log, spec);
+  const std::size_t nt = log.sim_t.size();
+  const double tol = spec ? spec->end_tol_m : 0.05;
+
+  int total_collisions = 0;
+  for (const auto& name : robots) {
+    RobotMetrics rm;
+    rm.robot = name;
+    const auto& truth = log.bodies.at(name);
+    const RobotSpec* rs = nullptr;
+    if (spec)
+      for (const auto& x : spec->robots)
+        if (x.name == name) rs = &x;
+    rm.m["path_length_m"] = num(pathLength(truth));
+
+    // Goal: the last task with a goal actually sent (log), else the scenario's.
+    bool has_goal = false;
+    double gx = 0, gy = 0, gth = 0;
+    auto rl = log.robots.find(name);
+    if (rl != log.robots.end())
+      for (const auto& t : rl->second.tasks)
+        if (t.has_goal) has_goal = true, gx = t.gx, gy = t.gy, gth = t.gtheta;
+    if (!has_goal && rs && rs->has_goal)
+      has_goal = true, gx = rs->gx, gy = rs->gy, gth = rs->gtheta;
+    if (has_goal && !truth.empty()) {
+      const auto& f = truth.back();
+      rm.m["final_position_error_m"] = num(std::hypot(f.x - gx, f.y - gy));
+      rm.m["final_heading_error_rad"] = num(std::abs(wrapAngle(f.theta - gth)));
+      for (const auto& s : truth)
+        if (std::hypot(s.x - gx, s.y - gy) <= tol) {
+          rm.m["time_to_goal_s"] = num(s.t);
+          break;
+        }
+      double inflate = truth.front().radius;
+      if (rs && rs->d_safe > 0) inflate = rs->d_safe;
+      if (spec && spec->safety_radius_m >= 0) inflate = spec->safety_radius_m;
+      std::vector<Shape2> statics;
+      for (const auto& t : tracks)
+        if (!t.moving) statics.push_back(shapeAt(t, log.bodies.at(t.name).front()));
+      if (auto sp =
+              shortestPath(Vec2(truth.front().x, truth.front().y), Vec2(gx, gy), statics, inflate))
+        rm.m["shortest_path_m"] = num(*sp);
+    }
+
+    // Clearance and collisions, tick by tick, against obstacles and other robots.
+    double min_clear = std::numeric_limits<double>::infinity();
+    int collisions = 0;
+    std::set<std::string> touching;  // others in collision at the previous tick
+    for (std::size_t i = 0; i < nt && i < truth.size(); ++i) {
+      const Vec2 p(truth[i].x, truth[i].y);
+      const double rr = truth[i].radius;
+      std::set<std::string> now;
+      for (const auto& t : tracks) {
+        const auto& b = log.bodies.at(t.name);
+        if (i >= b.size()) continue;
+        const double c = distanceToShape(p, shapeAt(t, b[i])) - rr;
+        min_clear = std::min(min_clear, c);
+        if (c < kCollisionClearanceM) now.insert(t.name);
+      }
+      for (const auto& other : robots) {
+        if (other == name) continue;
+        const auto& b = log.bodies.at(other);
+        if (i >= b.size()) continue;
+        const double c = std::hypot(b[i].x - p.x(), b[i].y - p.y()) - rr - b[i].radius;
+        min_clear = std::min(min_clear, c);
+        if (c < kCollisionClearanceM) now.insert(other);
+      }
+      if (i < log.contacts.size())
+        for (const auto& c : log.contacts[i]) {
+          std::string other;
+          if (c.a == name) other = c.b;
+          if (c.b == name) other = c.a;
+          if (other.empty()) continue;
+          auto k = log.kind.find(other);
+          if (k == log.kind.end()) continue;
+          if (k->second == "obstacle" || k->second == "wall" || k->second == "robot")
+            now.insert(other);
+        }
+      for (const auto& o : now)
+        if (!touching.count(o)) ++collisions;
+      touching = now;
+    }
+    rm.m["collisions"] = num(collisions);
+    total_collisions += collisions;
+    if (std::isfinite(min_clear)) rm.m["min_clearance_m"] = num(min_clear);
+
+    // Ball: interception (ms::ballCaptured) and losses after the first capture.
+    if (!ball.empty()) {
+      const auto& bs = log.bodies.at(ball);
+      bool captured = false, held = false;
+      int lost = 0;
+      for (std::size_t i = 0; i < truth.size() && i < bs.size(); ++i) {
+        const Vec2 p(truth[i].x, truth[i].y), v(truth[i].vx, truth[i].vy);
+        const Vec2 bp(bs[i].x, bs[i].y), bv(bs[i].vx, bs[i].vy);
+        const double reach = truth[i].radius + bs[i].radius + kCaptureMarginM;
+        if (!captured && ballCaptured(p, v, truth[i].radius, bp, bv, bs[i].radius)) {
+          captured = held = true;
+          rm.m["intercept_time_s"] = num(truth[i].t);
+          continue;
+        }
+        if (!captured) continue;
+        const double d = (bp - p).norm();
+        if (held && d > reach + 0.1) {
+          held = false;
+          ++lost;
+        } else if (!held && d <= reach) {
+          held = true;
+        }
+      }
+      rm.m["ball_lost"] = num(lost);
+    }
+
+    if (rl != log.robots.end() && !rl->second.features.empty()) {
+      const auto& fs = rl->second.features;
+      double min_d = std::numeric_limits<double>::infinity();
+      int visible = 0;
+      for (const auto& f : fs) {
+        visible += f.target_visible;
+        if (f.occluder_present) min_d = std::min(min_d, f.D_occ);
+      }
+      if (std::isfinite(min_d)) rm.m["min_d_occ_px"] = num(min_d);
+      rm.m["target_visible_fraction"] = num(static_cast<double>(visible) / fs.size());
+    }
+    r.robots.push_back(rm);
+  }
+
+  // Global metrics, then the primary robot's.
+  const double sim_time = nt ? log.sim_t.back() : 0.0;
+  const double wall = wall_time_s >= 0 ? wall_time_s : log.wallTimeS();
+  r.metrics["sim_time_s"] = num(sim_time);
+  r.metrics["wall_time_s"] = num(wall);
+  if (wall > 0) r.metrics["realtime_factor"] = num(sim_time / wall);
+  r.metrics["missed_deadlines"] = num(log.missed_deadlines);
+  std::string primary = spec ? spec->end_robot : "";
+  if (std::find(robots.begin(), robots.end(), primary) == robots.end())
+    primary = robots.empty() ? "" : robots.front();
+  for (const auto& rm : r.robots)
+    if (rm.robot == primary)
+      for (const auto& [k, v] : rm.m) r.metrics[k] = v;
+  r.metrics["collisions"] = num(total_collisions);
+
+  std::string outcome = "completed";
+  const std::string end = spec ? spec->end_type : "duration";
+  if (nt == 0) {
+    outcome = "no_data";
+  } else if (end == "at_goal") {
+    const auto& e = r.metrics["final_position_error_m"];
+    outcome = e.num && *e.num <= tol ? "success" : "timeout";
+  } else if (end == "ball_captured") {
+    outcome = r.metrics["intercept_time_s"].num ? "success" : "timeout";
+  }
+  r.metrics["outcome"] = str(outcome);
+  if (spec) evaluateExpect(*spec, &r);
+  return r;
+}
+
+void evaluateExpect(const ScenarioSpec& spec, Report* r) {
+  r->checks.clear();
+  r->pass = true;
+  for (const auto& [metric, crit] : spec.expect) {
+    Report::Check c;
+    c.metric = metric;
+    c.crit = crit;
+    auto it = r->metrics.find(metric);
+    if (it != r->metrics.end()) c.value = it->second;
+    char buf[256];
+    c.pass = true;
+    if (!c.value.present()) {
+      c.pass = false;
+      c.why = metric + " not available for this run";
+    } else if (crit.equals) {
+      const std::string v = c.value.str ? *c.value.str : std::to_string(*c.value.num);
+      c.pass = v == *crit.equals;
+      if (!c.pass) c.why = metric + " = " + v + " (expected " + *crit.equals + ")";
+    }
+    if (c.pass && (crit.min || crit.max)) {
+      if (!c.value.num) {
+        c.pass = false;
+        c.why = metric + " is not a number";
+      } else if (crit.min && !(*c.value.num >= *crit.min)) {
+        c.pass = false;
+        std::snprintf(buf, sizeof buf, "%s = %.6g < min %.6g", metric.c_str(), *c.value.num,
+                      *crit.min);
+        c.why = buf;
+      } else if (crit.max && !(*c.value.num <= *crit.max)) {
+        c.pass = false;
+        std::snprintf(buf, sizeof buf, "%s = %.6g > max %.6g", metric.c_str(), *c.value.num,
+                      *crit.max);
+        c.why = buf;
+      }
+    }
+    r->pass = r->pass && c.pass;
+    r->checks.push_back(c);
+  }
+}
+
+namespace {
+
+std::string jsonStr(const std::string& s) {
+  std::string o = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\')
+      o += '\\', o += c;
+    else if (c == '\n')
+      o += "\\n";
+    else if (static_cast<unsigned char>(c) < 0x20) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", c);
+      o += b;
+    } else
+      o += c;
+  }
+  return o + "\"";
+}
+
+std::string jsonNum(double v) {
+  if (!std::isfinite(v)) return "null";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.10g", v);
+  return b;
+}
+
+std::string jsonVal(const MetricValue& v) {
+  if (v.str) return jsonStr(*v.str);
+  if (v.num) return jsonNum(*v.num);
+  return "null";
+}
+
+std::string metricsObject(const MetricMap& m, const std::string& indent, bool all_names) {
+  std::ostringstream s;
+  s << "{";
+  bool first = true;
+  std::vector<std::string> keys;
+  if (all_names) keys = metricNames();
+  for (const auto& [k, v] : m)
+    if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
+  for (const auto& k : keys) {
+    auto it = m.find(k);
+    s << (first ? "\n" : ",\n") << indent << "  " << jsonStr(k) << ": "
+      << (it == m.end() ? "null" : jsonVal(it->second));
+    first = false;
+  }
+  s << "\n" << indent << "}";
+  return s.str();
+}
+
+}  // namespace
+
+std::string reportJson(const Report& r, const std::map<std::string, std::string>& extra) {
+  std::ostringstream s;
+  s << "{\n  \"scenario\": " << jsonStr(r.scenario)
+    << ",\n  \"pass\": " << (r.pass ? "true" : "false") << ",\n";
+  for (const auto& [k, v] : extra) s << "  " << jsonStr(k) << ": " << jsonStr(v) << ",\n";
+  s << "  \"metrics\": " << metricsObject(r.metrics, "  ", true) << ",\n";
+  s << "  \"robots\": {";
+  for (std::size_t i = 0; i < r.robots.size(); ++i)
+    s << (i ? ",\n    " : "\n    ") << jsonStr(r.robots[i].robot) << ": "
+      << metricsObject(r.robots[i].m, "    ", false);
+  s << (r.robots.empty() ? "},\n" : "\n  },\n");
+  s << "  \"expect\": [";
+  for (std::size_t i = 0; i < r.checks.size(); ++i) {
+    const auto& c = r.checks[i];
+    s << (i ? ",\n    " : "\n    ") << "{\"metric\": " << jsonStr(c.metric);
+    if (c.crit.min) s << ", \"min\": " << jsonNum(*c.crit.min);
+    if (c.crit.max) s << ", \"max\": " << jsonNum(*c.crit.max);
+    if (c.crit.equals) s << ", \"equals\": " << jsonStr(*c.crit.equals);
+    s << ", \"value\": " << jsonVal(c.value) << ", \"pass\": " << (c.pass ? "true" : "false");
+    if (!c.why.empty()) s << ", \"why\": " << jsonStr(c.why);
+    s << "}";
+  }
+  s << (r.checks.empty() ? "]\n" : "\n  ]\n") << "}\n";
+  return s.str();
+}
+
+}  // namespace ms::tools

@@ -1,0 +1,89 @@
+// Scenario metrics (DESIGN section 7 names) computed from ground truth in a log, as pure
+// functions on LogData / plain geometry so they can be unit-tested on synthetic data.
+#pragma once
+
+#include <Eigen/Dense>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "log_data.h"
+#include "scenario_file.h"
+
+namespace ms::tools {
+
+using Vec2 = Eigen::Vector2d;
+
+/// A static obstacle in the plane: a circle (r > 0) or an oriented box (lx, ly > 0).
+struct Shape2 {
+  Vec2 c{0, 0};
+  double yaw = 0;
+  double r = 0;
+  double lx = 0, ly = 0;
+  bool isBox() const { return lx > 0 && ly > 0; }
+};
+
+/// Distance from p to the shape (0 inside).
+double distanceToShape(const Vec2& p, const Shape2& s);
+
+/// A convex polygon (CCW) enclosing the shape inflated by `inflate` (circles and corner
+/// arcs are circumscribed by `segments`-gons, so the polygon contains the exact inflated
+/// shape and its perimeter exceeds it by at most 1/cos(pi/segments) - 1).
+std::vector<Vec2> inflatedPolygon(const Shape2& s, double inflate, int segments = 32);
+
+/// True when segment [a, b] passes through the interior of convex CCW polygon `poly`
+/// (touching the boundary or running along an edge does not count).
+bool segmentCrossesInterior(const Vec2& a, const Vec2& b, const std::vector<Vec2>& poly);
+
+/// Shortest collision-free path length from start to goal around the obstacles inflated
+/// by `inflate`, on the visibility graph of the inflated polygons' vertices (Dijkstra).
+/// Obstacles whose inflated polygon contains the start or the goal are ignored (they
+/// could not be left or reached otherwise). Returns nullopt when the goal is unreachable.
+std::optional<double> shortestPath(const Vec2& start, const Vec2& goal,
+                                   const std::vector<Shape2>& obstacles, double inflate);
+
+/// Length of a polyline.
+double pathLength(const std::vector<BodySample>& s);
+
+/// One metric value: a number, a string (outcome) or absent (not applicable).
+struct MetricValue {
+  std::optional<double> num;
+  std::optional<std::string> str;
+  bool present() const { return num.has_value() || str.has_value(); }
+};
+using MetricMap = std::map<std::string, MetricValue>;
+
+struct RobotMetrics {
+  std::string robot;
+  MetricMap m;
+};
+
+struct Report {
+  std::string scenario;
+  MetricMap metrics;                 // the primary robot's metrics plus global ones
+  std::vector<RobotMetrics> robots;  // per robot
+  struct Check {
+    std::string metric;
+    Criterion crit;
+    MetricValue value;
+    bool pass = false;
+    std::string why;
+  };
+  std::vector<Check> checks;
+  bool pass = true;
+};
+
+/// Computes every metric from the log's ground truth. `spec` (may be null) supplies goals,
+/// obstacle geometry, end condition and safety radius; without it the log's TASK goals and
+/// obstacle bounding circles are used. Wall time comes from the log's timestamps unless
+/// wall_time_s >= 0 is given (the runner's own measurement).
+Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_time_s = -1);
+
+/// Evaluates spec.expect against report.metrics (fills checks and pass).
+void evaluateExpect(const ScenarioSpec& spec, Report* r);
+
+/// report.json text.
+std::string reportJson(const Report& r, const std::map<std::string, std::string>& extra = {});
+
+}  // namespace ms::tools

@@ -1,0 +1,55 @@
+// The parts of a scenario file (docs/CONTRACTS.md "Scenario files") the tools need: robots
+// and their stacks, goals, static obstacle geometry, the end condition, metric settings
+// and expect criteria. The simulator reads the rest.
+#pragma once
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ms::tools {
+
+struct ObstacleGeom {
+  std::string shape;  // cylinder | box | sphere
+  double x = 0, y = 0, yaw = 0;
+  double r = 0;           // cylinder / sphere radius
+  double lx = 0, ly = 0;  // box sides
+  bool moving = false;    // has a path: excluded from shortest_path_m
+};
+
+struct RobotSpec {
+  std::string name, model, stack;
+  std::map<std::string, std::string> stack_params;  // process name -> params file
+  double x = 0, y = 0, theta = 0;
+  std::string task;
+  bool has_goal = false;
+  double gx = 0, gy = 0, gtheta = 0;
+  double d_safe = -1;  // task params d_safe when given
+};
+
+struct Criterion {
+  std::optional<double> min, max;
+  std::optional<std::string> equals;  // for outcome
+};
+
+struct ScenarioSpec {
+  std::string file, name;
+  double duration_s = 0;
+  std::vector<RobotSpec> robots;
+  std::vector<ObstacleGeom> obstacles;
+  bool has_field = false;
+  double fx_min = 0, fx_max = 0, fy_min = 0, fy_max = 0;
+  std::string end_type = "duration", end_robot;
+  double end_tol_m = 0.05;
+  double safety_radius_m = -1;  // metrics.safety_radius_m (-1 = not given)
+  std::vector<std::pair<std::string, Criterion>> expect;  // in file order
+};
+
+/// Loads a scenario; throws std::runtime_error "FILE:LINE: ..." on anything broken.
+ScenarioSpec loadScenario(const std::string& file);
+
+/// The metric names of DESIGN section 7 (the report contract).
+const std::vector<std::string>& metricNames();
+
+}  // namespace ms::tools
