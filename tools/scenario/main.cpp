@@ -96,7 +96,7 @@ struct Progress {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scenario_file, out_dir, sim_cmd = "ms-sim";
+  std::string scenario_file, out_dir, sim_cmd = "ms-sim", logger_cmd = "ms-logger";
   double realtime = 0, startup_s = 30, wall_timeout_s = 0;
   bool keep_going = false, no_plots = false;
   ms::Cli cli("ms-scenario",
@@ -116,6 +116,8 @@ int main(int argc, char** argv) {
   cli.option("--sim", "EXE", "simulator executable (default ms-sim; tests use a stand-in)",
              &sim_cmd);
   cli.flag("--no-plots", "do not run ms-report", &no_plots);
+  cli.option("--logger", "EXE", "ms-logger (default) or lcm-logger (drops under load)",
+             &logger_cmd);
   cli.parse(argc, argv);
   if (out_dir.empty()) {
     std::fprintf(stderr, "ms-scenario: --out DIR is required\n%s", cli.usage().c_str());
@@ -135,7 +137,7 @@ int main(int argc, char** argv) {
   const std::string scen_dir = fs::path(scen_abs).parent_path().string();
   const std::string sim_exe = ms::launch::resolveCommand(sim_cmd, bin_dir);
   const std::string launch_exe = ms::launch::resolveCommand("ms-launch", bin_dir);
-  const std::string logger_exe = ms::launch::resolveCommand("lcm-logger", bin_dir);
+  const std::string logger_exe = ms::launch::resolveCommand(logger_cmd, bin_dir);
   const std::string report_exe = ms::launch::resolveCommand("ms-report", bin_dir);
   auto missing = [&](const std::string& what, const std::string& fix) {
     std::fprintf(stderr, "ms-scenario: error: %s not found (%s)\nms-scenario: nothing started\n",
@@ -145,7 +147,8 @@ int main(int argc, char** argv) {
   if (sim_exe.empty())
     return missing("simulator '" + sim_cmd + "'", "build it: cmake --build build --target ms-sim");
   if (launch_exe.empty()) return missing("ms-launch", "build it");
-  if (logger_exe.empty()) return missing("lcm-logger", "apt-get install liblcm-bin");
+  if (logger_exe.empty())
+    return missing(logger_cmd, "build ms-logger, or apt-get install liblcm-bin for lcm-logger");
   std::map<std::string, int> expected_status;  // robot -> modules publishing NODE_STATUS
   std::map<std::string, std::string> stacks;
   for (const auto& r : spec.robots) {
@@ -209,7 +212,7 @@ int main(int argc, char** argv) {
   std::fflush(stdout);
 
   std::vector<Child> stacks_run;
-  Child logger{"lcm-logger"}, sim{"ms-sim"};
+  Child logger{logger_cmd}, sim{"ms-sim"};
   auto spawn = [&](Child& c, const std::string& exe, const std::vector<std::string>& args,
                    const std::string& logfile) {
     ms::launch::SpawnOptions so;
@@ -219,6 +222,8 @@ int main(int argc, char** argv) {
     so.output_file = logfile;
     std::string err;
     c.pid = ms::launch::spawnChild(so, nullptr, &err);
+    if (c.pid > 0)
+      std::ofstream(out_dir + "/logs/pids.txt", std::ios::app) << c.name << " " << c.pid << "\n";
     if (c.pid < 0)
       std::fprintf(stderr, "ms-scenario: error: %s: %s\n", c.name.c_str(), err.c_str());
     return c.pid > 0;
@@ -241,8 +246,12 @@ int main(int argc, char** argv) {
 
   // 1. The logger, and proof that it records (a probe message reaches the file).
   fs::remove(log_path, ec);
-  if (!spawn(logger, logger_exe, {"-f", "--flush-interval=100", log_path},
-             out_dir + "/logs/lcm-logger.log"))
+  fs::remove(out_dir + "/logs/pids.txt", ec);
+  if (!spawn(logger, logger_exe,
+             logger_cmd == "lcm-logger"
+                 ? std::vector<std::string>{"-f", "--flush-interval=100", log_path}
+                 : std::vector<std::string>{"--force", log_path},
+             out_dir + "/logs/logger.log"))
     return kRunError;
   {
     const auto end = Clock::now() + std::chrono::seconds(10);
@@ -256,7 +265,7 @@ int main(int argc, char** argv) {
         break;
       }
     }
-    if (!ok) fail("lcm-logger did not start recording (see " + out_dir + "/logs/lcm-logger.log)");
+    if (!ok) fail("the logger did not start recording (see " + out_dir + "/logs/logger.log)");
   }
 
   // 2. The stacks, then wait for every module's NODE_STATUS.
@@ -362,7 +371,7 @@ int main(int argc, char** argv) {
         if (!poll(s) && !keep_going)
           fail(s.name + " exited with code " + std::to_string(s.code) + " (see " + out_dir +
                "/logs/)");
-      if (!poll(logger)) fail("lcm-logger died");
+      if (!poll(logger)) fail("the logger died");
       const double wall = std::chrono::duration<double>(Clock::now() - t_sim0).count();
       if (wall > wall_timeout_s)
         fail("wall-clock timeout after " + std::to_string(static_cast<int>(wall)) + " s");

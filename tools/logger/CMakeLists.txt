@@ -1,0 +1,2 @@
+add_executable(ms-logger logger.cpp)
+target_link_libraries(ms-logger PRIVATE ms::common)
