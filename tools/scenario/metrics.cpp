@@ -170,12 +170,7 @@ MetricValue str(const std::string& s) {
   return m;
 }
 
-struct ObstacleTrack {
-  std::string name;
-  Shape2 geom;  // size and shape; position/yaw taken per tick from the body
-  bool moving = false;
-  bool from_spec = false;
-};
+}  // namespace
 
 std::vector<ObstacleTrack> obstacleTracks(const LogData& log, const ScenarioSpec* spec) {
   std::vector<ObstacleTrack> out;
@@ -213,8 +208,6 @@ Shape2 shapeAt(const ObstacleTrack& t, const BodySample& b) {
   s.yaw = b.theta;
   return s;
 }
-
-}  // namespace
 
 Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_time_s) {
   Report r;

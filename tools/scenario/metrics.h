@@ -43,6 +43,17 @@ bool segmentCrossesInterior(const Vec2& a, const Vec2& b, const std::vector<Vec2
 std::optional<double> shortestPath(const Vec2& start, const Vec2& goal,
                                    const std::vector<Shape2>& obstacles, double inflate);
 
+/// An obstacle body of the log with its geometry: from the scenario (matched by order)
+/// when the counts agree, else the body's bounding circle.
+struct ObstacleTrack {
+  std::string name;
+  Shape2 geom;  // size and shape; position and yaw come per tick from the body
+  bool moving = false;
+  bool from_spec = false;
+};
+std::vector<ObstacleTrack> obstacleTracks(const LogData& log, const ScenarioSpec* spec);
+Shape2 shapeAt(const ObstacleTrack& t, const BodySample& b);
+
 /// Length of a polyline.
 double pathLength(const std::vector<BodySample>& s);
 

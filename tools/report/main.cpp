@@ -1,0 +1,42 @@
+// ms-report: figures (PNG, OpenCV) and metrics.json from any motionstack LCM log.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "metrics.h"
+#include "ms/cli.h"
+#include "report.h"
+
+int main(int argc, char** argv) {
+  std::string log_path, out_dir, scenario;
+  ms::Cli cli("ms-report",
+              "Draws trajectory.png, velocities_<robot>.png, controller.png and cart_<robot>.png\n"
+              "from an LCM log and writes OUT/metrics.json (the DESIGN section 7 metrics).");
+  cli.positional("LOG", "LCM log file (ms-logger / lcm-logger)", &log_path);
+  cli.option("--out", "DIR", "output directory (default: the log's directory)", &out_dir);
+  cli.option("--scenario", "FILE", "scenario file (obstacle shapes, goals, safety radius)",
+             &scenario);
+  cli.parse(argc, argv);
+  if (out_dir.empty()) out_dir = std::filesystem::path(log_path).parent_path().string();
+  if (out_dir.empty()) out_dir = ".";
+  try {
+    std::filesystem::create_directories(out_dir);
+    ms::tools::ScenarioSpec spec;
+    const bool have_spec = !scenario.empty();
+    if (have_spec) spec = ms::tools::loadScenario(scenario);
+    const auto log = ms::tools::readLog(log_path);
+    if (log.sim_t.empty())
+      std::fprintf(stderr,
+                   "ms-report: warning: %s has no SIM_STATUS (ground truth); figures are empty\n",
+                   log_path.c_str());
+    const auto figs = ms::report::writeFigures(log, have_spec ? &spec : nullptr, out_dir);
+    const auto rep = ms::tools::computeReport(log, have_spec ? &spec : nullptr);
+    std::ofstream(out_dir + "/metrics.json") << ms::tools::reportJson(rep, {{"log", log_path}});
+    for (const auto& f : figs) std::printf("%s (%dx%d)\n", f.path.c_str(), f.width, f.height);
+    std::printf("%s/metrics.json\n", out_dir.c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ms-report: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,77 @@
+// A small 2-D plotting helper on OpenCV (cv::line / cv::putText): axes with "nice" ticks
+// and units, grid, lines, steps, circles, polygons, markers, a legend and a title. Used by
+// ms-report to draw figures in the style of the seeds' plots.
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+namespace ms::report {
+
+enum class Marker { Circle, Square, Triangle, Cross, Diamond };
+
+class Plot {
+ public:
+  /// Draws into `img` inside `area` (axes, labels and title included).
+  Plot(cv::Mat& img, cv::Rect area, std::string title, std::string xlabel, std::string ylabel);
+
+  /// Data ranges; fit() takes them from everything added so far (call before draw()).
+  void setRange(double x0, double x1, double y0, double y1);
+  void include(double x, double y);  // grow the auto range
+  void equalAspect(bool on) { equal_ = on; }
+  /// Categorical y axis: tick labels at y = 0, 1, ...
+  void yCategories(std::vector<std::string> names) { ycat_ = std::move(names); }
+
+  // Items are recorded, then drawn by draw() in order, under the legend.
+  void line(const std::vector<double>& x, const std::vector<double>& y, cv::Scalar color,
+            int thickness = 2, const std::string& label = "", bool dashed = false);
+  void step(const std::vector<double>& x, const std::vector<double>& y, cv::Scalar color,
+            int thickness = 2, const std::string& label = "");
+  void hline(double y, cv::Scalar color, const std::string& label = "", bool dashed = true);
+  void circle(double cx, double cy, double r, cv::Scalar color, int thickness, bool filled,
+              bool dashed = false, const std::string& label = "");
+  void polygon(const std::vector<double>& x, const std::vector<double>& y, cv::Scalar color,
+               int thickness, bool filled, bool dashed = false, const std::string& label = "");
+  void marker(double x, double y, Marker m, cv::Scalar color, int size = 7,
+              const std::string& label = "");
+  void text(double x, double y, const std::string& s, cv::Scalar color);
+
+  void draw();
+
+ private:
+  struct Item {
+    enum Kind { Line, Step, HLine, Circle, Polygon, Mark, Text } kind = Line;
+    std::vector<double> x, y;
+    cv::Scalar color;
+    int thickness = 1;
+    bool filled = false, dashed = false;
+    double r = 0;
+    Marker marker = Marker::Circle;
+    std::string label;
+  };
+  static Item mk(Item::Kind k, std::vector<double> x, std::vector<double> y, cv::Scalar c,
+                 int thickness);
+  cv::Point toPx(double x, double y) const;
+  void drawPolyline(const std::vector<cv::Point>& pts, cv::Scalar c, int th, bool dashed,
+                    bool closed);
+  void drawMarker(cv::Point p, Marker m, cv::Scalar c, int size);
+  void drawLegend();
+  void drawAxes();
+
+  cv::Mat& img_;
+  cv::Rect area_, box_;
+  std::string title_, xlabel_, ylabel_;
+  double x0_ = 0, x1_ = 1, y0_ = 0, y1_ = 1;
+  bool fixed_ = false, any_ = false, equal_ = false;
+  std::vector<std::string> ycat_;
+  std::vector<Item> items_;
+};
+
+/// Distinct colours (BGR) for series k = 0, 1, ...
+cv::Scalar seriesColor(int k);
+
+/// Tick positions covering [a, b] with about n "nice" steps (1, 2, 5 x 10^k).
+std::vector<double> niceTicks(double a, double b, int n = 6);
+
+}  // namespace ms::report

@@ -1,0 +1,275 @@
+#include "report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+#include <stdexcept>
+
+#include "metrics.h"
+#include "ms/geometry.h"
+#include "plot.h"
+
+namespace ms::report {
+
+using ms::tools::LogData;
+using ms::tools::ScenarioSpec;
+
+namespace {
+
+const cv::Scalar kObstacle(170, 170, 170), kSafety(60, 60, 210), kBall(0, 140, 255),
+    kSwitch(20, 20, 200), kBlack(0, 0, 0);
+
+std::vector<std::string> robotsOf(const LogData& log) {
+  std::vector<std::string> r;
+  for (const auto& n : log.order)
+    if (log.kind.at(n) == "robot") r.push_back(n);
+  return r;
+}
+
+std::string title(const LogData& log, const ScenarioSpec* spec, const std::string& what) {
+  const std::string name = spec ? spec->name : (log.scenario.empty() ? "log" : log.scenario);
+  return name + ": " + what;
+}
+
+bool save(const cv::Mat& img, const std::string& path, std::vector<Figure>* out) {
+  if (!cv::imwrite(path, img)) throw std::runtime_error("cannot write " + path);
+  out->push_back({path, img.cols, img.rows});
+  return true;
+}
+
+void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string& dir,
+                std::vector<Figure>* out) {
+  cv::Mat img(kTrajH, kTrajW, CV_8UC3, cv::Scalar(255, 255, 255));
+  Plot p(img, {0, 0, kTrajW, kTrajH}, title(log, spec, "top-down trajectory"), "x (m)", "y (m)");
+  p.equalAspect(true);
+  double safety = spec && spec->safety_radius_m >= 0 ? spec->safety_radius_m : -1;
+  if (safety < 0 && spec)
+    for (const auto& r : spec->robots)
+      if (r.d_safe > 0) safety = r.d_safe;
+  if (spec && spec->has_field) {
+    p.polygon({spec->fx_min, spec->fx_max, spec->fx_max, spec->fx_min},
+              {spec->fy_min, spec->fy_min, spec->fy_max, spec->fy_max}, cv::Scalar(90, 90, 90), 1,
+              false, false, "");
+  }
+  // Obstacles (filled) and their safety outlines (dashed), moving ones with their path.
+  bool first_obs = true, first_safe = true;
+  for (const auto& t : ms::tools::obstacleTracks(log, spec)) {
+    const auto& b = log.bodies.at(t.name);
+    if (b.empty()) continue;
+    if (t.moving) {
+      std::vector<double> x, y;
+      for (const auto& s : b) x.push_back(s.x), y.push_back(s.y);
+      p.line(x, y, cv::Scalar(150, 150, 150), 1, "", true);
+    }
+    const auto shape = ms::tools::shapeAt(t, t.moving ? b.back() : b.front());
+    const std::string lab = first_obs ? "obstacle" : "";
+    if (shape.isBox()) {
+      const auto poly = ms::tools::inflatedPolygon(shape, 0.0, 4);
+      std::vector<double> x, y;
+      for (const auto& v : poly) x.push_back(v.x()), y.push_back(v.y());
+      p.polygon(x, y, kObstacle, 1, true, false, lab);
+    } else {
+      p.circle(shape.c.x(), shape.c.y(), shape.r, kObstacle, 1, true, false, lab);
+    }
+    first_obs = false;
+    if (safety > 0) {
+      const std::string sl = first_safe ? "safety radius " + cv::format("%.2f m", safety) : "";
+      if (shape.isBox()) {
+        const auto poly = ms::tools::inflatedPolygon(shape, safety, 16);
+        std::vector<double> x, y;
+        for (const auto& v : poly) x.push_back(v.x()), y.push_back(v.y());
+        p.polygon(x, y, kSafety, 1, false, true, sl);
+      } else {
+        p.circle(shape.c.x(), shape.c.y(), shape.r + safety, kSafety, 1, false, true, sl);
+      }
+      first_safe = false;
+    }
+  }
+  // Ball path.
+  for (const auto& n : log.order) {
+    if (log.kind.at(n) != "ball") continue;
+    const auto& b = log.bodies.at(n);
+    std::vector<double> x, y;
+    for (const auto& s : b) x.push_back(s.x), y.push_back(s.y);
+    p.line(x, y, kBall, 2, "ball path", false);
+    if (!b.empty()) p.marker(b.front().x, b.front().y, Marker::Circle, kBall, 8, "");
+  }
+  // Robots: path, start, end footprint, goal, switching instants.
+  int k = 0;
+  bool first_switch = true;
+  for (const auto& r : robotsOf(log)) {
+    const auto& b = log.bodies.at(r);
+    const cv::Scalar c = seriesColor(k++);
+    std::vector<double> x, y;
+    for (const auto& s : b) x.push_back(s.x), y.push_back(s.y);
+    p.line(x, y, c, 2, r + " path");
+    if (b.empty()) continue;
+    p.marker(b.front().x, b.front().y, Marker::Square, c, 9, "");
+    p.circle(b.back().x, b.back().y, b.back().radius, c, 1, false);
+    p.line({b.back().x, b.back().x + b.back().radius * std::cos(b.back().theta)},
+           {b.back().y, b.back().y + b.back().radius * std::sin(b.back().theta)}, c, 2);
+    auto rl = log.robots.find(r);
+    bool goal = false;
+    double gx = 0, gy = 0;
+    if (rl != log.robots.end())
+      for (const auto& t : rl->second.tasks)
+        if (t.has_goal) goal = true, gx = t.gx, gy = t.gy;
+    if (!goal && spec)
+      for (const auto& rs : spec->robots)
+        if (rs.name == r && rs.has_goal) goal = true, gx = rs.gx, gy = rs.gy;
+    if (goal) p.marker(gx, gy, Marker::Cross, kBlack, 7, r + " goal");
+    if (rl == log.robots.end()) continue;
+    std::string prev = "\x01";
+    for (const auto& a : rl->second.arbiter) {
+      if (a.active == prev) continue;
+      const bool initial = prev == "\x01";
+      prev = a.active;
+      if (initial) continue;
+      // Robot position at the switching instant (nearest truth sample).
+      auto it = std::lower_bound(b.begin(), b.end(), a.t,
+                                 [](const ms::tools::BodySample& s, double t) { return s.t < t; });
+      if (it == b.end()) continue;
+      p.marker(it->x, it->y, Marker::Triangle, kSwitch, 7, first_switch ? "controller switch" : "");
+      p.text(it->x, it->y, a.active.empty() ? "none" : a.active, kSwitch);
+      first_switch = false;
+    }
+  }
+  p.draw();
+  save(img, dir + "/trajectory.png", out);
+}
+
+void velocities(const LogData& log, const ScenarioSpec* spec, const std::string& robot,
+                const std::string& dir, std::vector<Figure>* out) {
+  cv::Mat img(kSeriesH, kSeriesW, CV_8UC3, cv::Scalar(255, 255, 255));
+  const auto& b = log.bodies.at(robot);
+  const ms::tools::RobotLog empty;
+  auto rl = log.robots.find(robot);
+  const auto& act = rl == log.robots.end() ? empty.actuation : rl->second.actuation;
+  // Ground truth in the body frame (commands are body-frame velocities).
+  std::vector<double> t, vx, vy, om, ta, cx, cy, co;
+  for (const auto& s : b) {
+    const Eigen::Vector2d v = ms::rot2(-s.theta) * Eigen::Vector2d(s.vx, s.vy);
+    t.push_back(s.t), vx.push_back(v.x()), vy.push_back(v.y()), om.push_back(s.omega);
+  }
+  for (const auto& a : act)
+    ta.push_back(a.t), cx.push_back(a.vx), cy.push_back(a.vy), co.push_back(a.omega);
+  const int h = kSeriesH / 3;
+  const char* names[3] = {"forward velocity v_x", "lateral velocity v_y", "angular velocity omega"};
+  const char* units[3] = {"v_x (m/s)", "v_y (m/s)", "omega (rad/s)"};
+  const std::vector<double>* truth[3] = {&vx, &vy, &om};
+  const std::vector<double>* cmd[3] = {&cx, &cy, &co};
+  for (int i = 0; i < 3; ++i) {
+    Plot p(img, {0, i * h, kSeriesW, h}, title(log, spec, robot + " " + names[i] + " (body frame)"),
+           "sim time (s)", units[i]);
+    p.line(t, *truth[i], seriesColor(0), 2, "measured (ground truth)");
+    p.line(ta, *cmd[i], seriesColor(2), 1, "command (ACTUATION)");
+    p.draw();
+  }
+  save(img, dir + "/velocities_" + robot + ".png", out);
+}
+
+void controllers(const LogData& log, const ScenarioSpec* spec, const std::string& dir,
+                 std::vector<Figure>* out) {
+  std::vector<std::string> robots;
+  for (const auto& r : robotsOf(log))
+    if (log.robots.count(r) && !log.robots.at(r).arbiter.empty()) robots.push_back(r);
+  if (robots.empty()) return;
+  const int H = kCtrlRowH * static_cast<int>(robots.size());
+  cv::Mat img(H, kCtrlW, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (std::size_t i = 0; i < robots.size(); ++i) {
+    const auto& arb = log.robots.at(robots[i]).arbiter;
+    std::vector<std::string> cats;
+    for (const auto& a : arb) {
+      const std::string n = a.active.empty() ? "none" : a.active;
+      if (std::find(cats.begin(), cats.end(), n) == cats.end()) cats.push_back(n);
+    }
+    std::sort(cats.begin(), cats.end());
+    std::vector<double> t, y, tw, yw;
+    for (const auto& a : arb) {
+      const std::string n = a.active.empty() ? "none" : a.active;
+      t.push_back(a.t);
+      y.push_back(static_cast<double>(std::find(cats.begin(), cats.end(), n) - cats.begin()));
+      if (a.watchdog) tw.push_back(a.t), yw.push_back(y.back());
+    }
+    Plot p(img, {0, static_cast<int>(i) * kCtrlRowH, kCtrlW, kCtrlRowH},
+           title(log, spec, robots[i] + " active controller (ARBITER_STATUS)"), "sim time (s)", "");
+    p.yCategories(cats);
+    p.step(t, y, seriesColor(static_cast<int>(i)), 3, "active controller");
+    for (std::size_t k = 0; k < tw.size(); ++k)
+      p.marker(tw[k], yw[k], Marker::Diamond, cv::Scalar(0, 0, 220), 4,
+               k == 0 ? "watchdog on" : "");
+    p.draw();
+  }
+  save(img, dir + "/controller.png", out);
+}
+
+void cart(const LogData& log, const ScenarioSpec* spec, const std::string& robot,
+          const std::string& dir, std::vector<Figure>* out) {
+  const auto& rl = log.robots.at(robot);
+  bool blend = false;
+  for (const auto& a : rl.arbiter)
+    blend = blend || a.mode == "blend" || a.mu_o2a != 0 || a.mu_occ != 0;
+  if (!blend && rl.features.empty() && rl.closest.empty()) return;
+  cv::Mat img(kSeriesH, kSeriesW, CV_8UC3, cv::Scalar(255, 255, 255));
+  const int h = kSeriesH / 3;
+  {
+    Plot p(img, {0, 0, kSeriesW, h}, title(log, spec, robot + " blending weights mu (eqs. 14-15)"),
+           "sim time (s)", "mu (-)");
+    std::vector<double> t, a, b, c;
+    for (const auto& s : rl.arbiter)
+      t.push_back(s.t), a.push_back(s.mu_occ), b.push_back(s.mu_coll), c.push_back(s.mu_o2a);
+    p.setRange(t.empty() ? 0 : t.front(), t.empty() ? 1 : std::max(t.back(), t.front() + 1e-3),
+               -0.05, 1.05);
+    p.line(t, a, seriesColor(0), 2, "mu_occ");
+    p.line(t, b, seriesColor(1), 2, "mu_coll");
+    p.line(t, c, seriesColor(2), 2, "mu_o2a");
+    p.draw();
+  }
+  {
+    Plot p(img, {0, h, kSeriesW, h}, title(log, spec, robot + " image distances"), "sim time (s)",
+           "distance (px)");
+    std::vector<double> t, d, tb, db;
+    for (const auto& f : rl.features) {
+      t.push_back(f.t);
+      d.push_back(f.occluder_present ? f.D_occ : NAN);
+      db.push_back(f.occluder_present ? f.D_bord : NAN);
+    }
+    p.line(t, d, seriesColor(0), 2, "D_occ (features to occluder)");
+    p.line(t, db, seriesColor(3), 2, "D_bord (occluder to image side)");
+    p.hline(30, cv::Scalar(120, 120, 120), "D- = 30 px, D+ = 80 px");
+    p.hline(80, cv::Scalar(120, 120, 120));
+    if (!t.empty()) p.include(t.front(), 0), p.include(t.back(), 0);
+    p.draw();
+  }
+  {
+    Plot p(img, {0, 2 * h, kSeriesW, h}, title(log, spec, robot + " closest obstacle d_ob (sonar)"),
+           "sim time (s)", "d_ob (m)");
+    std::vector<double> t, d;
+    for (const auto& c : rl.closest) t.push_back(c.t), d.push_back(c.valid ? c.d_ob : NAN);
+    p.line(t, d, seriesColor(1), 2, "d_ob");
+    p.hline(0.4, cv::Scalar(60, 60, 210), "d- = 0.4 m, d0 = 0.6 m, d+ = 0.7 m");
+    p.hline(0.6, cv::Scalar(60, 60, 210));
+    p.hline(0.7, cv::Scalar(60, 60, 210));
+    if (!t.empty()) p.include(t.front(), 0), p.include(t.back(), 0.8);
+    p.draw();
+  }
+  save(img, dir + "/cart_" + robot + ".png", out);
+}
+
+}  // namespace
+
+std::vector<Figure> writeFigures(const LogData& log, const ScenarioSpec* spec,
+                                 const std::string& dir) {
+  std::vector<Figure> out;
+  trajectory(log, spec, dir, &out);
+  for (const auto& r : robotsOf(log)) velocities(log, spec, r, dir, &out);
+  controllers(log, spec, dir, &out);
+  for (const auto& r : robotsOf(log))
+    if (log.robots.count(r)) cart(log, spec, r, dir, &out);
+  return out;
+}
+
+}  // namespace ms::report

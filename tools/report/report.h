@@ -1,0 +1,27 @@
+// ms-report's figures: PNGs drawn with OpenCV from a log (and optionally its scenario).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "log_data.h"
+#include "scenario_file.h"
+
+namespace ms::report {
+
+struct Figure {
+  std::string path;
+  int width, height;
+};
+
+// Figure sizes (pixels), part of the tool's documented output.
+constexpr int kTrajW = 1000, kTrajH = 1000;
+constexpr int kSeriesW = 1200, kSeriesH = 900;
+constexpr int kCtrlW = 1200, kCtrlRowH = 260;
+
+/// Writes trajectory.png, velocities_<robot>.png, controller.png and, for robots with
+/// camera / sonar / blend data, cart_<robot>.png into out_dir. Returns what was written.
+std::vector<Figure> writeFigures(const ms::tools::LogData& log, const ms::tools::ScenarioSpec* spec,
+                                 const std::string& out_dir);
+
+}  // namespace ms::report
