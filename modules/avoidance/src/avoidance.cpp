@@ -1,0 +1,379 @@
+// Seed 000 Section V: tangent obstacle avoidance (eqs. 22-26). See ms/avoidance.h.
+#include "ms/avoidance.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include "ms/geometry.h"
+
+namespace ms::avoid {
+namespace {
+
+constexpr double kTol = 1e-9;
+
+Eigen::Vector2d unit(double phi) {
+  return {std::cos(phi), std::sin(phi)};
+}
+double angleOf(const Eigen::Vector2d& v) {
+  return std::atan2(v.y(), v.x());
+}
+
+Obstacle asStatic(Obstacle o) {
+  o.v.setZero();
+  return o;
+}
+
+// The first obstacle (smallest entry time, then smallest distance) that violates the
+// safety condition for velocity vel; -1 when the velocity is safe.
+int firstBlocker(const Eigen::Vector2d& p, const Eigen::Vector2d& vel, double dist_goal,
+                 const std::vector<Obstacle>& obs, const Config& cfg, Check* out = nullptr) {
+  int best = -1;
+  Check bc;
+  for (std::size_t i = 0; i < obs.size(); ++i) {
+    const Check c = checkObstacle(p, vel, dist_goal, obs[i], cfg);
+    if (!c.unsafe) continue;
+    if (best < 0 || c.entry_s < bc.entry_s - kTol ||
+        (std::abs(c.entry_s - bc.entry_s) <= kTol && c.d_obs < bc.d_obs)) {
+      best = static_cast<int>(i);
+      bc = c;
+    }
+  }
+  if (out) *out = bc;
+  return best;
+}
+
+// Endpoint P of a direction tangent to obstacle o: the point of the ray closest to the
+// obstacle centre (the tangent point when outside, the robot itself when inside).
+Eigen::Vector2d endpointOf(const Eigen::Vector2d& p, double phi, const Obstacle& o) {
+  const Eigen::Vector2d u = unit(phi);
+  return p + std::max(0.0, (o.c - p).dot(u)) * u;
+}
+
+}  // namespace
+
+// Eq. 22 (as a distance: the magnitude).
+double dMin(double d_obs, double alpha_obs) {
+  return d_obs * std::abs(std::sin(alpha_obs));
+}
+
+// Eq. 23.
+double betaAngle(double d_safe, double d_obs) {
+  if (d_safe <= d_obs && d_obs > 0.0) return std::asin(d_safe / d_obs);
+  return kPi / 2.0;
+}
+
+// Eq. 24: |alpha + gamma| = beta.
+std::array<double, 2> detourAngles(double alpha_obs, double beta) {
+  return {beta - alpha_obs, -beta - alpha_obs};
+}
+
+// Eq. 25.
+double endpointCost(double L_i, double L_1, double L_2, double gamma_i, double c1) {
+  const double c2 = 1.0 - c1;
+  const double lmax = std::max(L_1, L_2);
+  const double l = lmax > 0.0 ? L_i / lmax : 0.0;
+  return c1 * l + c2 * std::abs(gamma_i) / kPi;
+}
+
+// Eq. 26 (derivation): we need V_R u(alpha) - v_o parallel to u(xi) with a positive
+// factor. The cross product with u(xi) vanishes when
+//   V_R sin(alpha - xi) = v_oy cos(xi) - v_ox sin(xi),
+// i.e. alpha = xi + asin(s) or alpha = xi + pi - asin(s), s = (v_oy cos xi - v_ox sin xi)/V_R.
+// With cos xi > 0, s = (-tan(xi) v_ox + v_oy) / (V_R sqrt(1 + tan^2 xi)), the seed's form;
+// the seed's "+/-" stands for the two branches. A branch is valid when the relative
+// velocity points along +u(xi) (V_R cos(alpha - xi) - v_o . u(xi) > 0).
+int headingsForRelative(double xi, const Eigen::Vector2d& v_obs, double speed, double out[2]) {
+  if (!(speed > 0.0)) return 0;
+  const double s = (v_obs.y() * std::cos(xi) - v_obs.x() * std::sin(xi)) / speed;
+  if (std::abs(s) > 1.0) return 0;
+  const double as = std::asin(s);
+  const double cand[2] = {wrapAngle(xi + as), wrapAngle(xi + kPi - as)};
+  const Eigen::Vector2d uxi = unit(xi);
+  int n = 0;
+  for (double a : cand) {
+    const double along = speed * std::cos(a - xi) - v_obs.dot(uxi);
+    if (along > kTol) {
+      if (n == 1 && std::abs(wrapAngle(a - out[0])) < 1e-12) continue;
+      out[n++] = a;
+    }
+  }
+  return n;
+}
+
+Check checkObstacle(const Eigen::Vector2d& p, const Eigen::Vector2d& vel, double dist_goal,
+                    const Obstacle& o, const Config& cfg) {
+  Check c;
+  const Eigen::Vector2d d = o.c - p;
+  const Eigen::Vector2d w = vel - o.v;  // relative velocity (eq. 26 frame)
+  c.d_obs = d.norm();
+  c.beta = betaAngle(o.d_safe, c.d_obs);
+  const double wn = w.norm();
+  if (wn < 1e-9 || c.d_obs < 1e-12) {
+    c.alpha = 0.0;
+    c.d_min = c.d_obs;
+    return c;  // no relative motion: nothing to avoid now
+  }
+  c.alpha = wrapAngle(angleOf(w) - angleOf(d));
+  c.d_min = dMin(c.d_obs, c.alpha);
+  if (std::abs(c.alpha) >= c.beta - kTol) return c;  // passes at d_min >= d_safe (or recedes)
+  double s_in = 0.0;                                 // relative travel to the circle
+  if (c.d_obs > o.d_safe)
+    s_in = std::max(0.0, c.d_obs * std::cos(c.alpha) -
+                             std::sqrt(std::max(0.0, o.d_safe * o.d_safe - c.d_min * c.d_min)));
+  c.entry_s = s_in / wn;
+  const double speed = vel.norm();
+  double t_lim = speed > 1e-9 ? dist_goal / speed : std::numeric_limits<double>::infinity();
+  if (o.v.norm() > cfg.moving_speed_min) t_lim = std::min(t_lim, cfg.horizon_s);
+  // The seed: the condition matters for obstacles met before the goal is reached.
+  c.relevant = c.d_obs <= o.d_safe || c.entry_s < t_lim;
+  c.unsafe = c.relevant;
+  return c;
+}
+
+const char* statusName(Status s) {
+  switch (s) {
+    case Status::Clear:
+      return "clear";
+    case Status::Detour:
+      return "detour";
+    case Status::Unreachable:
+      return "unreachable";
+  }
+  return "?";
+}
+
+// The four-step procedure of Section V.A (Fig. 6), all obstacles taken as static.
+// gamma is kept unwrapped (relative to phi0) so that |gamma| > pi can be detected.
+Result clusterProcedure(const Eigen::Vector2d& p, double phi0, double speed,
+                        const Eigen::Vector2d& goal, const std::vector<Obstacle>& obstacles,
+                        const Config& cfg, int prefer_side) {
+  Result r;
+  std::vector<Obstacle> obs;
+  obs.reserve(obstacles.size());
+  for (const auto& o : obstacles) obs.push_back(asStatic(o));
+  const double dist_goal = (goal - p).norm();
+  const double sp = speed > 0.0 ? speed : 1.0;
+  r.dir = unit(phi0);
+  // 1) the obstacle that violates the safety condition for the current velocity.
+  Check ck;
+  const int k = firstBlocker(p, sp * unit(phi0), dist_goal, obs, cfg, &ck);
+  if (k < 0) {
+    r.status = Status::Clear;
+    r.endpoint = goal;
+    return r;
+  }
+  r.first_id = obs[k].id;
+  r.cluster_size = 1;
+  // 2) its two detour angles (eq. 24), one positive, one negative, and their endpoints.
+  struct Side {
+    double gamma;
+    Eigen::Vector2d P;
+    int idx;
+  };
+  const auto g = detourAngles(ck.alpha, ck.beta);
+  Side side[2] = {{g[0], endpointOf(p, phi0 + g[0], obs[k]), k},
+                  {g[1], endpointOf(p, phi0 + g[1], obs[k]), k}};
+  const int max_it =
+      cfg.max_iterations > 0 ? cfg.max_iterations : 4 * static_cast<int>(obs.size()) + 8;
+  for (int it = 0;; ++it) {
+    r.iterations = it;
+    // 3) the endpoint of minimal cost (eq. 25) ...
+    const double L[2] = {(side[0].P - goal).norm(), (side[1].P - goal).norm()};
+    double C[2];
+    for (int s = 0; s < 2; ++s) {
+      C[s] = endpointCost(L[s], L[0], L[1], side[s].gamma, cfg.c1);
+      const int sign = s == 0 ? 1 : -1;
+      if (prefer_side != 0 && sign != prefer_side) C[s] += cfg.side_hysteresis;
+    }
+    int best = C[0] <= C[1] ? 0 : 1;
+    if (std::abs(C[0] - C[1]) <= 1e-12 && prefer_side < 0) best = 1;
+    const Side& b = side[best];
+    r.gamma = b.gamma;
+    r.cost = C[best];
+    r.endpoint = b.P;
+    r.tangent_id = obs[b.idx].id;
+    r.dir = unit(phi0 + b.gamma);
+    //    ... unreachable when it needs a detour beyond pi.
+    if (std::abs(b.gamma) > kPi) {
+      r.status = Status::Unreachable;
+      r.reason = "cluster detour |gamma| > pi";
+      return r;
+    }
+    //    ... re-checked against every obstacle.
+    Check cj;
+    const int j = firstBlocker(p, sp * unit(phi0 + b.gamma), dist_goal, obs, cfg, &cj);
+    if (j < 0) {
+      r.status = Status::Detour;
+      return r;
+    }
+    if (it >= max_it) {
+      r.status = Status::Unreachable;
+      r.reason = "cluster procedure did not converge";
+      return r;
+    }
+    // 4) obstacle j belongs to the cluster: of its two solutions (eq. 24) the valid one
+    //    keeps turning the same way (the other would cross the previous obstacle again);
+    //    it overwrites the element of Gamma with the same sign.
+    const auto gj = detourAngles(cj.alpha, cj.beta);
+    side[best].gamma = b.gamma + (best == 0 ? gj[0] : gj[1]);
+    side[best].P = endpointOf(p, phi0 + side[best].gamma, obs[j]);
+    side[best].idx = j;
+    ++r.cluster_size;
+  }
+}
+
+bool goalEnclosed(const Eigen::Vector2d& p, const Eigen::Vector2d& goal,
+                  const std::vector<Obstacle>& obs, std::string* why) {
+  const std::size_t n = obs.size();
+  for (const auto& o : obs)
+    if ((o.c - goal).norm() < o.d_safe) {
+      if (why) *why = "goal inside the safety circle of obstacle " + std::to_string(o.id);
+      return true;
+    }
+  // Connected clusters of overlapping configuration-space circles (union-find).
+  std::vector<std::size_t> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](std::size_t i) {
+    while (parent[i] != i) i = parent[i] = parent[parent[i]];
+    return i;
+  };
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = i + 1; j < n; ++j)
+      if ((obs[i].c - obs[j].c).norm() < obs[i].d_safe + obs[j].d_safe) parent[find(i)] = find(j);
+  std::vector<std::vector<std::size_t>> groups(n);
+  for (std::size_t i = 0; i < n; ++i) groups[find(i)].push_back(i);
+  for (const auto& grp : groups) {
+    if (grp.size() < 3) continue;
+    // Angular interval of each circle seen from the goal; the cluster surrounds the goal
+    // when no interval end is left uncovered (then no gap exists on the circle).
+    std::vector<std::pair<double, double>> iv;  // centre angle, half width
+    for (std::size_t i : grp) {
+      const Eigen::Vector2d d = obs[i].c - goal;
+      iv.push_back({angleOf(d), std::asin(std::min(1.0, obs[i].d_safe / d.norm()))});
+    }
+    bool covered = true;
+    for (const auto& a : iv) {
+      for (double e : {a.first + a.second + 1e-7, a.first - a.second - 1e-7}) {
+        bool in = false;
+        for (const auto& b : iv)
+          if (std::abs(wrapAngle(e - b.first)) < b.second) {
+            in = true;
+            break;
+          }
+        if (!in) {
+          covered = false;
+          break;
+        }
+      }
+      if (!covered) break;
+    }
+    if (!covered) continue;
+    // ... and the robot is outside it: the segment goal -> robot crosses the cluster.
+    for (std::size_t i : grp)
+      if (pointSegmentDistance(obs[i].c, goal, p) < obs[i].d_safe) {
+        if (why)
+          *why = "goal enclosed by a cluster of " + std::to_string(grp.size()) + " obstacles";
+        return true;
+      }
+  }
+  return false;
+}
+
+Result plan(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des, const Eigen::Vector2d& goal,
+            const std::vector<Obstacle>& obstacles, const Config& cfg, Memory* mem) {
+  const double speed = v_des.norm();
+  const double dist_goal = (goal - p).norm();
+  Result r;
+  if (speed < 1e-9) {
+    r.status = Status::Clear;
+    r.dir = dist_goal > 1e-12 ? Eigen::Vector2d((goal - p) / dist_goal) : Eigen::Vector2d::UnitX();
+    r.endpoint = goal;
+    if (mem) mem->side = 0;
+    return r;
+  }
+  const double phi0 = angleOf(v_des);
+  if (firstBlocker(p, v_des, dist_goal, obstacles, cfg) < 0) {
+    r.status = Status::Clear;
+    r.dir = v_des / speed;
+    r.endpoint = goal;
+    if (mem) mem->side = 0;
+    return r;
+  }
+  std::string why;
+  if (goalEnclosed(p, goal, obstacles, &why)) {
+    r.status = Status::Unreachable;
+    r.dir = v_des / speed;
+    r.reason = why;
+    return r;
+  }
+  std::vector<Obstacle> statics, moving;
+  for (const auto& o : obstacles)
+    (o.v.norm() > cfg.moving_speed_min ? moving : statics).push_back(o);
+  const int prefer = mem ? mem->side : 0;
+  r = clusterProcedure(p, phi0, speed, goal, statics, cfg, prefer);
+  bool moving_ok = true;
+  for (const auto& o : moving)
+    if (checkObstacle(p, speed * r.dir, dist_goal, o, cfg).unsafe) moving_ok = false;
+  if (moving_ok) {
+    if (mem) mem->side = r.status == Status::Detour ? (r.gamma >= 0 ? 1 : -1) : 0;
+    return r;
+  }
+  // Section V.B: moving obstacles through the relative velocity. Candidate headings are
+  // the ones whose relative velocity is tangent to some obstacle (eq. 24 applied to the
+  // relative velocity, converted by eq. 26), the static result, the desired heading and
+  // uniform samples; the safe candidate of least deviation from phi0 wins.
+  Result m;
+  m.moving = true;
+  m.first_id = r.first_id;
+  std::vector<double> cand = {phi0, angleOf(r.dir)};
+  for (const auto& o : obstacles) {
+    const Eigen::Vector2d d = o.c - p;
+    const double phi_o = angleOf(d);
+    const double beta = betaAngle(o.d_safe, d.norm());
+    for (double sgn : {1.0, -1.0}) {
+      const double xi = wrapAngle(phi_o + sgn * (beta + 1e-6));
+      double h[2];
+      const int nh = headingsForRelative(xi, o.v, speed, h);
+      for (int i = 0; i < nh; ++i) cand.push_back(h[i]);
+    }
+  }
+  for (int i = 0; i < cfg.heading_samples; ++i)
+    cand.push_back(wrapAngle(phi0 + 2.0 * kPi * i / std::max(1, cfg.heading_samples)));
+  double best_dev = std::numeric_limits<double>::infinity();
+  double best_h = phi0, fallback_h = phi0, fallback_score = -1.0;
+  bool found = false;
+  for (double h : cand) {
+    const Eigen::Vector2d vel = speed * unit(h);
+    double worst_entry = std::numeric_limits<double>::infinity();
+    int bad = 0;
+    for (const auto& o : obstacles) {
+      const Check c = checkObstacle(p, vel, dist_goal, o, cfg);
+      if (c.unsafe) {
+        ++bad;
+        worst_entry = std::min(worst_entry, c.entry_s);
+      }
+    }
+    double dev = std::abs(wrapAngle(h - phi0));
+    if (prefer != 0 && wrapAngle(h - phi0) * prefer < 0) dev += cfg.side_hysteresis;
+    if (bad == 0 && dev < best_dev) {
+      best_dev = dev;
+      best_h = h;
+      found = true;
+    }
+    if (bad > 0 && worst_entry > fallback_score) {
+      fallback_score = worst_entry;
+      fallback_h = h;
+    }
+  }
+  m.gamma = wrapAngle((found ? best_h : fallback_h) - phi0);
+  m.dir = unit(phi0 + m.gamma);
+  m.endpoint = p + dist_goal * m.dir;
+  m.status = Status::Detour;
+  m.reason = found ? "moving: least deviation" : "moving: no safe heading, latest entry";
+  if (mem) mem->side = m.gamma >= 0 ? 1 : -1;
+  return m;
+}
+
+}  // namespace ms::avoid

@@ -1,0 +1,2 @@
+# Omni motion + obstacle avoidance (issue 5, items 2-4).
+ms_add_gtest(test_omni_avoidance test_avoidance.cpp LIBS ms_avoidance LABELS unit)
