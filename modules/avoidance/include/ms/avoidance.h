@@ -58,7 +58,7 @@ struct Config {
   double c1 = 0.7;                 // eq. 25 weights, c2 = 1 - c1
   double horizon_s = 4.0;          // moving obstacles: look-ahead for the safety check
   double moving_speed_min = 0.05;  // m/s: slower obstacles are treated as static
-  double side_hysteresis = 0.05;   // cost bonus for keeping last cycle's detour side
+  double side_hysteresis = 0.2;    // cost bonus for keeping last cycle's detour side
   int heading_samples = 72;        // moving case: extra uniform headings tried
   int max_iterations = 0;          // cluster procedure cap (0 = 4 * obstacles + 8)
 };

@@ -1,0 +1,121 @@
+// The posture controller of ms-posture as a pure, stateful class (no LCM): task in,
+// one command per control tick out. Stabilization (eq. 2) or tracking (eq. 3) of the
+// position, independent orientation control (first order for stabilization, critically
+// damped second order for tracking), tangent obstacle avoidance (seed 000 Section V, via
+// ms_avoidance), acceleration limit, and scaling into the 3-wheel feasible set.
+#pragma once
+
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "ms/avoidance.h"
+#include "ms/params.h"
+#include "ms/posture/law.h"
+
+namespace ms::posture {
+
+struct Config {
+  double T = 0.02;               // control period (s)
+  double stab_pole = 2.5;        // rad/s: position pole of eq. 2 (A = -a I)
+  double stab_theta_pole = 3.0;  // rad/s: first-order orientation pole
+  double track_lambda1 = 4.0;    // rad/s: eq. 3 poles
+  double track_lambda2 = 6.0;
+  double track_theta_lambda = 5.0;  // rad/s: critically damped orientation (double pole)
+  double v_max = 1.8;               // m/s commanded speed cap (robot top speed ~2)
+  double a_max = 2.4;               // m/s^2 (robot <= 2.5)
+  double omega_max = 4.0;           // rad/s
+  double alpha_max = 10.0;          // rad/s^2
+  double detour_lat_acc = 1.2;      // m/s^2: speed cap sqrt(a * d_safe) while detouring
+  WheelGeometry wheels;
+  double field_x_min = -6, field_x_max = 6, field_y_min = -4, field_y_max = 4;
+  double robot_radius = 0.25;
+  double obstacle_margin = 0.12;  // d_safe = robot_radius + obstacle r + margin
+  bool avoidance = true;
+  double track_lookahead_s = 2.0;  // tracking: obstacles within this travel are avoided
+  double done_tol_m = 0.008;
+  double done_tol_rad = 0.03;
+  double done_speed = 0.03;
+  int done_ticks = 10;
+  avoid::Config avoid;
+
+  /// Defaults overridden by a params file (keys as the field names, `avoid.c1` etc.).
+  static Config fromParams(const Params& p);
+};
+
+struct TaskIn {
+  std::string task;
+  bool has_goal = false;
+  double goal_x = 0, goal_y = 0, goal_theta = 0;
+  std::map<std::string, double> params;
+  double param(const std::string& k, double def) const {
+    auto it = params.find(k);
+    return it == params.end() ? def : it->second;
+  }
+};
+
+struct StateIn {
+  double t = 0;  // s (robot clock)
+  double x = 0, y = 0, theta = 0;
+  double vx = 0, vy = 0, omega = 0;  // world frame
+};
+
+struct ObstacleIn {
+  int id = -1;
+  double x = 0, y = 0, r = 0, vx = 0, vy = 0;
+};
+
+struct Output {
+  int status = 0;                    // controller_cmd_t: IDLE 0, ACTIVE 1, DONE 2, FAILED 3
+  double vx = 0, vy = 0, omega = 0;  // body frame
+  std::string info;
+  std::vector<std::pair<std::string, double>> diag;
+};
+
+enum : int { kIdle = 0, kActive = 1, kDone = 2, kFailed = 3 };
+
+class Controller {
+ public:
+  explicit Controller(Config c = Config{});
+
+  /// Takes a new task. stabilize / track are validated (finite goal inside the field,
+  /// usable trajectory): "" when accepted, else the reason (the controller then reports
+  /// FAILED with it until the next task). Other tasks make the controller idle.
+  std::string setTask(const TaskIn& t);
+  /// Marks the current task as failed (e.g. the TASK message itself was rejected).
+  void fail(const std::string& reason);
+  /// One control tick.
+  Output step(const StateIn& s, const std::vector<ObstacleIn>& obstacles);
+
+  const Config& config() const { return cfg_; }
+  bool active() const { return mode_ == Mode::Stabilize || mode_ == Mode::Track; }
+  /// The reference (tracking) or goal (stabilization) of the last step.
+  Eigen::Vector2d lastRef() const { return last_ref_; }
+
+ private:
+  enum class Mode { Idle, Stabilize, Track, Failed };
+  std::vector<avoid::Obstacle> toAvoid(const std::vector<ObstacleIn>& obs) const;
+  Output finish(const StateIn& s, Eigen::Vector2d u, double omega, Output out);
+
+  Config cfg_;
+  Mode mode_ = Mode::Idle;
+  std::string task_name_ = "none";
+  std::string fail_reason_;
+  TaskIn task_;
+  Trajectory traj_;
+  int theta_mode_ = 0;  // tracking: 0 fixed goal_theta, 1 along the path
+  double d_safe_override_ = -1;
+  bool started_ = false;
+  double t0_ = 0;
+  Eigen::Vector2d u_prev_ = Eigen::Vector2d::Zero();   // last world velocity command
+  Eigen::Vector2d rd_prev_ = Eigen::Vector2d::Zero();  // last reference period velocity
+  double omega_prev_ = 0, omegard_prev_ = 0;
+  int settled_ = 0;
+  bool done_ = false;
+  avoid::Memory mem_;
+  Eigen::Vector2d last_ref_ = Eigen::Vector2d::Zero();
+  TrackGains tg_, tgt_;
+};
+
+}  // namespace ms::posture

@@ -1,0 +1,332 @@
+// ms-posture's control law as a pure class; see ms/posture/controller.h.
+#include "ms/posture/controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "ms/geometry.h"
+
+namespace ms::posture {
+namespace {
+
+Eigen::Vector2d clampNorm(const Eigen::Vector2d& v, double m) {
+  const double n = v.norm();
+  return n > m && n > 0 ? Eigen::Vector2d(v * (m / n)) : v;
+}
+
+std::string fmt(const char* f, double a, double b) {
+  char buf[160];
+  std::snprintf(buf, sizeof buf, f, a, b);
+  return buf;
+}
+
+}  // namespace
+
+Config Config::fromParams(const Params& p) {
+  Config c;
+  p.requireOnly({"T",
+                 "stab_pole",
+                 "stab_theta_pole",
+                 "track_lambda1",
+                 "track_lambda2",
+                 "track_theta_lambda",
+                 "v_max",
+                 "a_max",
+                 "omega_max",
+                 "alpha_max",
+                 "detour_lat_acc",
+                 "wheels",
+                 "field",
+                 "robot_radius",
+                 "obstacle_margin",
+                 "avoidance",
+                 "track_lookahead_s",
+                 "done_tol_m",
+                 "done_tol_rad",
+                 "done_speed",
+                 "done_ticks",
+                 "avoid",
+                 "obstacles_input"});
+  c.T = p.get<double>("T", c.T);
+  c.stab_pole = p.get<double>("stab_pole", c.stab_pole);
+  c.stab_theta_pole = p.get<double>("stab_theta_pole", c.stab_theta_pole);
+  c.track_lambda1 = p.get<double>("track_lambda1", c.track_lambda1);
+  c.track_lambda2 = p.get<double>("track_lambda2", c.track_lambda2);
+  c.track_theta_lambda = p.get<double>("track_theta_lambda", c.track_theta_lambda);
+  c.v_max = p.get<double>("v_max", c.v_max);
+  c.a_max = p.get<double>("a_max", c.a_max);
+  c.omega_max = p.get<double>("omega_max", c.omega_max);
+  c.alpha_max = p.get<double>("alpha_max", c.alpha_max);
+  c.detour_lat_acc = p.get<double>("detour_lat_acc", c.detour_lat_acc);
+  c.robot_radius = p.get<double>("robot_radius", c.robot_radius);
+  c.obstacle_margin = p.get<double>("obstacle_margin", c.obstacle_margin);
+  c.avoidance = p.get<bool>("avoidance", c.avoidance);
+  c.track_lookahead_s = p.get<double>("track_lookahead_s", c.track_lookahead_s);
+  c.done_tol_m = p.get<double>("done_tol_m", c.done_tol_m);
+  c.done_tol_rad = p.get<double>("done_tol_rad", c.done_tol_rad);
+  c.done_speed = p.get<double>("done_speed", c.done_speed);
+  c.done_ticks = p.get<int>("done_ticks", c.done_ticks);
+  if (p.has("wheels")) {
+    const Params w = p["wheels"];
+    w.requireOnly({"wheel_radius", "wheel_base", "angles_deg", "wheel_speed_max"});
+    c.wheels.wheel_radius = w.get<double>("wheel_radius", c.wheels.wheel_radius);
+    c.wheels.wheel_base = w.get<double>("wheel_base", c.wheels.wheel_base);
+    c.wheels.wheel_speed_max = w.get<double>("wheel_speed_max", c.wheels.wheel_speed_max);
+    if (w.has("angles_deg")) {
+      const auto a = w.get<std::vector<double>>("angles_deg");
+      if (a.size() != 3) w.fail("angles_deg", "needs 3 values");
+      for (int i = 0; i < 3; ++i) c.wheels.angles_deg[i] = a[i];
+    }
+  }
+  if (p.has("field")) {
+    const Params f = p["field"];
+    f.requireOnly({"x_min", "x_max", "y_min", "y_max"});
+    c.field_x_min = f.get<double>("x_min", c.field_x_min);
+    c.field_x_max = f.get<double>("x_max", c.field_x_max);
+    c.field_y_min = f.get<double>("y_min", c.field_y_min);
+    c.field_y_max = f.get<double>("y_max", c.field_y_max);
+  }
+  if (p.has("avoid")) {
+    const Params a = p["avoid"];
+    a.requireOnly({"c1", "horizon_s", "moving_speed_min", "side_hysteresis", "heading_samples"});
+    c.avoid.c1 = a.get<double>("c1", c.avoid.c1);
+    c.avoid.horizon_s = a.get<double>("horizon_s", c.avoid.horizon_s);
+    c.avoid.moving_speed_min = a.get<double>("moving_speed_min", c.avoid.moving_speed_min);
+    c.avoid.side_hysteresis = a.get<double>("side_hysteresis", c.avoid.side_hysteresis);
+    c.avoid.heading_samples = a.get<int>("heading_samples", c.avoid.heading_samples);
+  }
+  if (!(c.T > 0)) p.fail("T", "must be > 0");
+  if (c.avoid.c1 <= 0 || c.avoid.c1 >= 1) p.fail("avoid", "c1 must be in (0, 1) (c2 = 1 - c1 > 0)");
+  return c;
+}
+
+Controller::Controller(Config c) : cfg_(std::move(c)) {
+  tg_ = trackGains(cfg_.track_lambda1, cfg_.track_lambda2, cfg_.T);
+  tgt_ = trackGains(cfg_.track_theta_lambda, cfg_.track_theta_lambda, cfg_.T);
+}
+
+void Controller::fail(const std::string& reason) {
+  mode_ = Mode::Failed;
+  fail_reason_ = reason;
+  started_ = false;
+}
+
+std::string Controller::setTask(const TaskIn& t) {
+  task_ = t;
+  task_name_ = t.task;
+  started_ = false;
+  done_ = false;
+  settled_ = 0;
+  mem_ = avoid::Memory{};
+  if (t.task != "stabilize" && t.task != "track") {
+    mode_ = Mode::Idle;
+    return "";
+  }
+  auto reject = [&](const std::string& why) {
+    fail(t.task + " rejected: " + why);
+    return fail_reason_;
+  };
+  const double r = cfg_.robot_radius;
+  auto inField = [&](double x, double y) {
+    return x >= cfg_.field_x_min + r && x <= cfg_.field_x_max - r && y >= cfg_.field_y_min + r &&
+           y <= cfg_.field_y_max - r;
+  };
+  if (t.has_goal || t.task == "stabilize") {
+    if (!t.has_goal) return reject("no goal");
+    if (!allFinite({t.goal_x, t.goal_y, t.goal_theta})) return reject("non-finite goal");
+    if (!inField(t.goal_x, t.goal_y))
+      return reject(
+          fmt("goal (%.3f, %.3f) outside the field (less the robot radius)", t.goal_x, t.goal_y));
+  }
+  for (const auto& kv : t.params)
+    if (!std::isfinite(kv.second)) return reject("non-finite parameter " + kv.first);
+  d_safe_override_ = t.param("d_safe", -1.0);
+  if (t.task == "track") {
+    traj_ = Trajectory{};
+    const int type = static_cast<int>(t.param("traj", 0));
+    if (type < 0 || type > 2)
+      return reject("traj must be 0 (circle), 1 (lemniscate) or 2 (waypoints)");
+    traj_.type = static_cast<Trajectory::Type>(type);
+    traj_.centre = {t.param("cx", t.has_goal ? t.goal_x : 0.0),
+                    t.param("cy", t.has_goal ? t.goal_y : 0.0)};
+    traj_.radius = t.param("radius", 1.0);
+    traj_.period = t.param("period", 10.0);
+    traj_.phase = t.param("phase", 0.0);
+    traj_.dir = t.param("dir", 1.0) < 0 ? -1.0 : 1.0;
+    if (traj_.type == Trajectory::Type::Waypoints) {
+      const int n = static_cast<int>(t.param("n_wp", 0));
+      for (int i = 0; i < n; ++i) {
+        const std::string k = "wp" + std::to_string(i) + "_";
+        Waypoint w;
+        w.p = {t.param(k + "x", NAN), t.param(k + "y", NAN)};
+        w.t = t.param(k + "t", NAN);
+        traj_.waypoints.push_back(w);
+      }
+    }
+    theta_mode_ = static_cast<int>(t.param("theta_mode", 0));
+    const std::string why = traj_.check();
+    if (!why.empty()) return reject(why);
+    // The whole reference must stay inside the field.
+    const double span =
+        traj_.type == Trajectory::Type::Waypoints ? traj_.waypoints.back().t : traj_.period;
+    for (int i = 0; i <= 200; ++i) {
+      const Eigen::Vector2d q = traj_.at(span * i / 200.0).p;
+      if (!inField(q.x(), q.y()))
+        return reject(fmt("reference leaves the field at (%.3f, %.3f)", q.x(), q.y()));
+    }
+    mode_ = Mode::Track;
+  } else {
+    mode_ = Mode::Stabilize;
+  }
+  return "";
+}
+
+std::vector<avoid::Obstacle> Controller::toAvoid(const std::vector<ObstacleIn>& obs) const {
+  std::vector<avoid::Obstacle> out;
+  out.reserve(obs.size());
+  for (const auto& o : obs) {
+    avoid::Obstacle a;
+    a.c = {o.x, o.y};
+    a.v = {o.vx, o.vy};
+    a.id = o.id;
+    // Task-specific configuration-space radius (Section V): robot + obstacle + margin, or
+    // the task's d_safe.
+    a.d_safe = d_safe_override_ > 0 ? d_safe_override_
+                                    : avoid::dSafe(cfg_.robot_radius, o.r, cfg_.obstacle_margin);
+    out.push_back(a);
+  }
+  return out;
+}
+
+// Acceleration limit, wheel-set scaling, body-frame conversion; remembers what was sent.
+Output Controller::finish(const StateIn& s, Eigen::Vector2d u, double omega, Output out) {
+  // Acceleration limit on the commanded world velocity (direction of the change kept).
+  const Eigen::Vector2d du = clampNorm(u - u_prev_, cfg_.a_max * cfg_.T);
+  u = u_prev_ + du;
+  omega = std::clamp(omega, -cfg_.omega_max, cfg_.omega_max);
+  omega = omega_prev_ +
+          std::clamp(omega - omega_prev_, -cfg_.alpha_max * cfg_.T, cfg_.alpha_max * cfg_.T);
+  Eigen::Vector2d vb = toBody(u, s.theta, omega, cfg_.T);
+  double vx = vb.x(), vy = vb.y();
+  const double f = scaleToWheelLimits(cfg_.wheels, &vx, &vy, &omega);
+  out.vx = vx;
+  out.vy = vy;
+  out.omega = omega;
+  // What will actually be realized (after scaling) is the memory of the discrete laws.
+  u_prev_ = rot2(s.theta + 0.5 * omega * cfg_.T) * Eigen::Vector2d(vx, vy);
+  omega_prev_ = omega;
+  out.diag.push_back({"wheel_scale", f});
+  return out;
+}
+
+Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacles) {
+  Output out;
+  const Eigen::Vector2d p(s.x, s.y), v_meas(s.vx, s.vy);
+  if (mode_ == Mode::Idle || mode_ == Mode::Failed) {
+    out.status = mode_ == Mode::Idle ? kIdle : kFailed;
+    out.info = mode_ == Mode::Idle ? "idle (task: " + task_name_ + ")" : fail_reason_;
+    u_prev_ = v_meas;
+    omega_prev_ = s.omega;
+    return out;
+  }
+  if (!started_) {  // first tick of the task: start from the robot's actual motion
+    started_ = true;
+    t0_ = s.t;
+    u_prev_ = v_meas;
+    omega_prev_ = s.omega;
+    if (mode_ == Mode::Track) {
+      rd_prev_ = traj_.at(0.0).v;
+      omegard_prev_ = 0.0;
+    }
+  }
+  const auto obs = cfg_.avoidance ? toAvoid(obstacles) : std::vector<avoid::Obstacle>{};
+  double dsafe_min = 1e9;
+  for (const auto& o : obs) dsafe_min = std::min(dsafe_min, o.d_safe);
+  out.status = kActive;
+  Eigen::Vector2d u;
+  double omega;
+  if (mode_ == Mode::Stabilize) {
+    const Eigen::Vector2d g(task_.goal_x, task_.goal_y);
+    last_ref_ = g;
+    const Eigen::Vector2d e = p - g;
+    // Eq. 2 (discrete-exact gain): world velocity A (p - p_g), speed-capped.
+    Eigen::Vector2d u_nom = clampNorm(-stabGain(cfg_.stab_pole, cfg_.T) * e, cfg_.v_max);
+    u = u_nom;
+    const auto r = avoid::plan(p, u_nom, g, obs, cfg_.avoid, &mem_);
+    if (r.status == avoid::Status::Detour) {
+      const double sp = std::min(u_nom.norm(), std::sqrt(cfg_.detour_lat_acc * dsafe_min));
+      u = sp * r.dir;
+      out.info = "stabilize: detour gamma=" + std::to_string(r.gamma) + " around obstacle " +
+                 std::to_string(r.tangent_id) + " (cluster " + std::to_string(r.cluster_size) +
+                 (r.moving ? ", moving)" : ")");
+    } else if (r.status == avoid::Status::Unreachable) {
+      u.setZero();
+      out.status = kFailed;
+      out.info = "stabilize: goal unreachable: " + r.reason;
+    } else {
+      out.info = "stabilize";
+    }
+    out.diag.push_back({"gamma", r.gamma});
+    out.diag.push_back({"avoid", static_cast<double>(r.status)});
+    // First-order orientation law (discrete-exact pole).
+    const double eth = wrapAngle(s.theta - task_.goal_theta);
+    omega = -stabGain(cfg_.stab_theta_pole, cfg_.T) * eth;
+    out.diag.push_back({"err", e.norm()});
+    out.diag.push_back({"err_theta", eth});
+    // Settled at the goal: DONE (keeps holding the posture).
+    const bool in = e.norm() < cfg_.done_tol_m && std::abs(eth) < cfg_.done_tol_rad &&
+                    v_meas.norm() < cfg_.done_speed;
+    settled_ = in ? settled_ + 1 : 0;
+    if (settled_ >= cfg_.done_ticks) done_ = true;
+    if (done_ && e.norm() > 3 * cfg_.done_tol_m) done_ = false;
+    if (done_ && out.status == kActive) {
+      out.status = kDone;
+      out.info = "stabilize: settled at the goal";
+    }
+  } else {
+    // Eq. 3 in discrete time (law.h).
+    const double tau = s.t - t0_;
+    const RefSample r0 = traj_.at(tau), r1 = traj_.at(tau + cfg_.T);
+    last_ref_ = r0.p;
+    const Eigen::Vector2d rd = (r1.p - r0.p) / cfg_.T;
+    const Eigen::Vector2d e = p - r0.p;
+    const Eigen::Vector2d d = u_prev_ - rd_prev_;
+    u = clampNorm(trackStep(e, d, rd, tg_, cfg_.T), cfg_.v_max);
+    rd_prev_ = rd;
+    out.info = "track";
+    if (!obs.empty() && u.norm() > 1e-6) {
+      const Eigen::Vector2d look =
+          p + u.normalized() * std::max(e.norm(), u.norm() * cfg_.track_lookahead_s);
+      const auto a = avoid::plan(p, u, look, obs, cfg_.avoid, &mem_);
+      if (a.status == avoid::Status::Detour) {
+        u = std::min(u.norm(), std::sqrt(cfg_.detour_lat_acc * dsafe_min)) * a.dir;
+        out.info = "track: detour gamma=" + std::to_string(a.gamma);
+      } else if (a.status == avoid::Status::Unreachable) {
+        u.setZero();
+        out.info = "track: blocked: " + a.reason;
+      }
+    }
+    // Orientation: critically damped second order (same discrete design, z1 = z2).
+    const double th0 =
+        theta_mode_ == 1 && r0.v.norm() > 1e-6 ? std::atan2(r0.v.y(), r0.v.x()) : task_.goal_theta;
+    const double th1 =
+        theta_mode_ == 1 && r1.v.norm() > 1e-6 ? std::atan2(r1.v.y(), r1.v.x()) : task_.goal_theta;
+    const double omegard = wrapAngle(th1 - th0) / cfg_.T;
+    const double eth = wrapAngle(s.theta - th0);
+    omega = trackStep1(eth, omega_prev_ - omegard_prev_, omegard, tgt_, cfg_.T);
+    omegard_prev_ = omegard;
+    out.diag.push_back({"err", e.norm()});
+    out.diag.push_back({"err_theta", eth});
+    if (traj_.type == Trajectory::Type::Waypoints && tau > traj_.waypoints.back().t &&
+        e.norm() < cfg_.done_tol_m) {
+      out.status = kDone;
+      out.info = "track: reached the last waypoint";
+    }
+  }
+  out.diag.push_back({"ref_x", last_ref_.x()});
+  out.diag.push_back({"ref_y", last_ref_.y()});
+  return finish(s, u, omega, out);
+}
+
+}  // namespace ms::posture
