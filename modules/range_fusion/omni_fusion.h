@@ -1,0 +1,103 @@
+// range_fusion omni mode, the pure part: a 360 deg scan in the body frame to obstacle
+// circles in the world frame, tracked across scans with ids and velocities.
+//
+//   1. beams -> world points (each beam starts at origin_radius along its own angle);
+//   2. clustering of neighbouring returns (adaptive break distance), with recursive
+//      splitting of clusters that are not one circle (touching cylinders);
+//   3. circle fit per cluster: algebraic (Kasa) least squares, or the known-radius fit
+//      (centre one radius behind the nearest return along the cluster's bearing) when the
+//      arc is too short or the fit is out of the plausible radius range; clusters longer
+//      than max_extent (field walls) are not obstacles and are dropped;
+//   4. tracking: predicted tracks associated to circles by greedy nearest neighbour in a
+//      gate, alpha-beta filter on the centre (velocity), low-pass on the radius; a track
+//      not seen is kept while occluded (the beam toward it is shorter) and dropped after a
+//      few scans when the beam sees through where it should be.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+namespace ms::range_fusion {
+
+struct OmniConfig {
+  double break_min = 0.05;            // m: smallest break distance between neighbouring returns
+  double break_incidence_deg = 10.0;  // adaptive breakpoint: worst surface incidence kept
+  double range_sigma = 0.01;          // m: range noise (adds 3 sigma to the break distance)
+  int min_points = 3;                 // returns needed for an obstacle
+  double r_min = 0.05;                // m: plausible obstacle radii for the algebraic fit
+  double r_max = 0.6;
+  double fit_rms_max = 0.02;     // m: worse fits are split or fitted with known radius
+  double known_radius = 0.0;     // m: > 0 always uses the known-radius fit
+  double default_radius = 0.22;  // m: known-radius fallback
+  double max_extent = 1.3;       // m: longer clusters are walls, not obstacles
+  double gate = 0.5;             // m: association gate
+  double alpha = 0.5;            // alpha-beta gains (per scan)
+  double beta = 0.05;
+  double radius_gain = 0.2;
+  double v_deadband = 0.08;       // m/s: slower estimates are published as 0
+  int confirm_hits = 3;           // scans before a track is published
+  int max_missed_visible = 5;     // scans a track survives when the beam sees through it
+  int max_missed_occluded = 250;  // scans a track survives while hidden
+};
+
+struct ScanIn {
+  std::vector<double> angles, ranges;  // body frame; range < 0 = no return
+  double origin_radius = 0.0;
+  double max_range = 0.0;
+};
+
+struct Pose2 {
+  double x = 0, y = 0, theta = 0;
+};
+
+struct Circle {
+  Eigen::Vector2d c = Eigen::Vector2d::Zero();
+  double r = 0;
+  int n = 0;
+  bool known_radius = false;
+};
+
+struct Track {
+  int id = 0;
+  Eigen::Vector2d p = Eigen::Vector2d::Zero(), v = Eigen::Vector2d::Zero();
+  double r = 0;
+  int hits = 0, missed = 0, missed_occluded = 0;
+};
+
+/// World-frame points of the returns, in beam order, with their beam index.
+struct ScanPoint {
+  Eigen::Vector2d p;
+  int beam;
+  double range;  // from the body origin
+};
+std::vector<ScanPoint> scanPoints(const ScanIn& scan, const Pose2& pose);
+
+/// Groups of neighbouring returns (indices into pts); joins across the 360 deg seam.
+std::vector<std::vector<int>> clusterPoints(const std::vector<ScanPoint>& pts, const ScanIn& scan,
+                                            const OmniConfig& cfg);
+
+/// Algebraic (Kasa) circle fit; false with fewer than 3 points or a degenerate set.
+bool fitCircle(const std::vector<Eigen::Vector2d>& pts, Eigen::Vector2d* c, double* r,
+               double* rms = nullptr);
+
+/// Circles of one scan (after splitting and wall rejection).
+std::vector<Circle> detectCircles(const ScanIn& scan, const Pose2& pose, const OmniConfig& cfg);
+
+class OmniTracker {
+ public:
+  explicit OmniTracker(OmniConfig cfg = OmniConfig{}) : cfg_(cfg) {}
+  /// One scan at time t (s). Returns the published (confirmed) tracks.
+  std::vector<Track> update(double t, const ScanIn& scan, const Pose2& pose);
+  const std::vector<Track>& tracks() const { return tracks_; }
+  const OmniConfig& config() const { return cfg_; }
+
+ private:
+  OmniConfig cfg_;
+  std::vector<Track> tracks_;
+  int next_id_ = 1;
+  double last_t_ = 0;
+  bool has_t_ = false;
+};
+
+}  // namespace ms::range_fusion

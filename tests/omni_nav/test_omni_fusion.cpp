@@ -1,0 +1,170 @@
+// range_fusion omni mode: clustering, circle fit, splitting, walls, tracking.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "ms/geometry.h"
+#include "omni_fusion.h"
+
+using Eigen::Vector2d;
+using ms::kPi;
+namespace rf = ms::range_fusion;
+
+namespace {
+
+struct World {
+  std::vector<std::pair<Vector2d, double>> circles;  // centre, radius
+  std::vector<std::pair<Vector2d, Vector2d>> walls;  // segments
+};
+
+// Ray cast of a 360 deg scan (n beams from the body front, CCW), beams starting at
+// origin_radius, as the simulator's scan is specified.
+rf::ScanIn castScan(const World& w, const rf::Pose2& pose, int n, double origin, double max_range,
+                    double noise = 0.0, unsigned seed = 1) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> N(0.0, noise > 0 ? noise : 1.0);
+  rf::ScanIn s;
+  s.origin_radius = origin;
+  s.max_range = max_range;
+  for (int i = 0; i < n; ++i) {
+    const double a = -kPi + 2 * kPi * (i + 0.5) / n;
+    s.angles.push_back(a);
+    const Vector2d u(std::cos(pose.theta + a), std::sin(pose.theta + a));
+    const Vector2d o = Vector2d(pose.x, pose.y) + origin * u;
+    double best = 1e9;
+    for (const auto& [c, r] : w.circles) {
+      const Vector2d d = o - c;
+      const double b = d.dot(u), cc = d.squaredNorm() - r * r, disc = b * b - cc;
+      if (disc < 0) continue;
+      const double t = -b - std::sqrt(disc);
+      if (t >= 0) best = std::min(best, t);
+    }
+    for (const auto& [p, q] : w.walls) {
+      const Vector2d e = q - p;
+      const double den = ms::cross2(u, e);
+      if (std::abs(den) < 1e-12) continue;
+      const double t = ms::cross2(p - o, e) / den, sgm = ms::cross2(p - o, u) / den;
+      if (t >= 0 && sgm >= 0 && sgm <= 1) best = std::min(best, t);
+    }
+    double r = best <= max_range ? best : -1.0;
+    if (r >= 0 && noise > 0) r = std::max(0.0, r + noise * N(rng));
+    s.ranges.push_back(r);
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST(OmniFusion, AlgebraicCircleFitExact) {
+  std::vector<Vector2d> pts;
+  for (int i = 0; i < 8; ++i) {
+    const double a = 2.0 + 0.1 * i;
+    pts.push_back(Vector2d(1.0, -2.0) + 0.3 * Vector2d(std::cos(a), std::sin(a)));
+  }
+  Vector2d c;
+  double r, rms;
+  ASSERT_TRUE(rf::fitCircle(pts, &c, &r, &rms));
+  EXPECT_LT((c - Vector2d(1.0, -2.0)).norm(), 1e-9);
+  EXPECT_NEAR(r, 0.3, 1e-9);
+  EXPECT_LT(rms, 1e-9);
+}
+
+TEST(OmniFusion, DetectsSeparateAndTouchingCylindersDropsWalls) {
+  World w;
+  w.circles = {{{2.0, 0.0}, 0.2}, {{-1.0, 1.5}, 0.25}, {{0.0, -2.0}, 0.2}, {{0.45, -2.0}, 0.2}};
+  w.walls = {{{-4, -3.5}, {4, -3.5}}};
+  const rf::Pose2 pose{0.1, 0.2, 0.7};
+  const auto scan = castScan(w, pose, 720, 0.25, 8.0);
+  rf::OmniConfig cfg;
+  const auto circles = rf::detectCircles(scan, pose, cfg);
+  ASSERT_EQ(circles.size(), 4u);
+  for (const auto& [c, r] : w.circles) {
+    double best = 1e9, br = 0;
+    for (const auto& z : circles)
+      if ((z.c - c).norm() < best) {
+        best = (z.c - c).norm();
+        br = z.r;
+      }
+    EXPECT_LT(best, 0.01) << c.transpose();
+    EXPECT_NEAR(br, r, 0.01);
+  }
+}
+
+TEST(OmniFusion, ClusterAcrossScanSeam) {
+  World w;
+  w.circles = {{{-2.0, 0.0}, 0.3}};  // straight behind: beams near +-pi
+  const rf::Pose2 pose{0, 0, 0};
+  const auto scan = castScan(w, pose, 360, 0.25, 8.0);
+  const auto pts = rf::scanPoints(scan, pose);
+  EXPECT_EQ(rf::clusterPoints(pts, scan, rf::OmniConfig{}).size(), 1u);
+  const auto c = rf::detectCircles(scan, pose, rf::OmniConfig{});
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_LT((c[0].c - Vector2d(-2, 0)).norm(), 1e-6);
+}
+
+TEST(OmniFusion, NoisyScanKnownRadiusFallbackStaysClose) {
+  World w;
+  w.circles = {{{3.0, 0.5}, 0.2}};
+  const rf::Pose2 pose{0, 0, 0};
+  rf::OmniConfig cfg;
+  double worst = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    const auto c = rf::detectCircles(castScan(w, pose, 360, 0.25, 8.0, 0.01, seed), pose, cfg);
+    ASSERT_EQ(c.size(), 1u) << seed;
+    worst = std::max(worst, (c[0].c - Vector2d(3.0, 0.5)).norm());
+  }
+  EXPECT_LT(worst, 0.08);
+}
+
+TEST(OmniFusion, TracksMovingObstacleVelocityAndKeepsIds) {
+  rf::OmniTracker tr;
+  const Vector2d v(0.6, -0.3);
+  std::vector<rf::Track> out;
+  int id = -1;
+  for (int k = 0; k < 150; ++k) {
+    const double t = k * 0.02;
+    World w;
+    w.circles = {{Vector2d(1.0, 1.0) + v * t, 0.25}, {{-2.0, 0.0}, 0.2}};
+    const rf::Pose2 pose{0.3 * t, 0, 0.1 * t};  // the robot moves too
+    out = tr.update(t, castScan(w, pose, 360, 0.25, 8.0, 0.002, k + 1), pose);
+    if (k == 10) {
+      ASSERT_EQ(out.size(), 2u);
+      for (const auto& o : out)
+        if ((o.p - Vector2d(1.0, 1.0) - v * t).norm() < 0.2) id = o.id;
+      ASSERT_GE(id, 0);
+    }
+  }
+  ASSERT_EQ(out.size(), 2u);
+  for (const auto& o : out) {
+    if (o.id == id) {
+      EXPECT_LT((o.v - v).norm(), 0.05) << o.v.transpose();
+      EXPECT_LT((o.p - (Vector2d(1.0, 1.0) + v * 149 * 0.02)).norm(), 0.03);
+    } else {
+      EXPECT_EQ(o.v.norm(), 0.0);  // static: inside the dead band
+      EXPECT_LT((o.p - Vector2d(-2, 0)).norm(), 0.02);
+    }
+  }
+}
+
+TEST(OmniFusion, OccludedTrackKeptSeenThroughDropped) {
+  rf::OmniTracker tr;
+  const rf::Pose2 pose{0, 0, 0};
+  World both;
+  both.circles = {{{1.0, 0.0}, 0.2}, {{3.0, 0.7}, 0.2}};
+  for (int k = 0; k < 10; ++k) tr.update(k * 0.02, castScan(both, pose, 360, 0.25, 8.0), pose);
+  // The far cylinder is now hidden behind a big near one: kept.
+  World hidden;
+  hidden.circles = {{{1.0, 0.0}, 0.45}};
+  std::vector<rf::Track> out;
+  for (int k = 10; k < 40; ++k)
+    out = tr.update(k * 0.02, castScan(hidden, pose, 360, 0.25, 8.0), pose);
+  bool far_kept = false;
+  for (const auto& o : out) far_kept |= (o.p - Vector2d(3, 0.7)).norm() < 0.05;
+  EXPECT_TRUE(far_kept);
+  // Both gone and the beams see through: dropped within a few scans.
+  World none;
+  for (int k = 40; k < 50; ++k)
+    out = tr.update(k * 0.02, castScan(none, pose, 360, 0.25, 8.0), pose);
+  EXPECT_TRUE(out.empty());
+}
