@@ -1,0 +1,113 @@
+// The interception controller of seed 000 Section III: phases point tracking (PT) ->
+// IPNG -> PT -> braking, the switching rule of Section III.E, the ball (and obstacles)
+// avoided until the robot is ready to capture. Pure library: one call per control tick.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+#include <vector>
+
+#include "intercept_law.h"
+
+namespace ms::intercept {
+
+enum class Phase { Hold = 0, PtStart = 1, Ipng = 2, PtFinal = 3, Brake = 4, Done = 5 };
+const char* phaseName(Phase p);
+
+struct ControllerParams {
+  Limits lim;                  // robot limits (omni3: <= 2.0 m/s, <= 2.5 m/s^2)
+  double omega_max = 4.0;      // rad/s
+  double k_theta = 4.0;        // 1/s, first-order orientation law (face the ball)
+  double N = 3.0;              // navigation constant, eq. (5), N > 2
+  bool boost = true;           // acceleration boost along the LOS (Section III.C)
+  double robot_radius = 0.25;  // m
+  double ball_radius = 0.11;   // m
+  double d_I = 0.38;           // m, eq. (4): ball centre to I (touching + 2 cm)
+  double lambda_nominal = 1.5;  // 1/s, nominal pole of eq. (7); <= 0: largest feasible
+  double lambda_min = 0.3;     // 1/s, search interval for lambda (Section III.D)
+  double lambda_max = 5.0;     // 1/s (lambda * control period stays well below 1)
+  double deadband = 0.02;      // m, eq. (6) ignores components already this close
+  double at_I_pos_tol = 0.04;  // m, "at I": |p_r - p_I| (Section III.A)
+  double at_I_vel_tol = 0.25;  // m/s, "at I": |v_r - v_I|
+  double brake_decel = 1.5;    // m/s^2, constant deceleration after I (I-F segment)
+  double speed_margin = 0.1;   // m/s, IPNG only while |v_r| > |v_I| + margin (hysteresis/2)
+  double ball_decel = 0.035;   // m/s^2, to predict when the ball stops (I stops too)
+  bool pure_tracking = false;  // task parameter pure_tracking = 1: PT only (Fig. 9 baseline)
+  bool avoid_ball = true;      // the ball is an obstacle until ready to capture
+  double ball_safe_margin = 0.0;   // m added to robot_radius + ball_radius
+  double ready_dist = 0.35;        // m, |p_r - p_I| below which the ball is no obstacle
+  double obstacle_margin = 0.05;   // m added to robot_radius + obstacle radius
+  double avoid_lookahead_s = 1.5;  // s, obstacles farther than |v| * this are ignored
+  double cmd_lead_s = 0.02;        // s, v_cmd = v_r + a * lead (one control period)
+  double invalid_fail_s = 1.0;     // s of invalid ball state before FAILED (else ACTIVE hold)
+  int done_ticks = 3;              // consecutive "captured" estimates before DONE
+};
+
+struct Circle {
+  Vec2 p = Vec2::Zero();
+  Vec2 v = Vec2::Zero();
+  double r = 0.0;  // obstacle radius (the robot radius and margin are added)
+};
+
+struct RobotIn {
+  Vec2 p = Vec2::Zero();
+  Vec2 v = Vec2::Zero();  // world frame
+  double theta = 0.0;
+  double omega = 0.0;
+};
+
+struct BallIn {
+  bool valid = false;
+  Vec2 p = Vec2::Zero(), v = Vec2::Zero(), a = Vec2::Zero();
+  int bounces = 0;
+  std::string why;  // when invalid
+};
+
+struct Output {
+  enum Status { Active, Done, Failed };
+  Status status = Active;
+  Phase phase = Phase::Hold;
+  Vec2 a = Vec2::Zero();      // world acceleration command (after limits)
+  Vec2 v_cmd = Vec2::Zero();  // world velocity command (after limits and avoidance)
+  Vec2 v_body = Vec2::Zero(); // body-frame velocity command
+  double omega = 0.0;
+  IPoint I;
+  double lambda = 0.0, lambda_lo = 0.0;
+  bool lambda_feasible = false;
+  bool avoiding = false;
+  std::string info;
+};
+
+/// Velocity-level avoidance of circles (seed 000 eqs. 22-24 and 26 for single circles,
+/// applied in turn): when the relative velocity v - v_o points into the cone of half-angle
+/// beta = asin(d_safe / d_obs) around an obstacle within reach, it is rotated to the nearer
+/// cone edge (detour gamma with |alpha + gamma| = beta), keeping its norm. Inside d_safe
+/// the approaching component is removed. Returns true when the command was changed.
+bool avoidCircles(const Vec2& p_r, Vec2* v_cmd, const std::vector<Circle>& obs, double robot_r,
+                  double margin, double lookahead_s);
+
+class InterceptController {
+ public:
+  explicit InterceptController(ControllerParams p = {}) : prm_(p) {}
+  void reset();
+  /// One control tick at sim time t (s). dt: control period (s).
+  Output step(double t, double dt, const RobotIn& r, const BallIn& b,
+              const std::vector<Circle>& obstacles);
+  Phase phase() const { return phase_; }
+  const ControllerParams& params() const { return prm_; }
+  ControllerParams& params() { return prm_; }
+
+ private:
+  bool feasibleAfter(const Vec2& p_r, const Vec2& v_r, const Vec2& a, const IPoint& I,
+                     double dt, double t_stop) const;
+  ControllerParams prm_;
+  Phase phase_ = Phase::Hold;
+  int last_bounces_ = -1;
+  int captured_ticks_ = 0;  // consecutive ticks the estimate says "captured"
+  int lost_ticks_ = 0;      // consecutive ticks in Done without it
+  double invalid_since_ = -1.0;
+  Vec2 last_I_ = Vec2::Zero();
+  bool have_I_ = false;
+};
+
+}  // namespace ms::intercept
