@@ -14,7 +14,8 @@ constexpr double kMinJacSpeed = 0.05;
 Eigen::Matrix2d unitJacobian(const Eigen::Vector2d& v) {
   // d(v/|v|)/dv = (I - u u^T)/|v|
   const double s = std::max(v.norm(), kMinJacSpeed);
-  const Eigen::Vector2d u = v.norm() > 1e-12 ? Eigen::Vector2d(v / v.norm()) : Eigen::Vector2d(1, 0);
+  const Eigen::Vector2d u =
+      v.norm() > 1e-12 ? Eigen::Vector2d(v / v.norm()) : Eigen::Vector2d(1, 0);
   return (Eigen::Matrix2d::Identity() - u * u.transpose()) / s;
 }
 }  // namespace
@@ -189,8 +190,9 @@ void BallFilter::fillEstimate() {
   if (v.norm() > 1e-9) T.block<2, 2>(4, 2) = -prm_.decel * unitJacobian(v);
   est_.cov = T * P_ * T.transpose();
   est_.valid = updates_ >= prm_.min_updates;
-  est_.why = est_.valid ? "" : "track starting (" + std::to_string(updates_) + "/" +
-                                   std::to_string(prm_.min_updates) + " detections)";
+  est_.why = est_.valid ? ""
+                        : "track starting (" + std::to_string(updates_) + "/" +
+                              std::to_string(prm_.min_updates) + " detections)";
 }
 
 }  // namespace ms::ball

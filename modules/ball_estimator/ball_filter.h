@@ -28,15 +28,15 @@
 namespace ms::ball {
 
 struct FilterParams {
-  double decel = 0.035;          // m/s^2, rolling deceleration magnitude (|(0.025, 0.025)|)
-  double accel_noise = 0.005;    // (m/s^2)^2 / Hz, white acceleration spectral density
-  double default_sigma = 0.02;   // m, used when a detection carries sigma <= 0
-  double init_speed_sigma = 2.0; // m/s, velocity std of a new track
-  double gate_nis = 13.8;        // chi^2(2) 99.9 %
-  int outlier_count = 3;         // consecutive gated measurements that mean a bounce/kick
-  double timeout_s = 0.5;        // sim time without detection -> invalid, track dropped
-  int min_updates = 5;           // fused measurements before the estimate is valid
-  double max_dt = 0.2;           // s, larger prediction steps are split
+  double decel = 0.035;           // m/s^2, rolling deceleration magnitude (|(0.025, 0.025)|)
+  double accel_noise = 0.005;     // (m/s^2)^2 / Hz, white acceleration spectral density
+  double default_sigma = 0.02;    // m, used when a detection carries sigma <= 0
+  double init_speed_sigma = 2.0;  // m/s, velocity std of a new track
+  double gate_nis = 13.8;         // chi^2(2) 99.9 %
+  int outlier_count = 3;          // consecutive gated measurements that mean a bounce/kick
+  double timeout_s = 0.5;         // sim time without detection -> invalid, track dropped
+  int min_updates = 5;            // fused measurements before the estimate is valid
+  double max_dt = 0.2;            // s, larger prediction steps are split
 };
 
 struct Estimate {
@@ -81,7 +81,7 @@ class BallFilter {
 
   FilterParams prm_;
   bool tracking_ = false;
-  double t_ = 0.0;              // time of the state
+  double t_ = 0.0;  // time of the state
   double last_detection_t_ = -1e300;
   Vec4 x_ = Vec4::Zero();
   Mat4 P_ = Mat4::Identity();

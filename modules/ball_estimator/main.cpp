@@ -34,8 +34,9 @@ ms::ball::FilterParams loadParams(const std::string& file) {
   p.max_dt = y.get<double>("max_dt", p.max_dt);
   if (p.decel < 0 || p.accel_noise <= 0 || p.default_sigma <= 0 || p.outlier_count < 1 ||
       p.timeout_s <= 0 || p.min_updates < 1 || p.max_dt <= 0)
-    y.fail("", "ball_estimator parameters out of range (decel>=0, accel_noise>0, "
-               "default_sigma>0, outlier_count>=1, timeout_s>0, min_updates>=1, max_dt>0)");
+    y.fail("",
+           "ball_estimator parameters out of range (decel>=0, accel_noise>0, "
+           "default_sigma>0, outlier_count>=1, timeout_s>0, min_updates>=1, max_dt>0)");
   return p;
 }
 
@@ -47,8 +48,7 @@ int main(int argc, char** argv) {
               "Ball Kalman filter (rolling friction, bounce detection): BALL_DETECTION -> "
               "BALL_STATE, one per STATE tick.",
               "omni1");
-  cli.flag("--latest", "fire on STATE with the latest detection (real time / hardware)",
-           &latest);
+  cli.flag("--latest", "fire on STATE with the latest detection (real time / hardware)", &latest);
   cli.parse(argc, argv);
   ms::setLogName("ms-ball-estimator");
   ms::installStopHandlers();
@@ -69,16 +69,16 @@ int main(int argc, char** argv) {
   int64_t last_det_utime = -1;  // latest mode: never fuse the same detection twice
 
   ms::TickSync sync(
-      latest ? ms::TickSync::Mode::Latest : ms::TickSync::Mode::Exact,
-      {"STATE", "BALL_DETECTION"}, {},
+      latest ? ms::TickSync::Mode::Latest : ms::TickSync::Mode::Exact, {"STATE", "BALL_DETECTION"},
+      {},
       [&](int64_t utime, const ms::TickSync::Inputs& in) {
         const auto* d = in.get<motionstack::ball_detection_t>("BALL_DETECTION");
         const int64_t du = in.utimeOf("BALL_DETECTION");
         const bool fresh = d && (latest ? du != last_det_utime : du == utime);
         const bool det = d && d->detected && fresh;
         if (d) last_det_utime = du;
-        const auto& e = filter.step(utime * 1e-6, det, det ? Eigen::Vector2d(d->x, d->y)
-                                                           : Eigen::Vector2d::Zero(),
+        const auto& e = filter.step(utime * 1e-6, det,
+                                    det ? Eigen::Vector2d(d->x, d->y) : Eigen::Vector2d::Zero(),
                                     det ? d->sigma : 0.0);
         motionstack::ball_state_t m{};
         m.utime = utime;
@@ -98,10 +98,8 @@ int main(int argc, char** argv) {
       "STATE");
 
   node.subscribe<motionstack::robot_state_t>(
-      ms::channel(cli.robot, "STATE"),
-      [&](const motionstack::robot_state_t& m, const std::string&) {
-        sync.push("STATE", m.utime, m);
-      });
+      ms::channel(cli.robot, "STATE"), [&](const motionstack::robot_state_t& m,
+                                           const std::string&) { sync.push("STATE", m.utime, m); });
   node.subscribe<motionstack::ball_detection_t>(
       ms::channel(cli.robot, "BALL_DETECTION"),
       [&](const motionstack::ball_detection_t& m, const std::string&) {

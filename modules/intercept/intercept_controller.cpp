@@ -11,18 +11,24 @@ namespace ms::intercept {
 
 const char* phaseName(Phase p) {
   switch (p) {
-    case Phase::Hold: return "hold";
-    case Phase::PtStart: return "pt";
-    case Phase::Ipng: return "ipng";
-    case Phase::PtFinal: return "pt_final";
-    case Phase::Brake: return "brake";
-    case Phase::Done: return "done";
+    case Phase::Hold:
+      return "hold";
+    case Phase::PtStart:
+      return "pt";
+    case Phase::Ipng:
+      return "ipng";
+    case Phase::PtFinal:
+      return "pt_final";
+    case Phase::Brake:
+      return "brake";
+    case Phase::Done:
+      return "done";
   }
   return "?";
 }
 
 bool avoidCircles(const Vec2& p_r, Vec2* v_cmd, const std::vector<Circle>& obs, double robot_r,
-                  double margin, double lookahead_s) {
+                  double margin, double lookahead_s, double min_detour_speed) {
   bool changed = false;
   for (const auto& o : obs) {
     const Vec2 d = o.p - p_r;
@@ -43,6 +49,9 @@ bool avoidCircles(const Vec2& p_r, Vec2* v_cmd, const std::vector<Circle>& obs, 
       if (std::abs(alpha) >= beta) continue;  // eq. (22): d_min = d_obs sin|alpha| >= d_safe
       const double gamma = (alpha >= 0.0 ? beta : -beta) - alpha;  // eq. (24): |alpha+gamma|=beta
       v_rel = rot2(gamma) * v_rel;
+      // A slow detour around a moving obstacle (the ball) would shadow it for ever:
+      // go round it at least at min_detour_speed relative to it.
+      if (v_rel.norm() < min_detour_speed) v_rel *= min_detour_speed / v_rel.norm();
     }
     *v_cmd = v_rel + o.v;
     changed = true;
@@ -69,8 +78,8 @@ bool InterceptController::feasibleAfter(const Vec2& p_r, const Vec2& v_r, const 
   I1.p = I.p + I.v * tm + 0.5 * I.a * tm * tm;
   I1.v = I.v + I.a * tm;
   if (dt >= t_stop) I1.a.setZero();
-  return chooseLambda(p1, v1, I1, prm_.lim, prm_.lambda_nominal, prm_.lambda_min, prm_.lambda_max, prm_.deadband,
-                      std::max(0.0, t_stop - dt))
+  return chooseLambda(p1, v1, I1, prm_.lim, prm_.lambda_nominal, prm_.lambda_min, prm_.lambda_max,
+                      prm_.deadband, std::max(0.0, t_stop - dt))
       .feasible;
 }
 
@@ -122,8 +131,8 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   if (at_I && (phase_ == Phase::PtStart || phase_ == Phase::Ipng || phase_ == Phase::PtFinal))
     phase_ = Phase::Brake;
 
-  const LambdaChoice ch = chooseLambda(r.p, r.v, I, P.lim, P.lambda_nominal, P.lambda_min, P.lambda_max,
-                                       P.deadband, t_stop);
+  const LambdaChoice ch = chooseLambda(r.p, r.v, I, P.lim, P.lambda_nominal, P.lambda_min,
+                                       P.lambda_max, P.deadband, t_stop);
   o.lambda = ch.lambda;
   o.lambda_lo = ch.lambda_lo;
   o.lambda_feasible = ch.feasible;
@@ -184,8 +193,8 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   const bool ready = phase_ == Phase::Brake || phase_ == Phase::Done || e.norm() < P.ready_dist;
   if (P.avoid_ball && !ready) obs.push_back({b.p, b.v, P.ball_radius + P.ball_safe_margin});
   if (!obs.empty())
-    o.avoiding = avoidCircles(r.p, &v_cmd, obs, P.robot_radius,
-                              P.obstacle_margin, P.avoid_lookahead_s);
+    o.avoiding = avoidCircles(r.p, &v_cmd, obs, P.robot_radius, P.obstacle_margin,
+                              P.avoid_lookahead_s, P.min_detour_speed);
   v_cmd = clampNorm(v_cmd, P.lim.v_max);
 
   // Orientation: independent first-order law keeping the robot facing the ball.
@@ -200,11 +209,59 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   o.phase = phase_;
   o.status = phase_ == Phase::Done ? Output::Done : Output::Active;
   std::snprintf(buf, sizeof buf, "%s%s |e|=%.3f m |de|=%.3f m/s lambda=%.2f (lo %.2f, %s)%s",
-                phaseName(phase_), P.pure_tracking ? " (pure tracking)" : "", e.norm(),
-                ed.norm(), ch.lambda, ch.lambda_lo, ch.feasible ? "feasible" : "infeasible",
+                phaseName(phase_), P.pure_tracking ? " (pure tracking)" : "", e.norm(), ed.norm(),
+                ch.lambda, ch.lambda_lo, ch.feasible ? "feasible" : "infeasible",
                 o.avoiding ? " avoiding" : "");
   o.info = buf;
   return o;
+}
+
+}  // namespace ms::intercept
+
+namespace ms::intercept {
+
+std::string checkInterceptTask(bool has_goal, double gx, double gy,
+                               const std::vector<std::string>& names,
+                               const std::vector<double>& values, const Field& field,
+                               TaskSettings* out) {
+  char buf[200];
+  if (has_goal) {
+    if (!std::isfinite(gx) || !std::isfinite(gy)) return "goal is not finite";
+    if (gx < field.x_min || gx > field.x_max || gy < field.y_min || gy > field.y_max) {
+      std::snprintf(buf, sizeof buf, "goal (%.3f, %.3f) out of field [%.2f, %.2f] x [%.2f, %.2f]",
+                    gx, gy, field.x_min, field.x_max, field.y_min, field.y_max);
+      return buf;
+    }
+  }
+  if (names.size() != values.size()) return "param_names and param_values differ in size";
+  TaskSettings s = *out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const std::string& n = names[i];
+    const double v = values[i];
+    if (!std::isfinite(v)) return "parameter '" + n + "' is not finite";
+    auto boolean = [&](bool* dst) {
+      if (v != 0.0 && v != 1.0) return false;
+      *dst = v == 1.0;
+      return true;
+    };
+    if (n == "pure_tracking") {
+      if (!boolean(&s.pure_tracking)) return "pure_tracking must be 0 or 1";
+    } else if (n == "boost") {
+      if (!boolean(&s.boost)) return "boost must be 0 or 1";
+    } else if (n == "N") {
+      if (!(v > 2.0)) return "N must be > 2 (IPNG, eq. 5)";
+      s.N = v;
+    } else if (n == "lambda_nominal") {
+      if (v < 0.0) return "lambda_nominal must be >= 0";
+      s.lambda_nominal = v;
+    } else if (n == "d_I") {
+      if (!(v > 0.0)) return "d_I must be > 0";
+      s.d_I = v;
+    }
+    // Other parameters (d_safe, ...) belong to other modules sharing the task: ignored.
+  }
+  *out = s;
+  return "";
 }
 
 }  // namespace ms::intercept

@@ -15,29 +15,30 @@ enum class Phase { Hold = 0, PtStart = 1, Ipng = 2, PtFinal = 3, Brake = 4, Done
 const char* phaseName(Phase p);
 
 struct ControllerParams {
-  Limits lim;                  // robot limits (omni3: <= 2.0 m/s, <= 2.5 m/s^2)
-  double omega_max = 4.0;      // rad/s
-  double k_theta = 4.0;        // 1/s, first-order orientation law (face the ball)
-  double N = 3.0;              // navigation constant, eq. (5), N > 2
-  bool boost = true;           // acceleration boost along the LOS (Section III.C)
-  double robot_radius = 0.25;  // m
-  double ball_radius = 0.11;   // m
-  double d_I = 0.38;           // m, eq. (4): ball centre to I (touching + 2 cm)
-  double lambda_nominal = 1.5;  // 1/s, nominal pole of eq. (7); <= 0: largest feasible
-  double lambda_min = 0.3;     // 1/s, search interval for lambda (Section III.D)
-  double lambda_max = 5.0;     // 1/s (lambda * control period stays well below 1)
-  double deadband = 0.02;      // m, eq. (6) ignores components already this close
-  double at_I_pos_tol = 0.04;  // m, "at I": |p_r - p_I| (Section III.A)
-  double at_I_vel_tol = 0.25;  // m/s, "at I": |v_r - v_I|
-  double brake_decel = 1.5;    // m/s^2, constant deceleration after I (I-F segment)
-  double speed_margin = 0.1;   // m/s, IPNG only while |v_r| > |v_I| + margin (hysteresis/2)
-  double ball_decel = 0.035;   // m/s^2, to predict when the ball stops (I stops too)
-  bool pure_tracking = false;  // task parameter pure_tracking = 1: PT only (Fig. 9 baseline)
-  bool avoid_ball = true;      // the ball is an obstacle until ready to capture
+  Limits lim;                      // robot limits (omni3: <= 2.0 m/s, <= 2.5 m/s^2)
+  double omega_max = 4.0;          // rad/s
+  double k_theta = 4.0;            // 1/s, first-order orientation law (face the ball)
+  double N = 3.0;                  // navigation constant, eq. (5), N > 2
+  bool boost = true;               // acceleration boost along the LOS (Section III.C)
+  double robot_radius = 0.25;      // m
+  double ball_radius = 0.11;       // m
+  double d_I = 0.38;               // m, eq. (4): ball centre to I (touching + 2 cm)
+  double lambda_nominal = 1.0;     // 1/s, nominal pole of eq. (7); <= 0: largest feasible
+  double lambda_min = 0.3;         // 1/s, search interval for lambda (Section III.D)
+  double lambda_max = 5.0;         // 1/s (lambda * control period stays well below 1)
+  double deadband = 0.02;          // m, eq. (6) ignores components already this close
+  double at_I_pos_tol = 0.04;      // m, "at I": |p_r - p_I| (Section III.A)
+  double at_I_vel_tol = 0.25;      // m/s, "at I": |v_r - v_I|
+  double brake_decel = 1.5;        // m/s^2, constant deceleration after I (I-F segment)
+  double speed_margin = 0.1;       // m/s, IPNG only while |v_r| > |v_I| + margin (hysteresis/2)
+  double ball_decel = 0.035;       // m/s^2, to predict when the ball stops (I stops too)
+  bool pure_tracking = false;      // task parameter pure_tracking = 1: PT only (Fig. 9 baseline)
+  bool avoid_ball = true;          // the ball is an obstacle until ready to capture
   double ball_safe_margin = 0.0;   // m added to robot_radius + ball_radius
   double ready_dist = 0.35;        // m, |p_r - p_I| below which the ball is no obstacle
   double obstacle_margin = 0.05;   // m added to robot_radius + obstacle radius
   double avoid_lookahead_s = 1.5;  // s, obstacles farther than |v| * this are ignored
+  double min_detour_speed = 0.0;   // m/s, least speed relative to an obstacle on a detour
   double cmd_lead_s = 0.02;        // s, v_cmd = v_r + a * lead (one control period)
   double invalid_fail_s = 1.0;     // s of invalid ball state before FAILED (else ACTIVE hold)
   int done_ticks = 3;              // consecutive "captured" estimates before DONE
@@ -67,9 +68,9 @@ struct Output {
   enum Status { Active, Done, Failed };
   Status status = Active;
   Phase phase = Phase::Hold;
-  Vec2 a = Vec2::Zero();      // world acceleration command (after limits)
-  Vec2 v_cmd = Vec2::Zero();  // world velocity command (after limits and avoidance)
-  Vec2 v_body = Vec2::Zero(); // body-frame velocity command
+  Vec2 a = Vec2::Zero();       // world acceleration command (after limits)
+  Vec2 v_cmd = Vec2::Zero();   // world velocity command (after limits and avoidance)
+  Vec2 v_body = Vec2::Zero();  // body-frame velocity command
   double omega = 0.0;
   IPoint I;
   double lambda = 0.0, lambda_lo = 0.0;
@@ -84,7 +85,7 @@ struct Output {
 /// cone edge (detour gamma with |alpha + gamma| = beta), keeping its norm. Inside d_safe
 /// the approaching component is removed. Returns true when the command was changed.
 bool avoidCircles(const Vec2& p_r, Vec2* v_cmd, const std::vector<Circle>& obs, double robot_r,
-                  double margin, double lookahead_s);
+                  double margin, double lookahead_s, double min_detour_speed = 0.0);
 
 class InterceptController {
  public:
@@ -98,8 +99,8 @@ class InterceptController {
   ControllerParams& params() { return prm_; }
 
  private:
-  bool feasibleAfter(const Vec2& p_r, const Vec2& v_r, const Vec2& a, const IPoint& I,
-                     double dt, double t_stop) const;
+  bool feasibleAfter(const Vec2& p_r, const Vec2& v_r, const Vec2& a, const IPoint& I, double dt,
+                     double t_stop) const;
   ControllerParams prm_;
   Phase phase_ = Phase::Hold;
   int last_bounces_ = -1;
@@ -109,5 +110,32 @@ class InterceptController {
   Vec2 last_I_ = Vec2::Zero();
   bool have_I_ = false;
 };
+
+}  // namespace ms::intercept
+
+namespace ms::intercept {
+
+/// Field bounds for goal checks (m).
+struct Field {
+  double x_min = -6.0, x_max = 6.0, y_min = -4.0, y_max = 4.0;
+};
+
+/// Task parameters of an intercept task (names as in task_t.param_names).
+struct TaskSettings {
+  bool pure_tracking = false;
+  double N = 3.0;
+  double lambda_nominal = 1.0;
+  double d_I = 0.38;
+  bool boost = true;
+};
+
+/// Checks an intercept task: finite goal (optional; where the ball is to be taken) inside
+/// the field, known parameters with sane values (pure_tracking 0/1, N > 2, lambda_nominal
+/// >= 0, d_I > 0, boost 0/1). Returns "" when acceptable, otherwise the reason; fills *out
+/// from the defaults in *out plus the task's parameters.
+std::string checkInterceptTask(bool has_goal, double gx, double gy,
+                               const std::vector<std::string>& names,
+                               const std::vector<double>& values, const Field& field,
+                               TaskSettings* out);
 
 }  // namespace ms::intercept

@@ -82,8 +82,8 @@ bool noOvershoot(const Vec2& e0, const Vec2& edot0, double lambda, double deadba
   return true;
 }
 
-Peak predictPeak(const Vec2& e0, const Vec2& edot0, const IPoint& I, double lambda,
-                 double t_stop, int samples) {
+Peak predictPeak(const Vec2& e0, const Vec2& edot0, const IPoint& I, double lambda, double t_stop,
+                 int samples) {
   Peak pk;
   const double horizon = 6.0 / std::max(lambda, 1e-3);
   const Vec2 c = edot0 + lambda * e0;
@@ -128,8 +128,7 @@ LambdaChoice chooseLambda(const Vec2& p_r, const Vec2& v_r, const IPoint& I, con
   for (int k = 0; k < candidates; ++k, lam *= ratio) {
     if (k == candidates - 1) lam = lo;
     if (!ok(lam)) continue;
-    const double cost =
-        lambda_nominal > 0.0 ? std::abs(std::log(lam / lambda_nominal)) : -lam;
+    const double cost = lambda_nominal > 0.0 ? std::abs(std::log(lam / lambda_nominal)) : -lam;
     if (cost < best_cost) {
       best_cost = cost;
       ch.feasible = true;

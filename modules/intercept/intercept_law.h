@@ -72,8 +72,8 @@ struct Peak {
   double a = 0.0;
   double v = 0.0;
 };
-Peak predictPeak(const Vec2& e0, const Vec2& edot0, const IPoint& I, double lambda,
-                 double t_stop, int samples = 40);
+Peak predictPeak(const Vec2& e0, const Vec2& edot0, const IPoint& I, double lambda, double t_stop,
+                 int samples = 40);
 
 /// Lambda choice of Section III.D: the nominal pole lambda_nominal is used when it lies in
 /// the no-overshoot interval of eq. (6) and its predicted closed loop stays within the
@@ -90,8 +90,7 @@ struct LambdaChoice {
 };
 LambdaChoice chooseLambda(const Vec2& p_r, const Vec2& v_r, const IPoint& I, const Limits& lim,
                           double lambda_nominal, double lambda_min, double lambda_max,
-                          double deadband, double t_stop, double slack = 1.02,
-                          int candidates = 24);
+                          double deadband, double t_stop, double slack = 1.02, int candidates = 24);
 
 /// Scales a vector to at most `max_norm`, preserving its direction.
 Vec2 clampNorm(const Vec2& v, double max_norm);
