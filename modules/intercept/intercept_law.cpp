@@ -77,7 +77,7 @@ bool noOvershoot(const Vec2& e0, const Vec2& edot0, double lambda, double deadba
   for (int i = 0; i < 2; ++i) {
     if (std::abs(e0[i]) <= deadband) continue;
     const double c = edot0[i] + lambda * e0[i];
-    if (c * e0[i] < 0.0) return false;
+    if (c * e0[i] < -1e-12 * (1.0 + e0[i] * e0[i])) return false;  // rounding at the bound
   }
   return true;
 }

@@ -1,0 +1,212 @@
+// Interception laws of seed 000 Section III: eqs. (4)-(7), lambda choice, controller
+// hold on invalid input, task checks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "intercept_controller.h"
+#include "intercept_law.h"
+#include "ms/geometry.h"
+
+using namespace ms::intercept;
+
+TEST(InterceptPoint, Eq4AheadOfTheBall) {
+  const IPoint I = interceptPoint({1, 2}, {0.7, 0.7}, {-0.025, -0.025}, 0.4, {1, 0});
+  EXPECT_NEAR(I.p.x(), 1 + 0.4 / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR(I.p.y(), 2 + 0.4 / std::sqrt(2.0), 1e-12);
+  EXPECT_NEAR((I.v - Vec2(0.7, 0.7)).norm(), 0.0, 1e-12);  // a parallel to v: du/dt = 0
+  // A resting ball: I on the fallback side (towards the robot).
+  const IPoint J = interceptPoint({0, 0}, {0, 0}, {0, 0}, 0.4, {0, -3});
+  EXPECT_NEAR((J.p - Vec2(0, -0.4)).norm(), 0.0, 1e-12);
+}
+
+TEST(Ipng, OrthogonalToRdotAndZeroOnCollisionCourse) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-3, 3);
+  for (int i = 0; i < 1000; ++i) {
+    const Vec2 r(u(rng), u(rng)), rd(u(rng), u(rng));
+    if (r.norm() < 0.1) continue;
+    const Vec2 a = ipng(r, rd, 3.0);
+    EXPECT_NEAR(a.dot(rd), 0.0, 1e-9 * (1 + a.norm() * rd.norm()));
+    // |a| = N |rdot| |Omega|
+    EXPECT_NEAR(a.norm(), 3.0 * rd.norm() * std::abs(losRate(r, rd)), 1e-9);
+  }
+  // Collision course: rdot along -r (closing) or +r: the LOS does not turn.
+  EXPECT_EQ(ipng({2, 1}, {-1, -0.5}, 4.0).norm(), 0.0);
+  EXPECT_EQ(ipng({2, 1}, {4, 2}, 4.0).norm(), 0.0);
+  // Off the collision course it is not zero.
+  EXPECT_GT(ipng({2, 1}, {-1, 0}, 4.0).norm(), 0.1);
+}
+
+// IPNG (N = 3) drives a pursuer onto a target moving at constant velocity: the relative
+// speed is preserved (no boost) and the miss distance is small.
+TEST(Ipng, InterceptsConstantVelocityTarget) {
+  Vec2 pt(3, 0), vt(0, 0.8), pr(0, 0), vr(1.5, 0);
+  const double h = 0.001;
+  const double s0 = (vt - vr).norm();
+  double miss = 1e9;
+  for (int k = 0; k < 10000; ++k) {
+    const Vec2 r = pt - pr, rd = vt - vr;
+    miss = std::min(miss, r.norm());
+    if (r.dot(rd) > 0 && r.norm() < 0.5) break;  // passed the closest point
+    vr += ipng(r, rd, 3.0) * h;
+    pr += vr * h;
+    pt += vt * h;
+  }
+  EXPECT_LT(miss, 0.02);
+  EXPECT_NEAR((vt - vr).norm(), s0, 0.01);
+}
+
+TEST(Ipng, BoostReachesTheLimitAlongTheLos) {
+  const Vec2 r(2, 1), a(0.3, -0.6);
+  const Vec2 b = addLosBoost(a, r, 2.5);
+  EXPECT_NEAR(b.norm(), 2.5, 1e-9);
+  const Vec2 d = b - a;
+  EXPECT_NEAR(std::abs(ms::cross2(d, r)), 0.0, 1e-9);  // added along the LOS
+  EXPECT_GT(d.dot(r), 0.0);                            // towards I
+  // Beyond the limit: scaled, direction kept.
+  const Vec2 big = addLosBoost(Vec2(10, 0), r, 2.5);
+  EXPECT_NEAR(big.norm(), 2.5, 1e-9);
+}
+
+namespace {
+// Double integrator under eq. (7) towards I moving at constant velocity; returns true if
+// any component of e crossed zero (beyond tol) during T.
+bool overshoots(Vec2 e0, Vec2 ed0, double lambda, double T = 8.0, double tol = 1e-6) {
+  IPoint I;
+  I.v = {0.5, -0.3};
+  Vec2 p = e0, v = I.v + ed0;
+  const double h = 1e-4;
+  for (int k = 0; k * h < T; ++k) {
+    const Vec2 a = pointTracking(p, v, I, lambda);
+    v += a * h;
+    p += v * h;
+    I.p += I.v * h;
+    const Vec2 e = p - I.p;
+    for (int i = 0; i < 2; ++i)
+      if (std::abs(e0[i]) > 0.02 && e[i] * e0[i] < 0 && std::abs(e[i]) > tol) return true;
+  }
+  return false;
+}
+}  // namespace
+
+// Eq. (6): every lambda at or above the bound gives no overshoot in a simulated double
+// integrator; just below a positive bound it overshoots (the bound is tight).
+TEST(PointTracking, Eq6IntervalsGiveNoOvershoot) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-2, 2);
+  int tight_checked = 0;
+  for (int i = 0; i < 60; ++i) {
+    const Vec2 e0(u(rng), u(rng)), ed0(u(rng), u(rng));
+    const double lo = lambdaLowerBound(e0, ed0, 0.02);
+    for (double f : {1.0, 1.3, 2.0}) {
+      const double lam = std::max(lo * f, 0.3);
+      EXPECT_TRUE(noOvershoot(e0, ed0, lam, 0.02));
+      EXPECT_FALSE(overshoots(e0, ed0, lam))
+          << "e0=" << e0.transpose() << " ed0=" << ed0.transpose() << " lambda=" << lam;
+    }
+    if (lo > 0.5) {
+      EXPECT_FALSE(noOvershoot(e0, ed0, 0.8 * lo, 0.02));
+      EXPECT_TRUE(overshoots(e0, ed0, 0.8 * lo, 40.0)) << e0.transpose() << " " << ed0.transpose();
+      ++tight_checked;
+    }
+  }
+  EXPECT_GT(tight_checked, 5);
+}
+
+// The extracted seed prints "lambda <= -e'(0)/e(0) if e(0) < 0"; taken literally it
+// overshoots: e0 = -1, e0' = +2 (approaching), lambda = 1 <= 2.
+TEST(PointTracking, PrintedUpperBoundForNegativeErrorOvershoots) {
+  const Vec2 e0(-1, 0), ed0(2, 0);
+  EXPECT_NEAR(lambdaLowerBound(e0, ed0, 0.0), 2.0, 1e-12);
+  EXPECT_TRUE(overshoots(e0, ed0, 1.0));
+  EXPECT_FALSE(overshoots(e0, ed0, 2.5));
+}
+
+// The lambda chosen under actuator limits keeps the simulated closed loop (with the
+// command saturated to a_max) free of overshoot and within the limits.
+TEST(PointTracking, ChosenLambdaRespectsLimitsWithoutOvershoot) {
+  const Limits lim{2.0, 2.5};
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(-1, 1);
+  int feasible = 0;
+  for (int i = 0; i < 40; ++i) {
+    IPoint I;
+    I.v = {0.7 * u(rng), 0.7 * u(rng)};
+    Vec2 p(3 * u(rng), 3 * u(rng)), v(1.5 * u(rng), 1.5 * u(rng));
+    const Vec2 e0 = p - I.p;
+    const LambdaChoice ch = chooseLambda(p, v, I, lim, 1.0, 0.3, 5.0, 0.02, 1e9);
+    if (!ch.feasible) continue;
+    ++feasible;
+    const double h = 1e-3;
+    double amax = 0;
+    bool crossed = false;
+    for (int k = 0; k * h < 10; ++k) {
+      const Vec2 a = pointTracking(p, v, I, ch.lambda);
+      amax = std::max(amax, a.norm());
+      v += clampNorm(a, lim.a_max) * h;
+      p += v * h;
+      I.p += I.v * h;
+      const Vec2 e = p - I.p;
+      for (int c = 0; c < 2; ++c)
+        if (std::abs(e0[c]) > 0.02 && e[c] * e0[c] < 0 && std::abs(e[c]) > 1e-3) crossed = true;
+    }
+    EXPECT_LE(amax, lim.a_max * 1.03) << "lambda " << ch.lambda;
+    EXPECT_FALSE(crossed) << "lambda " << ch.lambda;
+  }
+  EXPECT_GT(feasible, 10);
+}
+
+TEST(InterceptController, InvalidBallStateHoldsStillAndSaysWhy) {
+  InterceptController c;
+  RobotIn r;
+  r.v = {1.0, 0.5};
+  BallIn b;  // invalid
+  b.why = "no ball detection for 0.60 s";
+  Output o = c.step(1.0, 0.02, r, b, {});
+  EXPECT_EQ(o.v_body.norm(), 0.0);
+  EXPECT_EQ(o.omega, 0.0);
+  EXPECT_EQ(o.status, Output::Active);
+  EXPECT_NE(o.info.find("ball state invalid"), std::string::npos) << o.info;
+  EXPECT_NE(o.info.find("no ball detection"), std::string::npos) << o.info;
+  o = c.step(2.5, 0.02, r, b, {});  // held for 1.5 s > invalid_fail_s
+  EXPECT_EQ(o.status, Output::Failed);
+  EXPECT_EQ(o.v_body.norm(), 0.0);
+  // Valid again: moves.
+  b.valid = true;
+  b.p = {2, 0};
+  b.v = {0, 0.5};
+  o = c.step(2.52, 0.02, r, b, {});
+  EXPECT_EQ(o.status, Output::Active);
+  EXPECT_GT(o.v_body.norm(), 0.0);
+}
+
+TEST(InterceptController, CommandWithinLimits) {
+  InterceptController c;
+  RobotIn r;
+  r.v = {1.9, 0.0};
+  BallIn b;
+  b.valid = true;
+  b.p = {-3, 2};
+  b.v = {-0.7, 0.7};
+  const Output o = c.step(0, 0.02, r, b, {});
+  EXPECT_LE(o.v_body.norm(), 2.0 + 1e-9);
+  EXPECT_LE(o.a.norm(), 2.5 + 1e-9);
+}
+
+TEST(InterceptTask, RejectsNanAndOutOfFieldGoalsAndBadParams) {
+  const Field f;
+  TaskSettings s;
+  EXPECT_EQ(checkInterceptTask(false, 0, 0, {}, {}, f, &s), "");
+  EXPECT_EQ(checkInterceptTask(true, 1, 1, {"pure_tracking"}, {1.0}, f, &s), "");
+  EXPECT_TRUE(s.pure_tracking);
+  EXPECT_NE(checkInterceptTask(true, std::nan(""), 0, {}, {}, f, &s).find("not finite"),
+            std::string::npos);
+  EXPECT_NE(checkInterceptTask(true, 9.0, 0, {}, {}, f, &s).find("out of field"),
+            std::string::npos);
+  EXPECT_NE(checkInterceptTask(false, 0, 0, {"N"}, {2.0}, f, &s).find("N must be > 2"),
+            std::string::npos);
+  EXPECT_NE(checkInterceptTask(false, 0, 0, {"pure_tracking"}, {0.5}, f, &s), "");
+  EXPECT_NE(checkInterceptTask(false, 0, 0, {"d_I"}, {std::nan("")}, f, &s), "");
+}
