@@ -158,7 +158,7 @@ int main(int argc, char** argv) {
         cmd.utime = utime;
         cmd.ref_utime = utime;
         cmd.robot = cli.robot;
-        cmd.controller = "intercept";
+        cmd.controller = "INTERCEPT";
         cmd.status = motionstack::controller_cmd_t::IDLE;
         cmd.n_diag = 0;
         if (!task || task->task != "intercept") {
