@@ -1,2 +1,6 @@
 ms_add_gtest(test_cart_laws test_cart_laws.cpp LIBS ms_o2a ms_cart LABELS unit)
 ms_add_gtest(test_sonar_fusion test_sonar_fusion.cpp LIBS ms_range_fusion LABELS unit)
+if(NOT TARGET ms_render)
+  add_subdirectory(${CMAKE_SOURCE_DIR}/sim/render ${CMAKE_BINARY_DIR}/sim_render)
+endif()
+ms_add_gtest(test_vision test_vision.cpp LIBS ms_vision ms_render LABELS unit)
