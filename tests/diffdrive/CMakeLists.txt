@@ -25,3 +25,13 @@ if(MS_BUILD_BENCHMARKS)
     endif()
   endforeach()
 endif()
+
+# Through the scenario runner, once it exists (tools branch).
+if(TARGET ms-scenario)
+  ms_add_gtest(test_diffdrive_runner test_diffdrive_runner.cpp LABELS scenario)
+  foreach(t ${MS_DD_STACK} ms-scenario ms-launch ms-logger)
+    if(TARGET ${t})
+      add_dependencies(test_diffdrive_runner ${t})
+    endif()
+  endforeach()
+endif()
