@@ -35,3 +35,8 @@ if(TARGET ms-scenario)
     endif()
   endforeach()
 endif()
+
+if(TARGET ms_report_lib)  # ms-diffdrive-plot is defined (deferred) when ms-report exists
+  ms_add_gtest(test_diffdrive_plot test_diffdrive_plot.cpp LIBS opencv_imgcodecs LABELS integration)
+  add_dependencies(test_diffdrive_plot ms-diffdrive-plot)
+endif()
