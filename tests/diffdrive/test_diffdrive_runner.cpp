@@ -76,5 +76,6 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, DiffdriveRunner,
                                            "diffdrive_one_obstacle_dmax2",
                                            "diffdrive_one_obstacle_dmax1p4",
                                            "diffdrive_one_obstacle_dmax1",
+                                           "diffdrive_one_obstacle_noisy",
                                            "diffdrive_six_obstacles_1", "diffdrive_six_obstacles_2",
                                            "diffdrive_six_obstacles_3"));
