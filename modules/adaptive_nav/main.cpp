@@ -44,11 +44,11 @@ NavParams loadParams(const std::string& file) {
   p.r_min = y.get<double>("r_min", p.r_min);
   p.eta = y.get<double>("eta", p.eta);
   p.eta_avoid_scale = y.get<double>("eta_avoid_scale", p.eta_avoid_scale);
-  if (p.eta_avoid_scale <= 0) y.fail("eta_avoid_scale", "must be > 0");
+  if (p.eta_avoid_scale <= 0) y["eta_avoid_scale"].fail("", "must be > 0");
   p.default_period_s = y.get<double>("default_period_s", p.default_period_s);
-  if (p.v <= 0) y.fail("v", "must be > 0");
-  if (p.r_min <= 0) y.fail("r_min", "must be > 0");
-  if (p.default_period_s <= 0) y.fail("default_period_s", "must be > 0");
+  if (p.v <= 0) y["v"].fail("", "must be > 0");
+  if (p.r_min <= 0) y["r_min"].fail("", "must be > 0");
+  if (p.default_period_s <= 0) y["default_period_s"].fail("", "must be > 0");
   return p;
 }
 

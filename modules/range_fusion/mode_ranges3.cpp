@@ -34,8 +34,8 @@ Ranges3Params loadRanges3Params(const std::string& file) {
   p.stuck_turn_rad = y.get<double>("stuck_turn_rad", p.stuck_turn_rad);
   p.stuck_travel_m = y.get<double>("stuck_travel_m", p.stuck_travel_m);
   p.drop_stuck = y.get<bool>("drop_stuck", p.drop_stuck);
-  if (p.window < 1 || p.window > 15) y.fail("window", "must be in 1..15");
-  if (p.hold_ticks < 0) y.fail("hold_ticks", "must be >= 0");
+  if (p.window < 1 || p.window > 15) y["window"].fail("", "must be in 1..15");
+  if (p.hold_ticks < 0) y["hold_ticks"].fail("", "must be >= 0");
   return p;
 }
 

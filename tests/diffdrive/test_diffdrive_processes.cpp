@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <fstream>
 
 #include "harness.h"
 #include "motionstack/controller_cmd_t.hpp"
@@ -254,4 +255,31 @@ TEST(Ranges3FusionProcess, StuckAndDroppingSensorsAreReportedAndHandled) {
   ASSERT_TRUE(st);
   EXPECT_NE(st->last_reject.find("n=3"), std::string::npos) << st->last_reject;
   EXPECT_TRUE(g.alive(rf));
+}
+
+TEST(DiffdriveProcesses, BadParamsFilesAndFlagsExit2NamingTheKey) {
+  const std::string dir = tempDir("ddparams");
+  {
+    std::ofstream(dir + "/nav.yaml") << "v: 0.5\nr_min: -1\n";
+    std::ofstream(dir + "/nav_typo.yaml") << "v: 0.5\nrmin: 0.3\n";
+    std::ofstream(dir + "/rf.yaml") << "window: 3\nhold_ticks: -2\n";
+  }
+  ProcessGroup g(ms::isolatedUrl());
+  auto run = [&](const std::string& exe, const std::vector<std::string>& args) {
+    const pid_t p = g.spawn(bin(exe), args);
+    const auto code = g.wait(p, 20);
+    return std::make_pair(code ? *code : -1, g.logOf(p));
+  };
+  auto [c1, o1] = run("ms-adaptive-nav", {"--params", dir + "/nav.yaml"});
+  EXPECT_EQ(c1, 2);
+  EXPECT_NE(o1.find("nav.yaml:2"), std::string::npos) << o1;
+  EXPECT_NE(o1.find("r_min"), std::string::npos) << o1;
+  auto [c2, o2] = run("ms-adaptive-nav", {"--params", dir + "/nav_typo.yaml"});
+  EXPECT_EQ(c2, 2);
+  EXPECT_NE(o2.find("rmin"), std::string::npos) << o2;
+  auto [c3, o3] = run("ms-range-fusion", {"--mode", "ranges3", "--params", dir + "/rf.yaml"});
+  EXPECT_EQ(c3, 2);
+  EXPECT_NE(o3.find("hold_ticks"), std::string::npos) << o3;
+  auto [c4, o4] = run("ms-adaptive-nav", {"--no-such-flag"});
+  EXPECT_EQ(c4, 2);
 }

@@ -71,11 +71,9 @@ TEST_P(DiffdriveRunner, ExpectBlockHolds) {
   EXPECT_LE(metric(r, "final_position_error_m"), 0.05);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenarios, DiffdriveRunner,
-                         ::testing::Values("diffdrive_free_left", "diffdrive_free_right",
-                                           "diffdrive_one_obstacle_dmax2",
-                                           "diffdrive_one_obstacle_dmax1p4",
-                                           "diffdrive_one_obstacle_dmax1",
-                                           "diffdrive_one_obstacle_noisy",
-                                           "diffdrive_six_obstacles_1", "diffdrive_six_obstacles_2",
-                                           "diffdrive_six_obstacles_3"));
+INSTANTIATE_TEST_SUITE_P(
+    Scenarios, DiffdriveRunner,
+    ::testing::Values("diffdrive_free_left", "diffdrive_free_right", "diffdrive_one_obstacle_dmax2",
+                      "diffdrive_one_obstacle_dmax1p4", "diffdrive_one_obstacle_dmax1",
+                      "diffdrive_one_obstacle_noisy", "diffdrive_six_obstacles_1",
+                      "diffdrive_six_obstacles_2", "diffdrive_six_obstacles_3"));

@@ -121,3 +121,18 @@ TEST(DiffdriveScenario, OneObstacleDmax1CollidesBelowTheBound) {
   EXPECT_LT(r.min_clearance, 0.0);
   expectArrived(r);  // it still gets round and arrives
 }
+
+// DESIGN section 4: two lock-step runs of the same scenario give identical ground truth,
+// whatever the process scheduling (the stack synchronizes on the STATE utime).
+TEST(DiffdriveScenario, LockStepRunsAreReproducible) {
+  const auto a = runScenario("diffdrive_six_obstacles_1", "dd1");
+  const auto b = runScenario("diffdrive_six_obstacles_1", "dd1");
+  ASSERT_TRUE(a.finished && b.finished);
+  ASSERT_EQ(a.track.size(), b.track.size());
+  for (std::size_t i = 0; i < a.track.size(); ++i) {
+    ASSERT_EQ(a.track[i].x, b.track[i].x) << "tick " << i;
+    ASSERT_EQ(a.track[i].y, b.track[i].y) << "tick " << i;
+    ASSERT_EQ(a.track[i].theta, b.track[i].theta) << "tick " << i;
+  }
+  EXPECT_EQ(a.theta_f, b.theta_f);
+}
