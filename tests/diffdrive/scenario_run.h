@@ -6,6 +6,7 @@
 #pragma once
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -60,10 +61,31 @@ struct ScenarioResult {
   }
 };
 
+/// A loopback URL for attempt k. ms::isolatedUrl() maps the pid to 20000..59999, which
+/// overlaps Linux's ephemeral port range (32768..60999): an LCM sender socket elsewhere on
+/// the machine can hold that port and every bind fails ("Address already in use"). We stay
+/// below 32768 and move on to another port if the stack cannot come up.
+inline std::string scenarioUrl(int attempt) {
+  return ms::udpmUrl(ms::kDefaultGroup, 20000 + (getpid() + attempt * 4001) % 12000);
+}
+
+inline bool runScenarioOnce(const std::string& url, const std::string& scenario,
+                            const std::string& robot, double timeout_s, ScenarioResult& res);
+
 inline ScenarioResult runScenario(const std::string& scenario, const std::string& robot,
                                   double timeout_s = 120.0) {
   ScenarioResult res;
-  const std::string url = ms::isolatedUrl();
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    res = ScenarioResult{};
+    if (runScenarioOnce(scenarioUrl(attempt), scenario, robot, timeout_s, res)) return res;
+  }
+  ADD_FAILURE() << "the stack did not come up on three ports\n" << res.logText();
+  return res;
+}
+
+/// false when the stack did not come up (nothing was simulated).
+inline bool runScenarioOnce(const std::string& url, const std::string& scenario,
+                            const std::string& robot, double timeout_s, ScenarioResult& res) {
   ProcessGroup g(url);
   const std::string dir = tempDir("dd_" + scenario);
   const std::string params = src("modules/adaptive_nav/params");
@@ -156,7 +178,12 @@ inline ScenarioResult runScenario(const std::string& scenario, const std::string
   const auto t0 = std::chrono::steady_clock::now();
   while (ctx.nodes.size() < 3 && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(20))
     l.lcm().handleTimeout(50);
-  EXPECT_EQ(ctx.nodes.size(), 3u) << "stack did not come up\n" << res.logText();
+  if (ctx.nodes.size() < 3) {
+    l.lcm().unsubscribe(s1);
+    l.lcm().unsubscribe(s2);
+    l.lcm().unsubscribe(s3);
+    return false;
+  }
   const pid_t sim = g.spawn(bin("ms-sim"),
                             {src("sim/scenarios/" + scenario + ".yaml"), "--lockstep"}, log("sim"));
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
@@ -190,7 +217,7 @@ inline ScenarioResult runScenario(const std::string& scenario, const std::string
   if (!boxes.empty())
     for (const auto& p : res.track)
       res.min_clearance = std::min(res.min_clearance, clearance(p.x, p.y, radius, boxes));
-  return res;
+  return true;
 }
 
 inline double finalError(const ScenarioResult& r) {
