@@ -16,6 +16,8 @@ void Controller::start(double gx, double gy, const NavParams& p) {
   final_ = false;
   last_utime_ = -1;
   held_side_ = 0;
+  hits_l_.clear();
+  hits_r_.clear();
 }
 
 NavOutput Controller::step(int64_t utime, double x, double y, double theta, const Ranges3& r,
@@ -91,6 +93,38 @@ NavOutput Controller::step(int64_t utime, double x, double y, double theta, cons
     o.held = true;
   } else {
     held_side_ = 0;
+  }
+  // Decided (not in the paper), option side_wall_tracking: in case (e) one side hit does not
+  // give the face's direction, but the last few consecutive hits of the same beam do (they
+  // lie on the face for a flat side; >= 5 cm apart so range noise does not swamp the
+  // direction). If the robot converges into that face (heading toward the side that sees
+  // it), steer parallel to it, as in cases (a)-(c).
+  auto record = [&](std::deque<std::pair<double, double>>& h, double d, double a) {
+    if (d <= 0) {
+      h.clear();
+      return;
+    }
+    h.emplace_back(x + (g.origin_radius + d) * std::cos(theta + a),
+                   y + (g.origin_radius + d) * std::sin(theta + a));
+    while (h.size() > 10) h.pop_front();
+  };
+  record(hits_l_, r.dl, g.psi);
+  record(hits_r_, r.dr, -g.psi);
+  if (p_.side_wall_tracking && av.detection == Detection::E_OneSide && !o.held) {
+    const bool left = r.dl > 0;
+    const auto& h = left ? hits_l_ : hits_r_;
+    const double dx = h.back().first - h.front().first, dy = h.back().second - h.front().second;
+    if (h.size() >= 2 && std::hypot(dx, dy) >= 0.05) {
+      double face = std::atan2(dy, dx);
+      if (std::cos(face - theta) < 0) face = wrapAngle(face + kPi);  // along the motion
+      const double rel = wrapAngle(theta - face);  // > 0: heading left of the face
+      // Converging: a face on the right with the heading pointing right of it, or the mirror.
+      if ((!left && rel < 0) || (left && rel > 0)) {
+        av.theta_a = face;
+        av.delta = wrapAngle(face - theta);
+        o.tracked = true;
+      }
+    }
   }
   Decision d = decideMode(theta, o.theta_t, av, r);
   // Decided (not in the paper, whose robot is a point): in cases (d) and (e) the paper

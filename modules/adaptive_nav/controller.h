@@ -4,7 +4,9 @@
 #pragma once
 
 #include <cstdint>
+#include <deque>
 #include <string>
+#include <utility>
 
 #include "nav_law.h"
 
@@ -30,6 +32,9 @@ struct NavParams {
   /// Hold a wall-parallel theta_a through case (e) (see Controller::step). false = the
   /// paper's theta_a = theta in case (e).
   bool hold_wall_direction = true;
+  /// Case (e): estimate the seen face from the last consecutive hits of the side beam
+  /// (world frame, >= 5 cm apart) and keep from converging into it (see Controller::step).
+  bool side_wall_tracking = true;
   /// Half-width of the corridor the robot's body sweeps (m); 0 = the paper's point robot.
   /// See Controller::step: a side hit inside it is treated as an obstacle ahead.
   double body_radius = 0.0;
@@ -48,6 +53,7 @@ struct NavOutput {
   bool done = false;      // final mode finished: v = 0 and the robot has arrived
   bool held = false;      // theta_a is a wall direction held through case (e)
   bool corridor = false;  // a side hit inside the body's corridor forced a turn away
+  bool tracked = false;   // case (e) steered parallel to a face tracked over two ticks
   Mode mode = Mode::Navigation;
   Detection detection = Detection::None;
   double theta = 0, theta_t = 0, theta_a = 0, theta_d = 0;
@@ -85,6 +91,8 @@ class Controller {
   // (+1 left, -1 right); 0 = nothing held.
   double held_theta_a_ = 0;
   int held_side_ = 0;
+  // The last consecutive side hits in the world frame (side_wall_tracking), per side.
+  std::deque<std::pair<double, double>> hits_l_, hits_r_;
 };
 
 }  // namespace ms::adaptive_nav

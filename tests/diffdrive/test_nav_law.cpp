@@ -550,3 +550,31 @@ TEST(ControllerRules, SideHitInsideTheBodyCorridorTurnsAway) {
   d.start(10, -5, NavParams{});
   EXPECT_FALSE(d.step(0, 0, 0, 0.0, {-1.0, -1.0, 0.05}, g).corridor);
 }
+
+TEST(ControllerRules, CaseEFaceTrackedOverConsecutiveHitsStopsConvergence) {
+  // A face along y = -0.3 on the right; the robot starts at y = 0 heading -5 deg (into it)
+  // and moves 1 cm per tick. The right beam (-30 deg) reads (y + 0.3) / sin(35 deg).
+  const double psi = 30 * kDeg;
+  auto run = [&](double head, int ticks) {
+    Controller c;
+    c.start(10, -5, NavParams{});  // goal right: the paper keeps straight on in case (e)
+    NavOutput o;
+    for (int k = 0; k < ticks; ++k) {
+      const double x = 0.01 * k * std::cos(head), y = 0.01 * k * std::sin(head);
+      o = c.step(20000LL * k, x, y, head, {-1, -1, (y + 0.3) / std::sin(psi - head)}, geom30());
+    }
+    return o;
+  };
+  NavOutput o = run(-5 * kDeg, 2);
+  EXPECT_FALSE(o.tracked);  // hits 1 cm apart: too short a baseline
+  EXPECT_NEAR(o.theta_d, -5 * kDeg, 1e-12);
+  o = run(-5 * kDeg, 8);
+  EXPECT_TRUE(o.tracked);
+  EXPECT_EQ(o.mode, Mode::Avoidance);
+  EXPECT_NEAR(o.theta_d, 0.0, 1e-9);  // parallel to the face
+  EXPECT_GT(o.omega, 0.0);
+  // Diverging from the face (heading +5 deg): the paper's straight on.
+  o = run(5 * kDeg, 8);
+  EXPECT_FALSE(o.tracked);
+  EXPECT_NEAR(o.theta_d, 5 * kDeg, 1e-12);
+}
