@@ -45,6 +45,7 @@ struct ScenarioResult {
   std::string last_info;
   double theta_f = NAN, theta_t_f = NAN, rho_f = NAN, e_f = NAN, t_f = NAN;
   int avoidance_ticks = 0;
+  std::vector<std::pair<double, double>> nav_E;  // (rho, E) of every navigation-mode tick
   double min_clearance = INFINITY;
   // Wall-clock span between the first and the last SIM_STATUS, and the sim time covered.
   std::chrono::steady_clock::time_point wall_first{}, wall_last{};
@@ -147,7 +148,10 @@ inline bool runScenarioOnce(const std::string& url, const std::string& scenario,
           c->r->e_f = ms::cmdDiag(m, "e_f", NAN);
           c->r->t_f = ms::cmdDiag(m, "t_f", NAN);
         }
-        if (ms::cmdDiag(m, "mode", -1) == 1) ++c->r->avoidance_ticks;
+        const double mode = ms::cmdDiag(m, "mode", -1);
+        if (mode == 1) ++c->r->avoidance_ticks;
+        if (mode == 0)
+          c->r->nav_E.emplace_back(ms::cmdDiag(m, "rho", NAN), ms::cmdDiag(m, "E", NAN));
       },
       &ctx);
   auto* s3 = l.lcm().subscribeFunction(

@@ -45,6 +45,17 @@ void expectArrived(const ScenarioResult& r) {
   EXPECT_LE(finalError(r), ef + 0.02);
 }
 
+/// Theorem 1 in the real loop: with no obstacle, E = 1/2 (theta - theta_t)^2 published by
+/// the controller never rises from one navigation tick to the next while rho > r_min.
+void expectLyapunovDecrease(const ScenarioResult& r) {
+  ASSERT_GT(r.nav_E.size(), 100u);
+  int rises = 0;
+  for (std::size_t i = 1; i < r.nav_E.size(); ++i)
+    if (r.nav_E[i].first > kRMin && r.nav_E[i].second > r.nav_E[i - 1].second + 1e-12) ++rises;
+  EXPECT_EQ(rises, 0);
+  EXPECT_LT(r.nav_E.back().second, 1e-3 * r.nav_E.front().second);
+}
+
 }  // namespace
 
 TEST(DiffdriveScenario, FreeSteersLeft) {
@@ -55,6 +66,7 @@ TEST(DiffdriveScenario, FreeSteersLeft) {
   // Initial heading -90 deg, goal direction -32 deg: the robot turns left (CCW) first.
   ASSERT_GT(r.track.size(), 50u);
   EXPECT_GT(ms::wrapAngle(r.track[50].theta - r.track[0].theta), 0.2);
+  expectLyapunovDecrease(r);
 }
 
 TEST(DiffdriveScenario, FreeSteersRight) {
@@ -64,6 +76,7 @@ TEST(DiffdriveScenario, FreeSteersRight) {
   EXPECT_TRUE(r.hit_bodies.empty());
   ASSERT_GT(r.track.size(), 50u);
   EXPECT_LT(ms::wrapAngle(r.track[50].theta - r.track[0].theta), -0.2);
+  expectLyapunovDecrease(r);
 }
 
 TEST(DiffdriveScenario, OneObstacleDmax2Avoids) {
