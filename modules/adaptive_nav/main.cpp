@@ -124,8 +124,11 @@ int main(int argc, char** argv) {
       task_id = t.task_id;
       return;
     }
-    // A repeated navigate task (same id) must not restart the final mode.
-    if (t.task_id == task_id && task_id >= 0 && status != controller_cmd_t::IDLE) return;
+    // A repeated navigate task (same id, e.g. the sim re-sending its first instant) must not
+    // restart a running or finished one; after FAILED a corrected task may reuse the id.
+    if (t.task_id == task_id && task_id >= 0 &&
+        (status == controller_cmd_t::ACTIVE || status == controller_cmd_t::DONE))
+      return;
     NavParams p;
     const std::string why = checkNavigate(t, base, &p);
     if (!why.empty()) {

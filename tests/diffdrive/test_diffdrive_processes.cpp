@@ -158,8 +158,9 @@ TEST(AdaptiveNavProcess, BadNavigateTasksFailWithReasonThenAGoodOneRuns) {
   ASSERT_TRUE(st);
   EXPECT_TRUE(g.alive(nav));
 
-  // A good task: ACTIVE, v = 0.5 (the default), turning toward the goal at (0, 3).
-  t = navigate(4, true, 0, 3);
+  // A good task (reusing the failed task's id is allowed): ACTIVE, v = 0.5 (the default),
+  // turning toward the goal at (0, 3).
+  t = navigate(3, true, 0, 3);
   l.lcm().publish(std::string(kR) + ".TASK", &t);
   c = tick(l, cmds, 100000, 0, 0, 0);
   ASSERT_TRUE(c);
@@ -168,6 +169,13 @@ TEST(AdaptiveNavProcess, BadNavigateTasksFailWithReasonThenAGoodOneRuns) {
   EXPECT_NEAR(c->omega, 1.0, 1e-12);  // saturated at v / r_min = 1 rad/s
   EXPECT_NEAR(ms::cmdDiag(*c, "theta_t", NAN), M_PI / 2, 1e-12);
   EXPECT_EQ(ms::cmdDiag(*c, "mode", -1), 0.0);
+  // The same task again (same id) does not restart it; a different goal with the same id
+  // is ignored too.
+  t.goal_x = -5;
+  l.lcm().publish(std::string(kR) + ".TASK", &t);
+  c = tick(l, cmds, 110000, 0, 0, 0);
+  ASSERT_TRUE(c);
+  EXPECT_NEAR(ms::cmdDiag(*c, "theta_t", NAN), M_PI / 2, 1e-12);
   // Another task name: back to IDLE.
   t.task = "stop";
   t.task_id = 5;
