@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "dd_url.h"
 #include "harness.h"
 #include "motionstack/controller_cmd_t.hpp"
 #include "motionstack/node_status_t.hpp"
@@ -62,14 +63,6 @@ struct ScenarioResult {
   }
 };
 
-/// A loopback URL for attempt k. ms::isolatedUrl() maps the pid to 20000..59999, which
-/// overlaps Linux's ephemeral port range (32768..60999): an LCM sender socket elsewhere on
-/// the machine can hold that port and every bind fails ("Address already in use"). We stay
-/// below 32768 and move on to another port if the stack cannot come up.
-inline std::string scenarioUrl(int attempt) {
-  return ms::udpmUrl(ms::kDefaultGroup, 20000 + (getpid() + attempt * 4001) % 12000);
-}
-
 inline bool runScenarioOnce(const std::string& url, const std::string& scenario,
                             const std::string& robot, double timeout_s, ScenarioResult& res);
 
@@ -78,7 +71,7 @@ inline ScenarioResult runScenario(const std::string& scenario, const std::string
   ScenarioResult res;
   for (int attempt = 0; attempt < 3; ++attempt) {
     res = ScenarioResult{};
-    if (runScenarioOnce(scenarioUrl(attempt), scenario, robot, timeout_s, res)) return res;
+    if (runScenarioOnce(testUrl(attempt), scenario, robot, timeout_s, res)) return res;
   }
   ADD_FAILURE() << "the stack did not come up on three ports\n" << res.logText();
   return res;

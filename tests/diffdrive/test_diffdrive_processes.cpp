@@ -7,6 +7,7 @@
 #include <cmath>
 #include <fstream>
 
+#include "dd_url.h"
 #include "harness.h"
 #include "motionstack/controller_cmd_t.hpp"
 #include "motionstack/node_status_t.hpp"
@@ -108,7 +109,7 @@ std::optional<controller_cmd_t> tick(Listener& l, Collector<controller_cmd_t>& c
 }  // namespace
 
 TEST(AdaptiveNavProcess, BadNavigateTasksFailWithReasonThenAGoodOneRuns) {
-  const std::string url = ms::isolatedUrl();
+  const std::string url = ms::test::dd::testUrl();
   ProcessGroup g(url);
   const pid_t nav = g.spawn(bin("ms-adaptive-nav"), {"--robot", kR});
   Listener l(url);
@@ -186,7 +187,7 @@ TEST(AdaptiveNavProcess, BadNavigateTasksFailWithReasonThenAGoodOneRuns) {
 }
 
 TEST(AdaptiveNavProcess, MalformedRangesAreRejectedNotFatal) {
-  const std::string url = ms::isolatedUrl();
+  const std::string url = ms::test::dd::testUrl();
   ProcessGroup g(url);
   const pid_t nav = g.spawn(bin("ms-adaptive-nav"), {"--robot", kR});
   Listener l(url);
@@ -212,7 +213,7 @@ TEST(AdaptiveNavProcess, MalformedRangesAreRejectedNotFatal) {
 }
 
 TEST(Ranges3FusionProcess, StuckAndDroppingSensorsAreReportedAndHandled) {
-  const std::string url = ms::isolatedUrl();
+  const std::string url = ms::test::dd::testUrl();
   ProcessGroup g(url);
   const pid_t rf = g.spawn(bin("ms-range-fusion"), {"--mode", "ranges3", "--robot", kR});
   Listener l(url);
