@@ -5,8 +5,30 @@
 #include <limits>
 
 #include "ms/geometry.h"
+#include "ms/params.h"
 
 namespace ms::adaptive_nav {
+
+NavParams NavParams::fromParams(const Params& y) {
+  NavParams p;
+  if (y.isNull()) return p;
+  y.requireOnly({"v", "r_min", "eta", "eta_avoid_scale", "hold_wall_direction",
+                 "side_wall_tracking", "corridor_half_width", "default_period_s"});
+  p.v = y.get<double>("v", p.v);
+  p.r_min = y.get<double>("r_min", p.r_min);
+  p.eta = y.get<double>("eta", p.eta);
+  p.eta_avoid_scale = y.get<double>("eta_avoid_scale", p.eta_avoid_scale);
+  p.hold_wall_direction = y.get<bool>("hold_wall_direction", p.hold_wall_direction);
+  p.side_wall_tracking = y.get<bool>("side_wall_tracking", p.side_wall_tracking);
+  p.corridor_half_width = y.get<double>("corridor_half_width", p.corridor_half_width);
+  p.default_period_s = y.get<double>("default_period_s", p.default_period_s);
+  if (p.v <= 0) y["v"].fail("", "must be > 0");
+  if (p.r_min <= 0) y["r_min"].fail("", "must be > 0");
+  if (p.eta_avoid_scale <= 0) y["eta_avoid_scale"].fail("", "must be > 0");
+  if (p.corridor_half_width < 0) y["corridor_half_width"].fail("", "must be >= 0");
+  if (p.default_period_s <= 0) y["default_period_s"].fail("", "must be > 0");
+  return p;
+}
 
 void Controller::start(double gx, double gy, const NavParams& p) {
   p_ = p;
@@ -129,15 +151,16 @@ NavOutput Controller::step(int64_t utime, double x, double y, double theta, cons
   Decision d = decideMode(theta, o.theta_t, av, r);
   // Decided (not in the paper, whose robot is a point): in cases (d) and (e) the paper
   // drives straight on. A robot with a body of radius b sweeps a corridor of half-width b;
-  // a side hit at lateral offset (origin_radius + d) sin psi < b lies inside it and would be
-  // grazed (or hit) going straight, e.g. a corner passing by the flank. We then treat it as
+  // a side hit at lateral offset (origin_radius + d) sin psi < w (w = corridor_half_width,
+  // b plus a margin) lies in or near it and would be grazed (or hit) going straight, e.g. a
+  // corner passing by the flank. We then treat it as
   // an obstacle ahead and turn away from that side at the maximal rate (theta_a = theta -+
   // pi/2, recomputed every tick like case (f)) until the hit leaves the corridor.
-  if (p_.body_radius > 0 && r.dc <= 0) {
+  if (p_.corridor_half_width > 0 && r.dc <= 0) {
     const double lat_l = r.dl > 0 ? (g.origin_radius + r.dl) * std::sin(g.psi) : 1e9;
     const double lat_r = r.dr > 0 ? (g.origin_radius + r.dr) * std::sin(g.psi) : 1e9;
     const double lat = std::min(lat_l, lat_r);
-    if (lat < p_.body_radius) {
+    if (lat < p_.corridor_half_width) {
       const double away = lat_l <= lat_r ? -kPi / 2 : kPi / 2;
       av.theta_a = wrapAngle(theta + away);
       av.delta = away;

@@ -10,6 +10,10 @@
 
 #include "nav_law.h"
 
+namespace ms {
+class Params;
+}
+
 namespace ms::adaptive_nav {
 
 struct NavParams {
@@ -37,10 +41,14 @@ struct NavParams {
   bool side_wall_tracking = true;
   /// Half-width of the corridor the robot's body sweeps (m); 0 = the paper's point robot.
   /// See Controller::step: a side hit inside it is treated as an obstacle ahead.
-  double body_radius = 0.0;
+  double corridor_half_width = 0.0;
   /// Control period used for the first tick of the final-mode ramp, before two STATE
   /// utimes have given the period.
   double default_period_s = 0.02;
+
+  /// From a YAML params node (all keys optional, unknown keys and bad values throw
+  /// ms::ParamError naming file, line and key).
+  static NavParams fromParams(const Params& y);
 
   double etaValue() const { return eta > 0 ? eta : v / r_min; }
   double etaAvoid() const { return etaValue() * eta_avoid_scale; }

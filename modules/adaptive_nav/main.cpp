@@ -6,7 +6,7 @@
 //          v to zero; FAILED (zeros, reason in info) for a navigate task that has no goal, a
 //          non-finite goal or bad parameters. vx = v, omega = theta_dot.
 // Params (--params FILE, top-level keys): v, r_min, eta (<= 0: v / r_min),
-//          eta_avoid_scale, hold_wall_direction, side_wall_tracking, body_radius,
+//          eta_avoid_scale, hold_wall_direction, side_wall_tracking, corridor_half_width,
 //          default_period_s. A navigate task's params v, r_min, eta,
 //          eta_avoid_scale override them.
 #include <cmath>
@@ -36,26 +36,8 @@ using ms::adaptive_nav::NavParams;
 namespace {
 
 NavParams loadParams(const std::string& file) {
-  NavParams p;
-  if (file.empty()) return p;
-  const ms::Params y = ms::Params::load(file);
-  if (y.isNull()) return p;
-  y.requireOnly({"v", "r_min", "eta", "eta_avoid_scale", "hold_wall_direction",
-                 "side_wall_tracking", "body_radius", "default_period_s"});
-  p.v = y.get<double>("v", p.v);
-  p.r_min = y.get<double>("r_min", p.r_min);
-  p.eta = y.get<double>("eta", p.eta);
-  p.eta_avoid_scale = y.get<double>("eta_avoid_scale", p.eta_avoid_scale);
-  p.hold_wall_direction = y.get<bool>("hold_wall_direction", p.hold_wall_direction);
-  p.side_wall_tracking = y.get<bool>("side_wall_tracking", p.side_wall_tracking);
-  p.body_radius = y.get<double>("body_radius", p.body_radius);
-  if (p.body_radius < 0) y["body_radius"].fail("", "must be >= 0");
-  if (p.eta_avoid_scale <= 0) y["eta_avoid_scale"].fail("", "must be > 0");
-  p.default_period_s = y.get<double>("default_period_s", p.default_period_s);
-  if (p.v <= 0) y["v"].fail("", "must be > 0");
-  if (p.r_min <= 0) y["r_min"].fail("", "must be > 0");
-  if (p.default_period_s <= 0) y["default_period_s"].fail("", "must be > 0");
-  return p;
+  if (file.empty()) return NavParams{};
+  return NavParams::fromParams(ms::Params::load(file));
 }
 
 /// Why a navigate task cannot be run ("" when it can); fills *p from the task params.

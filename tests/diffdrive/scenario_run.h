@@ -160,6 +160,9 @@ inline bool runScenarioOnce(const std::string& url, const std::string& scenario,
       },
       &ctx);
 
+  // LCM's default queue of 30 messages per subscription drops messages whenever this test
+  // process falls behind the lock-step loop (it does under ctest -j): keep everything.
+  for (auto* sub : {s1, s2, s3}) sub->setQueueCapacity(1000000);
   auto log = [&](const std::string& n) {
     res.logs.push_back(dir + "/" + n + ".log");
     return res.logs.back();
@@ -187,8 +190,9 @@ inline bool runScenarioOnce(const std::string& url, const std::string& scenario,
   while (!res.finished && std::chrono::steady_clock::now() < end) {
     l.lcm().handleTimeout(50);
     if (!g.alive(sim)) {
-      // Drain what is still queued, then stop.
-      for (int i = 0; i < 20; ++i) l.lcm().handleTimeout(10);
+      // Drain what is still queued (until 0.5 s pass without a message), then stop.
+      while (!res.finished && l.lcm().handleTimeout(500) > 0) {
+      }
       break;
     }
   }

@@ -531,7 +531,7 @@ TEST(ControllerRules, WallDirectionIsHeldThroughCaseEOnTheWallSide) {
 
 TEST(ControllerRules, SideHitInsideTheBodyCorridorTurnsAway) {
   NavParams p;
-  p.body_radius = 0.2;
+  p.corridor_half_width = 0.2;
   const SensorGeometry g{60 * kDeg, 0.15};
   Controller c;
   c.start(10, -5, p);  // goal to the right
@@ -545,7 +545,7 @@ TEST(ControllerRules, SideHitInsideTheBodyCorridorTurnsAway) {
   o = c.step(20000, 0, 0, 0.0, {-1.0, -1.0, 0.15}, g);
   EXPECT_FALSE(o.corridor);
   EXPECT_NEAR(o.theta_d, 0.0, 1e-12);
-  // body_radius = 0 (default): never.
+  // corridor_half_width = 0 (default): never.
   Controller d;
   d.start(10, -5, NavParams{});
   EXPECT_FALSE(d.step(0, 0, 0, 0.0, {-1.0, -1.0, 0.05}, g).corridor);

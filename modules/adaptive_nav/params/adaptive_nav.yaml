@@ -5,5 +5,5 @@ eta: 0.0              # <= 0: eta = v / r_min (DESIGN 6.2)
 eta_avoid_scale: 2.0  # avoidance gain = 2 eta (see controller.h); 1 = the paper's single gain
 default_period_s: 0.02
 hold_wall_direction: true  # keep a wall-parallel theta_a through case (e); false = the paper
-side_wall_tracking: true   # case (e): steer parallel to a face tracked over two ticks
-body_radius: 0.0           # > 0: side hits inside the body's corridor turn it away (off)
+side_wall_tracking: true   # case (e): steer parallel to a face tracked over consecutive hits
+corridor_half_width: 0.3   # m, body radius 0.15 + 0.15 margin: a side hit inside turns the robot away (0 = off)
