@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "ms/geometry.h"
 #include "ms/sim/scenario.h"
@@ -559,4 +560,72 @@ TEST(SimCartPan, PanFollowsRateWithinLimitsAndBaseIsUnicycle) {
   EXPECT_NEAR(y, 2 + 0.1 * std::sin(0.5) + 0.05 * std::sin(0.8) + 0.02 * std::cos(0.8), 1e-12);
   EXPECT_DOUBLE_EQ(z, 0.6);
   EXPECT_NEAR(yaw, 0.8, 1e-12);
+}
+
+// The cart camera through the sim: dots land where the analytic projection of the sim's
+// camera pose puts them; depth matches the analytic depth of a box face.
+TEST(SimCartPan, CameraImageMatchesAnalyticProjectionAndDepth) {
+  if (!haveRenderer()) GTEST_SKIP() << "renderer not built";
+  const Scenario sc = parseScenario(
+      with("robots:\n  - {name: c, model: cart_pan, pose: [0.2, -0.1, 0.1],\n"
+           "     params: {Dx: 0.1, a: 0.03, b: 0.01, camera_height: 0.5, pan0: -0.15}}\n"
+           "obstacles:\n  - {shape: box, pose: [3.0, 1.2, 0.0], size: [0.2, 1.0, 1.0]}\n"
+           "targets:\n  - {pose: [3.0, 0.0, 0.5, 3.14159265], square: 0.3, dot_radius: 0.03}\n"));
+  World w(sc, 1);
+  motionstack::image_t rgb, depth;
+  ASSERT_TRUE(w.camera(0, &rgb, &depth));
+  ASSERT_EQ(rgb.width, 640);
+  ASSERT_EQ(rgb.height, 480);
+  EXPECT_EQ(rgb.pixel_format, motionstack::image_t::RGB8);
+  EXPECT_EQ(depth.pixel_format, motionstack::image_t::DEPTH16_MM);
+  EXPECT_EQ(rgb.stride, 640 * 3);
+  EXPECT_EQ(depth.stride, 640 * 2);
+  EXPECT_EQ(static_cast<int>(rgb.data.size()), rgb.size);
+  EXPECT_DOUBLE_EQ(rgb.cx, 319.5);
+  double cx, cy, cz, yaw;
+  w.cameraPose(0, &cx, &cy, &cz, &yaw);
+  // analytic pinhole projection of the dot centres (camera x right = -left, y down)
+  const double th = 3.14159265;  // target normal; seen from the front, dot 0 is top-left
+  const double lx = -std::sin(th), ly = std::cos(th);  // plate "left" as seen from the front
+  const double corners[4][2] = {{+1, +1}, {-1, +1}, {-1, -1}, {+1, -1}};  // (left, up)
+  const uint8_t colours[4][3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {255, 255, 0}};
+  for (int k = 0; k < 4; ++k) {
+    // the front faces +normal, so the viewer's left is -(plate left)
+    const double px = 3.0 - corners[k][0] * 0.15 * lx, py = 0.0 - corners[k][0] * 0.15 * ly;
+    const double pz = 0.5 + corners[k][1] * 0.15;
+    const double dx = px - cx, dy = py - cy, dz = pz - cz;
+    const double zc = dx * std::cos(yaw) + dy * std::sin(yaw);  // along the optical axis
+    const double xc = dx * std::sin(yaw) - dy * std::cos(yaw);  // right
+    const double yc = -dz;                                      // down
+    const double u = 500 * xc / zc + 319.5, v = 500 * yc / zc + 239.5;
+    // centroid of the dot's colour in the image
+    double su = 0, sv = 0, n = 0;
+    for (int row = 0; row < rgb.height; ++row)
+      for (int col = 0; col < rgb.width; ++col) {
+        const uint8_t* p = rgb.data.data() + row * rgb.stride + 3 * col;
+        if (p[0] == colours[k][0] && p[1] == colours[k][1] && p[2] == colours[k][2]) {
+          su += col;
+          sv += row;
+          n += 1;
+        }
+      }
+    ASSERT_GT(n, 20) << "dot " << k;
+    EXPECT_NEAR(su / n, u, 0.5) << "dot " << k;
+    EXPECT_NEAR(sv / n, v, 0.5) << "dot " << k;
+  }
+  // depth of the box face x = 2.9 seen at the pixel where its centre projects
+  const double dx = 2.9 - cx, dy = 1.2 - cy;
+  const double zc = dx * std::cos(yaw) + dy * std::sin(yaw);
+  const double xc = dx * std::sin(yaw) - dy * std::cos(yaw);
+  const int col = static_cast<int>(std::lround(500 * xc / zc + 319.5));
+  const int row = static_cast<int>(std::lround(500 * (0.5 - 0.5) / zc + 239.5)) - 40;
+  ASSERT_GE(col, 0);
+  ASSERT_LT(col, 640);
+  uint16_t mm;
+  std::memcpy(&mm, depth.data.data() + row * depth.stride + 2 * col, 2);
+  // the face is a plane x = 2.9: depth along the axis at pixel u is (2.9 - cx) / (cos yaw +
+  // sin yaw * (u - cx_px) / f) for a level camera
+  const double uu = (col - 319.5) / 500.0;
+  const double dir_x = std::cos(yaw) + uu * std::sin(yaw);
+  EXPECT_NEAR(mm * 1e-3, (2.9 - cx) / dir_x, 1.0e-3);
 }
