@@ -388,3 +388,110 @@ TEST(SimLockstep, BrokenScenarioExitsWithFileLineKey) {
   EXPECT_NE(log.find(file + ":7"), std::string::npos) << log;
   EXPECT_NE(log.find("colour"), std::string::npos) << log;
 }
+
+namespace {
+std::string writeScenario(const std::string& tag, const std::string& text) {
+  const std::string file = tempDir(tag) + "/" + tag + ".yaml";
+  std::ofstream(file) << text;
+  return file;
+}
+}  // namespace
+
+// End conditions: at_goal (tolerance + settle time) and ball_captured end the run early
+// with done = true on the last SIM_STATUS.
+TEST(SimLockstep, EndConditionsAtGoalAndBallCaptured) {
+  {
+    const std::string f =
+        writeScenario("end_goal",
+                      "name: end_goal\nduration_s: 20\n"
+                      "robots:\n  - name: r\n    model: diffdrive\n    pose: [0, 0, 0]\n"
+                      "    task: {task: navigate, goal: [1.0, 0.0]}\n"
+                      "end: {type: at_goal, robot: r, tol_m: 0.05, settle_s: 0.1}\n");
+    ProcessGroup g(ms::isolatedUrl());
+    g.spawn(bin("ms-sim-responder"), {"--robots", "r", "--vx", "0.01"});
+    Recorder rec(g.url());
+    const pid_t sim = g.spawn(bin("ms-sim"), {f});
+    int code = -1;
+    const auto msgs = rec.until(g, sim, 60, &code);
+    ASSERT_EQ(code, 0) << g.logOf(sim);
+    const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+    ASSERT_FALSE(ss.empty());
+    EXPECT_TRUE(ss.back().done);
+    // 0.01 m/s never gets within tol in 20 s: the duration ends it
+    EXPECT_NEAR(ss.back().sim_time, 20.0, 1e-9);
+  }
+  {
+    const std::string f =
+        writeScenario("end_goal2",
+                      "name: end_goal2\nduration_s: 20\n"
+                      "robots:\n  - name: r\n    model: diffdrive\n    pose: [0, 0, 0]\n"
+                      "    task: {task: navigate, goal: [1.0, 0.0]}\n"
+                      "end: {type: at_goal, robot: r, tol_m: 0.05, settle_s: 0.1}\n");
+    ProcessGroup g(ms::isolatedUrl());
+    g.spawn(bin("ms-sim-responder"), {"--robots", "r", "--vx", "0.2"});
+    Recorder rec(g.url());
+    const pid_t sim = g.spawn(bin("ms-sim"), {f});
+    int code = -1;
+    const auto msgs = rec.until(g, sim, 60, &code);
+    ASSERT_EQ(code, 0) << g.logOf(sim);
+    const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+    ASSERT_FALSE(ss.empty());
+    EXPECT_TRUE(ss.back().done);
+    // at 0.2 m/s: within tol from x = 0.95 (first instant t = 4.76 s), done once it has
+    // stayed within for settle_s = 0.1 s
+    EXPECT_NEAR(ss.back().sim_time, 4.76 + 0.1, 1e-9);
+    EXPECT_NEAR(ss.back().bodies[0].x, 0.2 * 4.86, 1e-9);
+  }
+  {
+    const std::string f = writeScenario("end_ball",
+                                        "name: end_ball\nduration_s: 20\n"
+                                        "robots:\n  - {name: o, model: omni3, pose: [0, 0, 0]}\n"
+                                        "ball: {position: [1.5, 0.0], velocity: [-0.4, 0.0]}\n"
+                                        "end: {type: ball_captured, robot: o}\n");
+    ProcessGroup g(ms::isolatedUrl());
+    g.spawn(bin("ms-sim-responder"), {"--robots", "o"});
+    Recorder rec(g.url());
+    const pid_t sim = g.spawn(bin("ms-sim"), {f});
+    int code = -1;
+    const auto msgs = rec.until(g, sim, 60, &code);
+    ASSERT_EQ(code, 0) << g.logOf(sim);
+    const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+    ASSERT_FALSE(ss.empty());
+    EXPECT_TRUE(ss.back().done);
+    // captured when the centres are within 0.25 + 0.11 + 0.05 = 0.41 m: after (1.5 - 0.41)
+    // / 0.4 = 2.725 s
+    EXPECT_NEAR(ss.back().sim_time, 2.725, 0.03);
+  }
+}
+
+// Real time: the same publications, nothing waits; runs to the end and applies commands.
+TEST(SimLockstep, RealTimeModeRunsAndAppliesCommands) {
+  ProcessGroup g(ms::isolatedUrl());
+  g.spawn(bin("ms-sim-responder"), {"--robots", "dd1", "--vx", "0.3"});
+  Recorder rec(g.url());
+  const pid_t sim = g.spawn(bin("ms-sim"), {scen("sim_smoke_diffdrive.yaml"), "--realtime", "4"});
+  int code = -1;
+  const auto msgs = rec.until(g, sim, 60, &code);
+  ASSERT_EQ(code, 0) << g.logOf(sim);
+  const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+  ASSERT_FALSE(ss.empty());
+  EXPECT_TRUE(ss.back().done);
+  EXPECT_EQ(ss.back().missed_deadlines, 0);
+  // commands arrive a tick late at most a few times; the robot moved most of 1.2 m
+  EXPECT_GT(ss.back().bodies[0].x, -2.0 + 0.3 * 3.5);
+  EXPECT_LE(ss.back().bodies[0].x, -2.0 + 0.3 * 4.0 + 1e-9);
+}
+
+// A wrong flag exits 2.
+TEST(SimLockstep, BadFlagsExit2) {
+  ProcessGroup g(ms::isolatedUrl());
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{scen("sim_smoke_diffdrive.yaml"), "--bogus"},
+        std::vector<std::string>{scen("sim_smoke_diffdrive.yaml"), "--lockstep", "--realtime", "2"},
+        std::vector<std::string>{}}) {
+    const pid_t p = g.spawn(bin("ms-sim"), args);
+    const auto code = g.wait(p, 20);
+    ASSERT_TRUE(code.has_value());
+    EXPECT_EQ(*code, 2);
+  }
+}

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <map>
 
 #include "ms/geometry.h"
 #include "ms/sim/scenario.h"
@@ -628,4 +629,66 @@ TEST(SimCartPan, CameraImageMatchesAnalyticProjectionAndDepth) {
   const double uu = (col - 319.5) / 500.0;
   const double dir_x = std::cos(yaw) + uu * std::sin(yaw);
   EXPECT_NEAR(mm * 1e-3, (2.9 - cx) / dir_x, 1.0e-3);
+}
+
+// Moving obstacles follow their scripted paths; ground truth lists every body.
+TEST(SimWorld, MovingObstaclePathsAndGroundTruth) {
+  const Scenario sc = parseScenario(
+      with("field: {x_min: -5, x_max: 5, y_min: -5, y_max: 5, walls: true}\n"
+           "robots:\n  - {name: o, model: omni3, pose: [0, 0, 0]}\n"
+           "ball: {position: [1, 1]}\n"
+           "obstacles:\n"
+           "  - {name: line, shape: cylinder, pose: [0, 3], size: [0.2, 0.5],\n"
+           "     path: {type: line, points: [[0, 3], [2, 3]], speed: 0.5}}\n"
+           "  - {name: way, shape: box, pose: [-3, -3, 0], size: [0.3, 0.3, 0.5],\n"
+           "     path: {type: waypoints, points: [[-3, -3], [-3, -2], [-2, -2]], speed: 1.0, "
+           "start_s: 1.0}}\n"
+           "  - {name: loop, shape: cylinder, pose: [3, -3], size: [0.2, 0.5],\n"
+           "     path: {type: loop, points: [[3, -3], [4, -3], [4, -2]], speed: 1.0}}\n"
+           "targets:\n  - {pose: [4, 0, 0.5, 3.14159]}\n"));
+  World w(sc, 1);
+  auto pose = [&](int k, double* x, double* y, double* vx, double* vy) {
+    w.obstaclePose(k, x, y, vx, vy);
+  };
+  double x, y, vx, vy;
+  w.advanceTo(2000000);
+  pose(0, &x, &y, &vx, &vy);
+  EXPECT_NEAR(x, 1.0, 1e-9);
+  EXPECT_NEAR(vx, 0.5, 1e-9);
+  pose(1, &x, &y, &vx, &vy);  // started at 1 s: 1 m along, at the corner
+  EXPECT_NEAR(x, -3.0, 1e-9);
+  EXPECT_NEAR(y, -2.0, 1e-9);
+  pose(2, &x, &y, &vx, &vy);  // 2 m along: at (4, -2)
+  EXPECT_NEAR(x, 4.0, 1e-9);
+  EXPECT_NEAR(y, -2.0, 1e-9);
+  w.advanceTo(6000000);
+  pose(0, &x, &y, &vx, &vy);  // line: stopped at the end
+  EXPECT_NEAR(x, 2.0, 1e-9);
+  EXPECT_DOUBLE_EQ(vx, 0.0);
+  pose(1, &x, &y, &vx, &vy);
+  EXPECT_NEAR(x, -2.0, 1e-9);
+  EXPECT_DOUBLE_EQ(vy, 0.0);
+  // loop length 2 + sqrt 2; after 6 m the second lap is 2.586 m along: 0.586 m down the
+  // closing diagonal from (4, -2) toward (3, -3)
+  pose(2, &x, &y, &vx, &vy);
+  const double q = (6.0 - 2 - std::sqrt(2.0) - 2.0) / std::sqrt(2.0);
+  EXPECT_NEAR(x, 4.0 - q, 1e-9);
+  EXPECT_NEAR(y, -2.0 - q, 1e-9);
+  EXPECT_NEAR(vx, -1.0 / std::sqrt(2.0), 1e-9);
+  // the geom moves with the path: a ray from above sees it there
+  EXPECT_NEAR(w.castRay(4.0 - q, 0.0, 0.2, -ms::kPi / 2, 4.0, -1, false), 2.0 + q - 0.2, 1e-3);
+  const auto gt = w.groundTruth(7, false, 3, 4);
+  EXPECT_EQ(gt.tick, 7);
+  EXPECT_EQ(gt.missed_deadlines, 3);
+  EXPECT_EQ(gt.rejected_actuation, 4);
+  EXPECT_DOUBLE_EQ(gt.sim_time, 6.0);
+  std::map<std::string, int> kinds;
+  for (const auto& b : gt.bodies) ++kinds[b.kind];
+  EXPECT_EQ(kinds["robot"], 1);
+  EXPECT_EQ(kinds["ball"], 1);
+  EXPECT_EQ(kinds["obstacle"], 3);
+  EXPECT_EQ(kinds["wall"], 4);
+  EXPECT_EQ(kinds["target"], 1);
+  EXPECT_EQ(gt.bodies[0].name, "o");
+  EXPECT_DOUBLE_EQ(gt.bodies[0].radius, 0.25);
 }
