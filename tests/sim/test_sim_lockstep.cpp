@@ -46,7 +46,9 @@ class Recorder {
   std::vector<Msg> until(ProcessGroup& g, pid_t sim, double timeout_s, int* exit_code) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     while (std::chrono::steady_clock::now() < end && g.alive(sim)) lcm_.handleTimeout(20);
-    for (int k = 0; k < 10; ++k) lcm_.handleTimeout(10);
+    // drain what is still queued (handleTimeout handles one message per call)
+    while (lcm_.handleTimeout(200) > 0) {
+    }
     const auto code = g.wait(sim, 0.5);
     *exit_code = code ? *code : -1;
     return out_;
