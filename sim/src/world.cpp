@@ -52,6 +52,7 @@ struct RayHit {
   int ignore_robot;
   bool hits_ball;
   double best;
+  double ox, oy, ux, uy;  // ray origin and direction in the floor plane
 };
 
 bool rayIgnores(const World::GeomInfo* gi, int ignore_robot, bool hits_ball) {
@@ -74,6 +75,16 @@ void rayCallback(void* data, dGeomID ray, dGeomID g) {
   if (g == ray) std::swap(ray, g);
   auto* gi = static_cast<const World::GeomInfo*>(dGeomGetData(g));
   if (rayIgnores(gi, h->ignore_robot, h->hits_ball)) return;
+  // cheap 2-D pre-test: the ray against the circle around the geom's AABB
+  dReal aabb[6];
+  dGeomGetAABB(g, aabb);
+  const double cx = 0.5 * (aabb[0] + aabb[1]), cy = 0.5 * (aabb[2] + aabb[3]);
+  const double r = 0.5 * std::hypot(aabb[1] - aabb[0], aabb[3] - aabb[2]);
+  const double ox = cx - h->ox, oy = cy - h->oy;
+  const double t = ox * h->ux + oy * h->uy;
+  if (t < -r || t > h->best + r) return;
+  const double perp = ox * h->uy - oy * h->ux;
+  if (std::abs(perp) > r) return;
   dContactGeom c[4];
   const int n = dCollide(ray, g, 4, c, sizeof(dContactGeom));
   for (int k = 0; k < n; ++k) h->best = std::min(h->best, static_cast<double>(c[k].depth));
@@ -118,7 +129,25 @@ World::World(const Scenario& sc, uint32_t noise_seed) : sc_(sc) {
   dWorldSetCFM(world_, 1e-6);
   dWorldSetContactSurfaceLayer(world_, 0.0005);
   dWorldSetContactMaxCorrectingVel(world_, 1.0);
-  static_space_ = dSimpleSpaceCreate(nullptr);
+  // Static geoms in a quadtree over the scene's extent (walls, obstacles, robots' starts):
+  // dSpaceCollide2 of one moving geom or ray against it visits only overlapping blocks,
+  // in an order fixed by the insertion order and the positions (reproducible).
+  double lo[2] = {-1, -1}, hi[2] = {1, 1};
+  auto grow = [&](double x, double y, double r) {
+    lo[0] = std::min(lo[0], x - r);
+    lo[1] = std::min(lo[1], y - r);
+    hi[0] = std::max(hi[0], x + r);
+    hi[1] = std::max(hi[1], y + r);
+  };
+  if (sc_.field.present) {
+    grow(sc_.field.x_min, sc_.field.y_min, 1.0);
+    grow(sc_.field.x_max, sc_.field.y_max, 1.0);
+  }
+  for (const auto& o : sc_.obstacles) grow(o.pose[0], o.pose[1], 2.0);
+  for (const auto& r : sc_.robots) grow(r.pose[0], r.pose[1], 2.0);
+  dVector3 centre = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0, 0};
+  dVector3 extents = {hi[0] - lo[0], hi[1] - lo[1], 10.0, 0};
+  static_space_ = dQuadTreeSpaceCreate(nullptr, centre, extents, 6);
   dSpaceSetCleanup(static_space_, 1);
   contacts_group_ = dJointGroupCreate(0);
   ray_ = dCreateRay(nullptr, 1.0);
@@ -668,7 +697,7 @@ double World::castRay(double x, double y, double z, double yaw, double max_range
   const double dx = std::cos(yaw), dy = std::sin(yaw);
   dGeomRaySetLength(ray_, max_range);
   dGeomRaySet(ray_, x, y, z, dx, dy, 0);
-  RayHit h{this, ignore_robot, hits_ball, max_range + 1.0};
+  RayHit h{this, ignore_robot, hits_ball, max_range + 1.0, x, y, dx, dy};
   dSpaceCollide2(ray_, reinterpret_cast<dGeomID>(static_space_), &h, &rayCallback);
   for (dGeomID g : moving_) rayCallback(&h, ray_, g);
   return h.best <= max_range ? h.best : -1.0;
