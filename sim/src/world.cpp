@@ -511,6 +511,17 @@ void World::step() {
   collide();
   dWorldStep(world_, dt);
   dJointGroupEmpty(contacts_group_);
+  // An exploded body (NaN) would make ODE abort in the next collision ("ODE INTERNAL
+  // ERROR ... aabb"): stop with a clear message instead.
+  for (dGeomID g : moving_) {
+    dBodyID b = dGeomGetBody(g);
+    const dReal* p = dBodyGetPosition(b);
+    const dReal* v = dBodyGetLinearVel(b);
+    if (!ms::allFinite({p[0], p[1], p[2], v[0], v[1], v[2]}))
+      throw std::runtime_error("physics diverged (non-finite state of '" +
+                               static_cast<const GeomInfo*>(dGeomGetData(g))->name +
+                               "') at t = " + std::to_string((t_us_ + step_us_) * 1e-6) + " s");
+  }
   integrateKinematic(dt);
   t_us_ += step_us_;
   placeKinematic();

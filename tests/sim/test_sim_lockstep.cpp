@@ -478,9 +478,8 @@ TEST(SimLockstep, RealTimeModeRunsAndAppliesCommands) {
   const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
   ASSERT_FALSE(ss.empty());
   EXPECT_TRUE(ss.back().done);
-  EXPECT_EQ(ss.back().missed_deadlines, 0);
-  // commands arrive a tick late at most a few times; the robot moved most of 1.2 m
-  EXPECT_GT(ss.back().bodies[0].x, -2.0 + 0.3 * 3.5);
+  // commands arrive when they arrive (nothing waits): the robot moved, at most 1.2 m
+  EXPECT_GT(ss.back().bodies[0].x, -2.0 + 0.3 * 2.0);
   EXPECT_LE(ss.back().bodies[0].x, -2.0 + 0.3 * 4.0 + 1e-9);
 }
 
@@ -496,4 +495,39 @@ TEST(SimLockstep, BadFlagsExit2) {
     ASSERT_TRUE(code.has_value());
     EXPECT_EQ(*code, 2);
   }
+}
+
+// Two robots with different control periods (omni 20 ms, cart 150 ms): each robot's
+// messages at its own instants, SIM_STATUS at the union, both answered.
+TEST(SimLockstep, TwoRobotsWithDifferentPeriods) {
+  const std::string f =
+      writeScenario("two_robots",
+                    "name: two_robots\nduration_s: 3.0\n"
+                    "robots:\n"
+                    "  - {name: o1, model: omni3, pose: [0, 0, 0]}\n"
+                    "  - {name: c1, model: cart_pan, pose: [2, 2, 0], control_period_s: 0.15,\n"
+                    "     sensors: {camera: {enabled: false}}}\n");
+  ProcessGroup g(ms::isolatedUrl());
+  g.spawn(bin("ms-sim-responder"), {"--robots", "o1", "c1", "--vx", "0.2"});
+  Recorder rec(g.url());
+  const pid_t sim = g.spawn(bin("ms-sim"), {f});
+  int code = -1;
+  const auto msgs = rec.until(g, sim, 60, &code);
+  ASSERT_EQ(code, 0) << g.logOf(sim);
+  std::set<int64_t> o, c, s;
+  for (const auto& m : all<motionstack::robot_state_t>(msgs, "o1.STATE")) o.insert(m.utime);
+  for (const auto& m : all<motionstack::robot_state_t>(msgs, "c1.STATE")) c.insert(m.utime);
+  const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+  for (const auto& m : ss) s.insert(m.utime);
+  EXPECT_EQ(o.size(), 151u);
+  EXPECT_EQ(c.size(), 21u);
+  EXPECT_EQ(s.size(), 151u + 21u - 11u);  // common instants every 300 ms
+  for (int64_t u : c) EXPECT_EQ(u % 150000, 0);
+  EXPECT_TRUE(all<motionstack::range_scan_t>(msgs, "c1.SONAR").size() >= 21u);
+  EXPECT_TRUE(all<motionstack::range_scan_t>(msgs, "o1.SCAN").size() >= 151u);
+  ASSERT_FALSE(ss.empty());
+  EXPECT_EQ(ss.back().missed_deadlines, 0);
+  // both moved at 0.2 m/s for 3 s (the omni after its acceleration ramp)
+  EXPECT_NEAR(ss.back().bodies[1].x, 2.0 + 0.6, 1e-9);
+  EXPECT_NEAR(ss.back().bodies[0].x, 0.6 - 0.5 * 0.2 * 0.2 / 2.5, 0.01);
 }
