@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
     ctx[i] = {&inbox[i], &corrupt};
     // Decoded by hand (not through ms::Node's validation) so that a NaN command still
     // answers its tick: it is counted as rejected and replaced by a zero command.
-    lcm.subscribeFunction(
+    auto* sub = lcm.subscribeFunction(
         ms::channel(sc.robots[i].name, "ACTUATION"),
         +[](const lcm::ReceiveBuffer* rb, const std::string&, SubCtx* c) {
           motionstack::actuation_t m;
@@ -130,6 +130,7 @@ int main(int argc, char** argv) {
           b.bad = !ms::allFinite({m.vx, m.vy, m.omega, m.pan_rate});
         },
         &ctx[i]);
+    sub->setQueueCapacity(1000);  // LCM's default of 30 drops messages under load
   }
 
   std::size_t next_task = 0;

@@ -886,6 +886,13 @@ bool World::camera(int i, motionstack::image_t* rgb, motionstack::image_t* depth
     cy.rgb = cv::Vec3b(60, 60, 60);
     scene.cylinders.push_back(cy);
   }
+  double bx, by, bvx, bvy, bz;
+  if (ball(&bx, &by, &bvx, &bvy, &bz)) {
+    R::Sphere sp;
+    sp.center = Eigen::Vector3d(bx, by, bz);
+    sp.radius = sc_.ball.radius;
+    scene.spheres.push_back(sp);
+  }
   for (const auto& tg : sc_.targets) {
     R::Target t;
     t.center = Eigen::Vector3d(tg.pose[0], tg.pose[1], tg.pose[2]);

@@ -371,6 +371,23 @@ TEST(SimLockstep, SameSeedBitIdenticalOtherSeedChangesNoiseOnly) {
   }
   EXPECT_TRUE(a.at("dd1.STATE") == b.at("dd1.STATE"));
   EXPECT_FALSE(a.at("dd1.STATE") == c.at("dd1.STATE"));
+
+  // the dynamic omni3 with the ball, contacts and a moving obstacle, in separate processes
+  const std::vector<std::string> ro = {"--robots", "omni1", "--vx",    "1.5",
+                                       "--vy",     "0.4",   "--omega", "0.8"};
+  const auto oa = runOnce("sim_smoke_omni.yaml", {}, ro);
+  const auto ob = runOnce("sim_smoke_omni.yaml", {}, ro);
+  const auto oc = runOnce("sim_smoke_omni.yaml", {"--seed", "12345"}, ro);
+  ASSERT_EQ(oa.at("SIM_STATUS").size(), 151u);
+  EXPECT_TRUE(oa.at("SIM_STATUS") == ob.at("SIM_STATUS"));
+  EXPECT_TRUE(oa.at("omni1.STATE") == ob.at("omni1.STATE"));
+  EXPECT_TRUE(oa.at("SIM_STATUS") == oc.at("SIM_STATUS"));
+  EXPECT_FALSE(oa.at("omni1.STATE") == oc.at("omni1.STATE"));
+  // and the run is not trivial: the robot hit something (walls or obstacles)
+  motionstack::sim_status_t last;
+  const auto& bytes = oa.at("SIM_STATUS").rbegin()->second;
+  ASSERT_GT(last.decode(bytes.data(), 0, static_cast<int>(bytes.size())), 0);
+  EXPECT_GT(std::hypot(last.bodies[0].x + 2.5, last.bodies[0].y), 1.0);
 }
 
 // A broken scenario: exit 2 and the error names file, line and key.
