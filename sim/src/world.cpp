@@ -101,6 +101,8 @@ struct World::Robot {
   Command cmd;  // saturated command being applied
   Command sp;   // omni3: ramped body-velocity setpoint
   double pan_rate_applied = 0;
+  bool blocked = false;    // unicycles: the last step's translation was refused
+  double penetration = 0;  // deepest contact with walls/static obstacles now
   // omni3
   std::array<dBodyID, 3> wheel{};
   std::array<dGeomID, 3> wheel_geom{};
@@ -431,7 +433,8 @@ void World::placeKinematic() {
     if (r.spec.model == Model::Omni3) continue;
     dBodySetPosition(r.body, r.x, r.y, kColliderZ);
     setYaw(r.body, r.theta);
-    dBodySetLinearVel(r.body, r.cmd.vx * std::cos(r.theta), r.cmd.vx * std::sin(r.theta), 0);
+    const double v = r.blocked ? 0.0 : r.cmd.vx;
+    dBodySetLinearVel(r.body, v * std::cos(r.theta), v * std::sin(r.theta), 0);
     dBodySetAngularVel(r.body, 0, 0, r.cmd.omega);
   }
 }
@@ -442,6 +445,7 @@ void World::integrateKinematic(double dt) {
     if (r.spec.model == Model::Omni3) continue;
     // Exact unicycle integration over dt at constant (v, w).
     const double v = r.cmd.vx, w = r.cmd.omega;
+    const double x0 = r.x, y0 = r.y;
     if (std::abs(w) > 1e-12) {
       const double th1 = r.theta + w * dt;
       r.x += v / w * (std::sin(th1) - std::sin(r.theta));
@@ -451,12 +455,51 @@ void World::integrateKinematic(double dt) {
       r.x += v * dt * std::cos(r.theta);
       r.y += v * dt * std::sin(r.theta);
     }
+    // A kinematic robot cannot drive into walls or static obstacles: a step that would
+    // press deeper into one keeps the heading but not the translation (the contact is
+    // still reported on SIM_STATUS as a collision).
+    dGeomSetPosition(r.geom, r.x, r.y, kColliderZ);
+    const double depth = staticPenetration(r.geom);
+    // (up to 1 mm of penetration is allowed, so that the touching robot keeps producing
+    // the contact that reports the collision)
+    r.blocked = depth > 0.001 && depth > r.penetration + 1e-12;
+    if (r.blocked) {
+      r.x = x0;
+      r.y = y0;
+      dGeomSetPosition(r.geom, r.x, r.y, kColliderZ);
+    } else {
+      r.penetration = depth;
+    }
     if (r.spec.model == Model::CartPan) {
       const double p1 = std::clamp(r.pan + r.cmd.pan_rate * dt, r.spec.pan_min, r.spec.pan_max);
       r.pan_rate_applied = (p1 - r.pan) / dt;
       r.pan = p1;
     }
   }
+}
+
+namespace {
+struct DepthQuery {
+  double depth = 0;
+};
+void depthCallback(void* data, dGeomID a, dGeomID b) {
+  auto* gb = static_cast<const World::GeomInfo*>(dGeomGetData(b));
+  auto* ga = static_cast<const World::GeomInfo*>(dGeomGetData(a));
+  const World::GeomInfo* other = ga && ga->kind != World::GeomInfo::Robot ? ga : gb;
+  if (!other || (other->kind != World::GeomInfo::Wall && other->kind != World::GeomInfo::Obstacle))
+    return;
+  dContactGeom c[4];
+  const int n = dCollide(a, b, 4, c, sizeof(dContactGeom));
+  for (int k = 0; k < n; ++k)
+    static_cast<DepthQuery*>(data)->depth =
+        std::max(static_cast<DepthQuery*>(data)->depth, static_cast<double>(c[k].depth));
+}
+}  // namespace
+
+double World::staticPenetration(dGeomID g) const {
+  DepthQuery q;
+  dSpaceCollide2(g, reinterpret_cast<dGeomID>(static_space_), &q, &depthCallback);
+  return q.depth;
 }
 
 void World::applyOmniMotors(Robot& r, double dt) {
@@ -671,8 +714,9 @@ Truth World::truth(int i) const {
     t.x = r.x;
     t.y = r.y;
     t.theta = r.theta;
-    t.vx = r.cmd.vx * std::cos(r.theta);
-    t.vy = r.cmd.vx * std::sin(r.theta);
+    const double v = r.blocked ? 0.0 : r.cmd.vx;
+    t.vx = v * std::cos(r.theta);
+    t.vy = v * std::sin(r.theta);
     t.omega = r.cmd.omega;
     t.pan = r.pan;
     t.pan_rate = r.spec.model == Model::CartPan ? r.pan_rate_applied : 0.0;

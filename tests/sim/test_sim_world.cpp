@@ -182,7 +182,8 @@ TEST(SimSensors, ThreeRaysMatchWallAndCylinder) {
   for (int k = 0; k < 3; ++k) EXPECT_LT(m2.ranges[k], 0) << k;
 }
 
-// Robot colliders produce contacts with cylinders, boxes and walls.
+// Robot colliders produce contacts with cylinders, boxes and walls; a kinematic robot is
+// blocked by them (no driving through), can still turn away, and the contact is reported.
 TEST(SimContacts, DiffDriveTouchesCylinderBoxAndWall) {
   const Scenario sc = parseScenario(
       with("field: {x_min: -2, x_max: 2, y_min: -2, y_max: 2, walls: true}\n"
@@ -197,17 +198,29 @@ TEST(SimContacts, DiffDriveTouchesCylinderBoxAndWall) {
   w.setCommand(0, {1.0, 0, 0, 0});
   w.setCommand(1, {1.0, 0, 0, 0});
   w.setCommand(2, {1.0, 0, 0, 0});
-  w.advanceTo(2000000);
+  w.advanceTo(2500000);
   const auto& cc = w.contactCounts();
   EXPECT_GT(cc.count("cyl|a"), 0u);
   EXPECT_GT(cc.count("box|b"), 0u);
   EXPECT_GT(cc.count("wall_east|c"), 0u);
-  EXPECT_GT(cc.count("wall_east|a"), 0u);
-  EXPECT_GT(cc.count("wall_west|b"), 0u);
-  // and they are reported on the ground truth, robot first
+  // stopped at first touch: cylinder face at 0.8, robot radius 0.15
+  EXPECT_NEAR(w.truth(0).x, 1.0 - 0.2 - 0.15 + 0.001, 1e-3);
+  EXPECT_DOUBLE_EQ(w.truth(0).vx, 0.0);
+  EXPECT_NEAR(w.truth(2).x, 2.0 - 0.15 + 0.001, 1e-3);
+  // the box is yawed by 0.4 rad: b stops somewhere on its east side, not inside it
+  EXPECT_GT(w.truth(1).x, -1.0 + 0.15);
+  // and reported on the ground truth, robot first
   const auto gt = w.groundTruth(0, false, 0, 0);
-  ASSERT_GT(gt.n_contacts, 0);
-  EXPECT_EQ(gt.contacts[0].a.size(), 1u);
+  ASSERT_EQ(gt.n_contacts, 3);
+  for (const auto& c : gt.contacts) EXPECT_EQ(c.a.size(), 1u);
+  // turning away frees the robot: it drives off along the new heading
+  w.setCommand(2, {0.3, 0, 1.0, 0});  // omega limited to v / r_min = 1
+  w.advanceTo(w.timeUs() + 1600000);
+  w.setCommand(2, {1.0, 0, 0, 0});
+  w.advanceTo(w.timeUs() + 1000000);
+  EXPECT_NEAR(w.truth(2).theta, 1.6, 1e-9);  // turned on the spot while blocked
+  EXPECT_LT(w.truth(2).x, 2.0 - 0.15 + 0.001);
+  EXPECT_GT(w.truth(2).y, -1.0 + 0.95);  // then drove ~1 m north
 }
 
 // ---------------------------------------------------------------------------------------

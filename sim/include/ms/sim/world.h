@@ -120,6 +120,7 @@ class World {
   void buildBall();
   void placeKinematic();
   void integrateKinematic(double dt);
+  double staticPenetration(dGeomID g) const;
   void applyOmniMotors(Robot& r, double dt);
   void applyBallRolling();
   void collide();
