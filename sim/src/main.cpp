@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
     sub->setQueueCapacity(1000);  // LCM's default of 30 drops messages under load
   }
 
-  std::size_t next_task = 0;
+  std::vector<bool> published(sc.tasks.size(), false);
   int64_t task_id = 0;
   int64_t tick = 0;
   const int64_t duration_us = std::llround(sc.duration_s * 1e6);
@@ -183,11 +183,13 @@ int main(int argc, char** argv) {
             if (sc.robots[i].name == name) return true;
           return false;
         };
-        // tasks are in time order; publish the due ones whose robot has an instant now
-        for (std::size_t k = next_task; k < sc.tasks.size(); ++k) {
+        // Tasks are in time order; each is published at the first instant of its robot at
+        // or after its time (robots with longer periods get theirs later, in order).
+        for (std::size_t k = 0; k < sc.tasks.size(); ++k) {
           const auto& ts = sc.tasks[k];
           if (std::llround(ts.at * 1e6) > t) break;
-          if (!isDue(ts.robot)) break;  // keep order: wait for that robot's instant
+          if (published[k] || !isDue(ts.robot)) continue;
+          published[k] = true;
           tasks_now.push_back(taskMsg(ts, t, ++task_id));
           if (ts.robot == sc.end.robot && ts.has_goal && !sc.end.has_goal) {
             goal_known = true;
@@ -195,10 +197,8 @@ int main(int argc, char** argv) {
             goal[1] = ts.goal[1];
             settle_start = -1;
           }
-          next_task = k + 1;
         }
         const auto status = world.groundTruth(tick++, done, missed, rejected);
-        std::vector<std::pair<std::string, motionstack::robot_state_t>> states;
         struct Sensors {
           int i;
           motionstack::range_scan_t ranges;
