@@ -523,7 +523,10 @@ TEST(SimLockstep, TwoRobotsWithDifferentPeriods) {
                     "robots:\n"
                     "  - {name: o1, model: omni3, pose: [0, 0, 0]}\n"
                     "  - {name: c1, model: cart_pan, pose: [2, 2, 0], control_period_s: 0.15,\n"
-                    "     sensors: {camera: {enabled: false}}}\n");
+                    "     sensors: {camera: {enabled: false}}}\n"
+                    "tasks:\n"
+                    "  - {at: 0.02, robot: c1, task: visual_servo}\n"
+                    "  - {at: 0.04, robot: o1, task: stabilize, goal: [1, 1, 0]}\n");
   ProcessGroup g(ms::isolatedUrl());
   g.spawn(bin("ms-sim-responder"), {"--robots", "o1", "c1", "--vx", "0.2"});
   Recorder rec(g.url());
@@ -538,6 +541,15 @@ TEST(SimLockstep, TwoRobotsWithDifferentPeriods) {
   for (const auto& m : ss) s.insert(m.utime);
   EXPECT_EQ(o.size(), 151u);
   EXPECT_EQ(c.size(), 21u);
+  // each task at its robot's first instant at or after its time
+  const auto to = all<motionstack::task_t>(msgs, "o1.TASK");
+  const auto tc = all<motionstack::task_t>(msgs, "c1.TASK");
+  ASSERT_FALSE(to.empty());
+  ASSERT_FALSE(tc.empty());
+  EXPECT_EQ(to.front().utime, 40000);
+  EXPECT_EQ(to.front().task, "stabilize");
+  EXPECT_EQ(tc.front().utime, 150000);
+  EXPECT_EQ(tc.front().task, "visual_servo");
   EXPECT_EQ(s.size(), 151u + 21u - 11u);  // common instants every 300 ms
   for (int64_t u : c) EXPECT_EQ(u % 150000, 0);
   EXPECT_TRUE(all<motionstack::range_scan_t>(msgs, "c1.SONAR").size() >= 21u);
