@@ -408,6 +408,27 @@ TEST(SimContacts, OmniAndBallAgainstEverything) {
     EXPECT_GT(cc.count("o1|ball"), 0u);
     EXPECT_GT(cc.count("mover|o3"), 0u);
   }
+  {  // the cart: against a cylinder, a box and another robot
+    const Scenario sc =
+        parseScenario(with(
+            field + "robots:\n"
+                    "  - {name: c1, model: cart_pan, pose: [0, 0, 0]}\n"
+                    "  - {name: c2, model: cart_pan, pose: [0, 1.5, 0]}\n"
+                    "  - {name: o, model: omni3, pose: [1.5, -1.5, 0]}\n"
+                    "  - {name: c3, model: cart_pan, pose: [0, -1.5, 0]}\n"
+                    "obstacles:\n"
+                    "  - {name: cyl, shape: cylinder, pose: [1.0, 0.0], size: [0.2, 0.5]}\n"
+                    "  - {name: box, shape: box, pose: [1.0, 1.5, 0.3], size: [0.3, 0.3, 0.5]}\n"));
+    World w(sc, 1);
+    for (int i : {0, 1, 3}) w.setCommand(i, {0.5, 0, 0, 0});
+    w.advanceTo(3000000);
+    const auto& cc = w.contactCounts();
+    EXPECT_GT(cc.count("cyl|c1"), 0u);
+    EXPECT_GT(cc.count("box|c2"), 0u);
+    EXPECT_GT(cc.count("c3|o") + cc.count("o|c3"), 0u);
+    EXPECT_NEAR(w.truth(0).x, 1.0 - 0.2 - 0.3 + 0.001, 1e-3);  // blocked at the cylinder
+    EXPECT_GT(w.truth(2).x, 1.5 + 0.05);                       // the omni was pushed
+  }
   {  // ball against the walls and the floor
     const Scenario sb = parseScenario(
         with(field + std::string(kOmni) + "ball: {position: [2, 1], velocity: [2.0, 0]}\n"));
