@@ -964,3 +964,77 @@ TEST(RenderDepth, CylinderLevelAndGenericPathsAgree) {
     }
   EXPECT_GT(cap, 100);
 }
+
+// Random scenes, including extreme sizes, far and near objects and cameras close to or
+// inside primitives: never a crash, every depth in front of the near plane, depth_mm the
+// rounded depth_m within max_depth, and colour and depth agree on what was drawn.
+TEST(RenderDegenerate, RandomScenesKeepInvariants) {
+  Intrinsics K;
+  K.width = 96;
+  K.height = 72;
+  K.fx = K.fy = 80;
+  K.cx = 47.5;
+  K.cy = 35.5;
+  cv::RNG rng(2024);
+  auto pick = [&](double lo, double hi) { return rng.uniform(lo, hi); };
+  auto scale = [&]() {  // 1e-6 .. 1e3, log-uniform
+    return std::pow(10.0, pick(-6.0, 3.0));
+  };
+  Frame f;
+  long drawn = 0;
+  for (int trial = 0; trial < 150; ++trial) {
+    Scene s;
+    s.floor = rng.uniform(0, 2) == 1;
+    s.max_depth = pick(0.5, 80.0);
+    s.background_rgb = cv::Vec3b(1, 2, 3);
+    const int n = rng.uniform(0, 6);
+    for (int k = 0; k < n; ++k) {
+      Box b;
+      b.center = Vector3d(pick(-5, 5), pick(-5, 5), pick(-1, 3));
+      b.size = Vector3d(scale(), scale(), scale());
+      b.yaw = pick(-10, 10);
+      s.boxes.push_back(b);
+      Cylinder c;
+      c.base = Vector3d(pick(-5, 5), pick(-5, 5), pick(-1, 2));
+      c.radius = scale() * 0.1;
+      c.height = scale();
+      s.cylinders.push_back(c);
+      Sphere sp;
+      sp.center = Vector3d(pick(-5, 5), pick(-5, 5), pick(-1, 2));
+      sp.radius = scale() * 0.1;
+      s.spheres.push_back(sp);
+      Target t;
+      t.center = Vector3d(pick(-5, 5), pick(-5, 5), pick(0, 2));
+      t.yaw = pick(-4, 4);
+      t.square = scale() * 0.1;
+      t.dot_radius = scale() * 0.01;
+      s.targets.push_back(t);
+    }
+    CameraPose cam =
+        CameraPose::horizontal(Vector3d(pick(-5, 5), pick(-5, 5), pick(-0.5, 3)), pick(-4, 4));
+    cam.world_R_cam = cam.world_R_cam *
+                      Eigen::AngleAxisd(pick(-1.5, 1.5), Vector3d::UnitX()).toRotationMatrix() *
+                      Eigen::AngleAxisd(pick(-3, 3), Vector3d::UnitZ()).toRotationMatrix();
+    render(s, cam, K, &f);
+    ASSERT_EQ(f.rgb.cols, K.width);
+    for (int v = 0; v < K.height; ++v)
+      for (int u = 0; u < K.width; ++u) {
+        const float z = f.depth_m.at<float>(v, u);
+        const int mm = f.depth_mm.at<uint16_t>(v, u);
+        ASSERT_TRUE(std::isfinite(z));
+        if (z == 0) {
+          ASSERT_EQ(mm, 0);
+          ASSERT_EQ(f.rgb.at<cv::Vec3b>(v, u), s.background_rgb) << trial;
+          continue;
+        }
+        ASSERT_GE(z, s.near_clip * 0.999) << trial;
+        ++drawn;
+        const double want = std::round(z * 1000.0);
+        if (want <= s.max_depth * 1000.0 && want <= 65535)
+          ASSERT_EQ(mm, want) << trial;
+        else
+          ASSERT_EQ(mm, 0) << trial;
+      }
+  }
+  EXPECT_GT(drawn, 100000);  // the scenes were not empty
+}
