@@ -613,6 +613,57 @@ std::array<DotView, 4> targetView(const Target& tg, const CameraPose& cam, const
   return out;
 }
 
+namespace {
+bool extentOf(const CameraPose& cam, const Intrinsics& K, const Eigen::Vector3d* pts, int n,
+              double* u_min, double* u_max) {
+  if (!validPose(cam) || !validIntrinsics(K)) return false;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (int k = 0; k < n; ++k) {
+    Eigen::Vector2d uv;
+    if (!project(cam, K, pts[k], &uv)) return false;
+    lo = std::min(lo, uv.x());
+    hi = std::max(hi, uv.x());
+  }
+  if (u_min) *u_min = lo;
+  if (u_max) *u_max = hi;
+  return true;
+}
+}  // namespace
+
+bool imageColumns(const Box& b, const CameraPose& cam, const Intrinsics& K, double* u_min,
+                  double* u_max) {
+  if (!finite3(b.center) || !finite3(b.size) || !std::isfinite(b.yaw)) return false;
+  if (!(b.size.x() > 0 && b.size.y() > 0 && b.size.z() > 0)) return false;
+  const Eigen::Matrix3d Rb = Eigen::AngleAxisd(b.yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d h = 0.5 * b.size;
+  const Eigen::Vector3d local = Rb.transpose() * (cam.world_t_cam - b.center);
+  if ((local.cwiseAbs().array() <= h.array()).all()) return false;  // camera inside
+  Eigen::Vector3d pts[8];
+  for (int q = 0; q < 8; ++q)
+    pts[q] = b.center + Rb * Eigen::Vector3d((q & 1) ? h.x() : -h.x(), (q & 2) ? h.y() : -h.y(),
+                                             (q & 4) ? h.z() : -h.z());
+  return extentOf(cam, K, pts, 8, u_min, u_max);
+}
+
+bool imageColumns(const Cylinder& cy, const CameraPose& cam, const Intrinsics& K, double* u_min,
+                  double* u_max) {
+  if (!finite3(cy.base) || !std::isfinite(cy.radius) || !std::isfinite(cy.height)) return false;
+  if (!(cy.radius > 0 && cy.height > 0)) return false;
+  // Tangent points of the circle seen from the camera's floor position.
+  const Eigen::Vector2d o = cam.world_t_cam.head<2>() - cy.base.head<2>();
+  const double dist = o.norm(), r = cy.radius;
+  if (!(dist > r)) return false;  // camera inside (or above/below) the disc
+  const double phi = std::atan2(o.y(), o.x()), beta = std::acos(r / dist);
+  Eigen::Vector3d pts[4];
+  for (int k = 0; k < 2; ++k) {
+    const double a = phi + (k ? beta : -beta);
+    const Eigen::Vector2d p = cy.base.head<2>() + r * Eigen::Vector2d(std::cos(a), std::sin(a));
+    pts[2 * k] = Eigen::Vector3d(p.x(), p.y(), cy.base.z());
+    pts[2 * k + 1] = Eigen::Vector3d(p.x(), p.y(), cy.base.z() + cy.height);
+  }
+  return extentOf(cam, K, pts, 4, u_min, u_max);
+}
+
 bool project(const CameraPose& cam, const Intrinsics& K, const Eigen::Vector3d& world,
              Eigen::Vector2d* uv, double* depth) {
   const Eigen::Vector3d X = cam.world_R_cam.transpose() * (world - cam.world_t_cam);

@@ -109,6 +109,17 @@ struct DotView {
 std::array<DotView, 4> targetView(const Target& target, const CameraPose& cam, const Intrinsics& K,
                                   const Frame& frame);
 
+/// Horizontal image extent [u_min, u_max] (px, unclipped to the image) of a primitive's
+/// projection, for ground truth on occluder borders. Box: over its 8 corners. Cylinder: over
+/// the two generator lines tangent as seen from the camera (exact for a level camera, whose
+/// image columns are vertical in the world; ignores the caps when the camera is tilted).
+/// False when a used point is not in front of the camera, the camera is inside the
+/// primitive, or the input is invalid.
+bool imageColumns(const Box& box, const CameraPose& cam, const Intrinsics& K, double* u_min,
+                  double* u_max);
+bool imageColumns(const Cylinder& cyl, const CameraPose& cam, const Intrinsics& K, double* u_min,
+                  double* u_max);
+
 /// Analytic pinhole projection of a world point (pixel coordinates, u right, v down);
 /// returns false when the point is behind the camera.
 bool project(const CameraPose& cam, const Intrinsics& K, const Eigen::Vector3d& world,

@@ -1038,3 +1038,38 @@ TEST(RenderDegenerate, RandomScenesKeepInvariants) {
   }
   EXPECT_GT(drawn, 100000);  // the scenes were not empty
 }
+
+// imageColumns() gives the drawn horizontal extent: for a cylinder seen by a level camera
+// the first and last drawn columns bracket the analytic tangent columns within a pixel;
+// for a box the extent of its corners.
+TEST(RenderGroundTruth, ImageColumnsMatchDrawnPixels) {
+  Intrinsics K;
+  const CameraPose cam = CameraPose::horizontal(Vector3d(0.2, -0.1, 0.5), deg(12));
+  Cylinder cy;
+  cy.base = Vector3d(2.0, 0.6, 0);
+  cy.radius = 0.25;
+  cy.height = 1.5;
+  cy.rgb = cv::Vec3b(1, 200, 1);
+  Box b;
+  b.center = Vector3d(3.0, -0.2, 0.4);
+  b.size = Vector3d(0.4, 0.3, 0.8);
+  b.yaw = deg(30);
+  b.rgb = cv::Vec3b(200, 1, 1);
+  Scene s = emptyScene();
+  s.cylinders = {cy};
+  s.boxes = {b};
+  Frame f;
+  render(s, cam, K, &f);
+  for (int which = 0; which < 2; ++which) {
+    double lo = 0, hi = 0;
+    ASSERT_TRUE(which ? imageColumns(b, cam, K, &lo, &hi) : imageColumns(cy, cam, K, &lo, &hi));
+    const Blob blob = blobOf(f, which ? b.rgb : cy.rgb);
+    ASSERT_GT(blob.count, 100);
+    // Drawn columns are the pixel centres inside [lo, hi].
+    EXPECT_EQ(blob.umin, static_cast<int>(std::ceil(lo))) << which;
+    EXPECT_EQ(blob.umax, static_cast<int>(std::floor(hi))) << which;
+  }
+  double lo, hi;
+  EXPECT_FALSE(imageColumns(cy, CameraPose::horizontal(Vector3d(2.0, 0.6, 0.5), 0), K, &lo, &hi));
+  EXPECT_FALSE(imageColumns(b, CameraPose::horizontal(Vector3d(0, 0, 0.5), kPi), K, &lo, &hi));
+}
