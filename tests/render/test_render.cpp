@@ -1073,3 +1073,32 @@ TEST(RenderGroundTruth, ImageColumnsMatchDrawnPixels) {
   EXPECT_FALSE(imageColumns(cy, CameraPose::horizontal(Vector3d(2.0, 0.6, 0.5), 0), K, &lo, &hi));
   EXPECT_FALSE(imageColumns(b, CameraPose::horizontal(Vector3d(0, 0, 0.5), kPi), K, &lo, &hi));
 }
+
+// Dots seen by a pitched and rolled camera (generic, non-level path) still land on their
+// analytic projections.
+TEST(RenderTarget, DotCentroidsWithTiltedCamera) {
+  Intrinsics K;
+  Target tg;
+  tg.center = Vector3d(2.0, 0.3, 0.3);
+  tg.yaw = kPi - deg(25);
+  for (double pitch : {-0.25, 0.1}) {
+    for (double roll : {-0.15, 0.08}) {
+      CameraPose cam = CameraPose::horizontal(Vector3d(0, 0.1, 0.6), deg(8));
+      cam.world_R_cam = cam.world_R_cam *
+                        Eigen::AngleAxisd(pitch, Vector3d::UnitX()).toRotationMatrix() *
+                        Eigen::AngleAxisd(roll, Vector3d::UnitZ()).toRotationMatrix();
+      Scene s;
+      s.targets.push_back(tg);
+      Frame f;
+      render(s, cam, K, &f);
+      const auto c = tg.dotCenters();
+      for (int k = 0; k < 4; ++k) {
+        Vector2d uv;
+        ASSERT_TRUE(project(cam, K, c[k], &uv));
+        const Blob b = blobOf(f, tg.dot_rgb[k]);
+        ASSERT_GT(b.count, 20) << pitch << " " << roll;
+        EXPECT_LT((b.centroid - uv).norm(), 0.5) << pitch << " " << roll << " dot " << k;
+      }
+    }
+  }
+}
