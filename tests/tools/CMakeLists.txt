@@ -8,3 +8,8 @@ ms_add_gtest(test_scenario_runner test_scenario_runner.cpp LIBS ms_scenario_lib 
 add_dependencies(test_scenario_runner ms-scenario ms-logger ms-launch ms-test-fakesim ms-test-echo)
 ms_add_gtest(test_report test_report.cpp LIBS ms_report_lib LABELS integration)
 add_dependencies(test_report ms-report)
+
+add_executable(ms-test-lowpass lowpass.cpp)
+target_link_libraries(ms-test-lowpass PRIVATE ms::common)
+ms_add_gtest(test_replay test_replay.cpp LABELS integration)
+add_dependencies(test_replay ms-replay ms-logger ms-test-lowpass)

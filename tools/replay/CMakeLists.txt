@@ -1,0 +1,2 @@
+add_executable(ms-replay replay.cpp)
+target_link_libraries(ms-replay PRIVATE ms_launch)

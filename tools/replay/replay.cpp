@@ -1,0 +1,371 @@
+// ms-replay: re-publishes a log's inputs for one robot in lock-step order into freshly
+// started module processes and checks that their outputs are byte-identical to the
+// logged ones (a deterministic module must reproduce itself exactly).
+//
+// Ticks are the logged <robot>.STATE messages. For each tick the logged inputs stamped
+// with its utime (sensors, TASK, upstream module outputs) are published in log order;
+// then ms-replay waits until every module has produced as many outputs for that utime
+// as the log holds (or a timeout), before the next tick.
+#include <sys/wait.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <lcm/lcm-cpp.hpp>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "child.h"
+#include "launch_file.h"
+#include "motionstack/node_status_t.hpp"
+#include "ms/cli.h"
+#include "ms/lcm_url.h"
+#include "ms/node.h"
+
+namespace fs = std::filesystem;
+using Bytes = std::vector<uint8_t>;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+struct Event {
+  std::string channel;
+  Bytes data;
+  int64_t utime = -1;
+};
+
+// Every motionstack message starts with the 8-byte type fingerprint, then int64 utime.
+int64_t utimeOf(const Bytes& d) {
+  if (d.size() < 16) return -1;
+  uint64_t v = 0;
+  for (int i = 8; i < 16; ++i) v = (v << 8) | d[i];
+  return static_cast<int64_t>(v);
+}
+
+// Output topics of the known modules (docs/CONTRACTS.md channel table).
+std::vector<std::string> knownOutputs(const std::string& exe,
+                                      const std::vector<std::string>& args) {
+  const std::string name = fs::path(exe).filename().string();
+  if (name == "ms-range-fusion") {
+    for (std::size_t i = 0; i + 1 < args.size(); ++i)
+      if (args[i] == "--mode") {
+        if (args[i + 1] == "omni") return {"OBSTACLES"};
+        if (args[i + 1] == "ranges3") return {"RANGES3_FUSED"};
+        if (args[i + 1] == "sonar") return {"CLOSEST_OBSTACLE"};
+      }
+    for (const auto& a : args) {
+      if (a == "--mode=omni") return {"OBSTACLES"};
+      if (a == "--mode=ranges3") return {"RANGES3_FUSED"};
+      if (a == "--mode=sonar") return {"CLOSEST_OBSTACLE"};
+    }
+    return {};
+  }
+  static const std::map<std::string, std::vector<std::string>> table = {
+      {"ms-ball-estimator", {"BALL_STATE"}},
+      {"ms-vision", {"FEATURES"}},
+      {"ms-posture", {"CMD_POSTURE"}},
+      {"ms-intercept", {"CMD_INTERCEPT"}},
+      {"ms-dribble", {"CMD_DRIBBLE"}},
+      {"ms-adaptive-nav", {"CMD_ADAPTIVE_NAV"}},
+      {"ms-visual-servo", {"CMD_VISUAL_SERVO"}},
+      {"ms-o2a", {"CMD_O2A"}},
+      {"ms-arbiter", {"ACTUATION", "ARBITER_STATUS"}},
+      {"ms-test-echo", {"STATE_ECHO"}},
+      {"ms-test-lowpass", {"CMD_LOWPASS"}},
+  };
+  auto it = table.find(name);
+  return it == table.end() ? std::vector<std::string>{} : it->second;
+}
+
+std::vector<std::string> splitWords(const std::string& s) {
+  std::istringstream in(s);
+  std::vector<std::string> w;
+  std::string x;
+  while (in >> x) w.push_back(x);
+  return w;
+}
+
+struct Received {
+  std::map<std::pair<std::string, int64_t>, std::vector<Bytes>> out;
+  std::set<std::string> nodes;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string log_path, robot_opt, log_dir;
+  std::vector<std::string> modules, extra_outputs;
+  double timeout_s = 2.0, startup_s = 10.0;
+  ms::Cli cli("ms-replay",
+              "Replays a log's inputs for one robot in lock-step into freshly started modules\n"
+              "and compares their outputs with the logged ones, byte for byte.\n"
+              "Exit 0 when every output matches, 1 on any difference, 2 on bad usage.\n"
+              "Example: ms-replay out/log.lcm --modules 'ms-range-fusion --mode sonar' ms-arbiter",
+              "");
+  cli.positional("LOG", "LCM log", &log_path);
+  cli.multi("--modules", "'EXE [ARGS]'", "modules to start (each one quoted string)", &modules);
+  cli.multi("--outputs", "TOPIC", "extra output topics to compare (beyond the known ones)",
+            &extra_outputs);
+  cli.option("--timeout-s", "S", "wait per tick for the outputs (default 2)", &timeout_s);
+  cli.option("--startup-timeout-s", "S", "wait for the modules' NODE_STATUS (default 10)",
+             &startup_s);
+  cli.option("--log-dir", "DIR", "module logs (default a temporary directory)", &log_dir);
+  cli.parse(argc, argv);
+  robot_opt = cli.robot;  // "" = the robot of the log's first <robot>.STATE
+  if (modules.empty()) {
+    std::fprintf(stderr, "ms-replay: --modules is required\n%s", cli.usage().c_str());
+    return 2;
+  }
+
+  lcm::LogFile log(log_path, "r");
+  if (!log.good()) {
+    std::fprintf(stderr, "ms-replay: error: %s: cannot open LCM log\n", log_path.c_str());
+    return 2;
+  }
+  std::vector<Event> events;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    Event e;
+    e.channel = ev->channel;
+    const auto* p = static_cast<const uint8_t*>(ev->data);
+    e.data.assign(p, p + ev->datalen);
+    e.utime = utimeOf(e.data);
+    events.push_back(std::move(e));
+  }
+  std::string robot = robot_opt;
+  if (robot.empty())
+    for (const auto& e : events) {
+      const auto dot = e.channel.find('.');
+      if (dot != std::string::npos && e.channel.substr(dot + 1) == "STATE") {
+        robot = e.channel.substr(0, dot);
+        break;
+      }
+    }
+  if (robot.empty()) {
+    std::fprintf(stderr, "ms-replay: error: %s has no <robot>.STATE: nothing to replay\n",
+                 log_path.c_str());
+    return 2;
+  }
+
+  // Modules and the channels they own.
+  struct Mod {
+    std::string exe;
+    std::vector<std::string> args;
+  };
+  std::vector<Mod> mods;
+  std::set<std::string> outputs;
+  const std::string bin_dir = ms::launch::selfDir();
+  for (const auto& m : modules) {
+    auto w = splitWords(m);
+    if (w.empty()) continue;
+    Mod md;
+    md.exe = ms::launch::resolveCommand(w[0], bin_dir);
+    if (md.exe.empty()) {
+      std::fprintf(stderr, "ms-replay: error: module executable '%s' not found in %s or $PATH\n",
+                   w[0].c_str(), bin_dir.c_str());
+      return 2;
+    }
+    md.args.assign(w.begin() + 1, w.end());
+    bool has_robot = false;
+    for (const auto& a : md.args)
+      has_robot = has_robot || a == "--robot" || a.rfind("--robot=", 0) == 0;
+    if (!has_robot) md.args.insert(md.args.end(), {"--robot", robot});
+    const auto outs = knownOutputs(md.exe, md.args);
+    if (outs.empty() && extra_outputs.empty()) {
+      std::fprintf(stderr, "ms-replay: error: outputs of '%s' unknown: name them with --outputs\n",
+                   m.c_str());
+      return 2;
+    }
+    for (const auto& o : outs) outputs.insert(ms::channel(robot, o));
+    mods.push_back(md);
+  }
+  for (const auto& o : extra_outputs) outputs.insert(ms::channel(robot, o));
+
+  // Ticks and what to feed at each.
+  const std::string prefix = robot + ".";
+  std::vector<int64_t> ticks;
+  std::map<int64_t, std::size_t> tick_index;
+  for (const auto& e : events)
+    if (e.channel == prefix + "STATE" && !tick_index.count(e.utime)) {
+      tick_index[e.utime] = ticks.size();
+      ticks.push_back(e.utime);
+    }
+  std::vector<std::vector<const Event*>> feed(ticks.size());
+  std::map<std::pair<std::string, int64_t>, std::vector<Bytes>> expected;
+  std::size_t next_state = 0;
+  for (const auto& e : events) {
+    if (e.channel.rfind(prefix, 0) != 0) continue;
+    if (outputs.count(e.channel)) {
+      expected[{e.channel, e.utime}].push_back(e.data);
+      continue;
+    }
+    if (e.channel == prefix + "NODE_STATUS") continue;
+    if (e.channel == prefix + "STATE") ++next_state;
+    auto it = tick_index.find(e.utime);
+    std::size_t k = it != tick_index.end() ? it->second : std::min(next_state, ticks.size() - 1);
+    feed[k].push_back(&e);
+  }
+  std::size_t n_expected = 0;
+  for (const auto& [k, v] : expected) n_expected += v.size();
+  if (n_expected == 0) {
+    std::fprintf(stderr, "ms-replay: error: the log has no messages on the modules' outputs (");
+    for (const auto& o : outputs) std::fprintf(stderr, " %s", o.c_str());
+    std::fprintf(stderr, " ): nothing to compare\n");
+    return 2;
+  }
+
+  // Start the modules on a private URL.
+  const std::string url = ms::isolatedUrl();
+  lcm::LCM lcm(url);
+  if (!lcm.good()) {
+    std::fprintf(stderr, "ms-replay: error: cannot open LCM on %s\n", url.c_str());
+    return 1;
+  }
+  Received rx;
+  for (const auto& o : outputs) {
+    auto* sub = lcm.subscribeFunction(
+        o,
+        +[](const lcm::ReceiveBuffer* rb, const std::string& ch, Received* r) {
+          const auto* p = static_cast<const uint8_t*>(rb->data);
+          Bytes b(p, p + rb->data_size);
+          r->out[{ch, utimeOf(b)}].push_back(std::move(b));
+        },
+        &rx);
+    sub->setQueueCapacity(0);
+  }
+  lcm.subscribeFunction(
+      prefix + "NODE_STATUS",
+      +[](const lcm::ReceiveBuffer* rb, const std::string&, Received* r) {
+        motionstack::node_status_t m;
+        try {
+          if (m.decode(rb->data, 0, rb->data_size) >= 0) r->nodes.insert(m.node);
+        } catch (...) {
+        }
+      },
+      &rx);
+  if (log_dir.empty()) {
+    char tmpl[] = "/tmp/ms-replay-XXXXXX";
+    log_dir = mkdtemp(tmpl) ? tmpl : "/tmp";
+  }
+  fs::create_directories(log_dir);
+  std::vector<pid_t> pids;
+  auto stopAll = [&] {
+    for (pid_t p : pids) ms::launch::signalGroup(p, SIGTERM);
+    for (pid_t p : pids) {
+      const auto end = Clock::now() + std::chrono::seconds(3);
+      int st;
+      while (waitpid(p, &st, WNOHANG) == 0) {
+        if (Clock::now() > end) {
+          ms::launch::signalGroup(p, SIGKILL);
+          waitpid(p, &st, 0);
+          break;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      }
+    }
+  };
+  for (const auto& m : mods) {
+    ms::launch::SpawnOptions so;
+    so.exe = m.exe;
+    so.args = m.args;
+    so.env["LCM_DEFAULT_URL"] = url;
+    so.output_file = log_dir + "/" + fs::path(m.exe).filename().string() + ".log";
+    std::string err;
+    const pid_t pid = ms::launch::spawnChild(so, nullptr, &err);
+    if (pid < 0) {
+      std::fprintf(stderr, "ms-replay: error: %s\n", err.c_str());
+      stopAll();
+      return 1;
+    }
+    pids.push_back(pid);
+  }
+  {
+    const auto end = Clock::now() + std::chrono::duration<double>(startup_s);
+    while (rx.nodes.size() < mods.size() && Clock::now() < end) lcm.handleTimeout(50);
+    if (rx.nodes.size() < mods.size())
+      std::fprintf(stderr,
+                   "ms-replay: warning: only %zu of %zu modules reported NODE_STATUS; going on\n",
+                   rx.nodes.size(), mods.size());
+  }
+  std::printf("ms-replay: %s: robot %s, %zu ticks, %zu logged outputs on", log_path.c_str(),
+              robot.c_str(), ticks.size(), n_expected);
+  for (const auto& o : outputs) std::printf(" %s", o.c_str());
+  std::printf("\n");
+
+  // Lock-step replay.
+  long timeouts = 0;
+  for (std::size_t k = 0; k < ticks.size(); ++k) {
+    for (const Event* e : feed[k])
+      lcm.publish(e->channel, e->data.data(), static_cast<unsigned>(e->data.size()));
+    const auto end = Clock::now() + std::chrono::duration<double>(timeout_s);
+    while (true) {
+      bool complete = true;
+      for (const auto& o : outputs) {
+        auto ex = expected.find({o, ticks[k]});
+        const std::size_t want = ex == expected.end() ? 0 : ex->second.size();
+        auto got = rx.out.find({o, ticks[k]});
+        if ((got == rx.out.end() ? 0 : got->second.size()) < want) complete = false;
+      }
+      if (complete) break;
+      if (Clock::now() > end) {
+        ++timeouts;
+        break;
+      }
+      lcm.handleTimeout(5);
+    }
+  }
+  // Late or extra outputs.
+  const auto drain = Clock::now() + std::chrono::milliseconds(300);
+  while (Clock::now() < drain) lcm.handleTimeout(20);
+  stopAll();
+
+  // Compare.
+  std::set<std::pair<std::string, int64_t>> keys;
+  for (const auto& [k, v] : expected) keys.insert(k);
+  for (const auto& [k, v] : rx.out) keys.insert(k);
+  std::map<std::string, std::pair<long, long>> per_channel;  // matched, total
+  std::map<std::string, std::string> first_diff;
+  bool all = true;
+  for (const auto& key : keys) {
+    const auto& [ch, ut] = key;
+    static const std::vector<Bytes> none;
+    const auto& want = expected.count(key) ? expected.at(key) : none;
+    const auto& got = rx.out.count(key) ? rx.out.at(key) : none;
+    const std::size_t n = std::max(want.size(), got.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      auto& pc = per_channel[ch];
+      ++pc.second;
+      std::string why;
+      if (i >= got.size())
+        why = "missing (module produced nothing)";
+      else if (i >= want.size())
+        why = "extra output not in the log";
+      else if (got[i] != want[i]) {
+        std::size_t b = 0;
+        while (b < got[i].size() && b < want[i].size() && got[i][b] == want[i][b]) ++b;
+        why = "differs from byte " + std::to_string(b) + " (sizes " +
+              std::to_string(want[i].size()) + " logged, " + std::to_string(got[i].size()) +
+              " replayed)";
+      }
+      if (why.empty()) {
+        ++pc.first;
+      } else {
+        all = false;
+        if (!first_diff.count(ch)) first_diff[ch] = "utime " + std::to_string(ut) + ": " + why;
+      }
+    }
+  }
+  for (const auto& [ch, mt] : per_channel) {
+    std::printf("  %-28s %ld of %ld identical%s%s\n", ch.c_str(), mt.first, mt.second,
+                first_diff.count(ch) ? "; first difference at " : "",
+                first_diff.count(ch) ? first_diff[ch].c_str() : "");
+  }
+  if (timeouts)
+    std::printf("  %ld ticks timed out waiting for outputs (%.1f s each)\n", timeouts, timeout_s);
+  std::printf("ms-replay: %s (module logs in %s)\n",
+              all ? "MATCH: outputs reproduced exactly" : "MISMATCH", log_dir.c_str());
+  return all ? 0 : 1;
+}
