@@ -59,10 +59,10 @@ std::string scenario(const std::string& expect, double goal_x = 1.0) {
 struct RunnerTest : ::testing::Test {
   std::string dir = tempDir("runner");
   ProcessGroup pg{ms::isolatedUrl()};
-  int run(const std::string& yaml, std::vector<std::string> extra = {}) {
+  int run(const std::string& yaml, std::vector<std::string> extra = {}, bool real_sim = false) {
     std::ofstream(dir + "/s.yaml") << yaml;
-    std::vector<std::string> args = {dir + "/s.yaml",        "--out",     dir + "/out", "--sim",
-                                     bin("ms-test-fakesim"), "--no-plots"};
+    std::vector<std::string> args = {dir + "/s.yaml", "--out", dir + "/out"};
+    if (!real_sim) args.insert(args.end(), {"--sim", bin("ms-test-fakesim"), "--no-plots"});
     args.insert(args.end(), extra.begin(), extra.end());
     const pid_t pid = pg.spawn(bin("ms-scenario"), args, dir + "/runner.out");
     auto code = pg.wait(pid, 120);
@@ -135,3 +135,37 @@ TEST_F(RunnerTest, StackThatNeverReportsIsARunErrorWithNoLeftovers) {
   EXPECT_NE(out().find("bot1: 0 of 1 modules reported NODE_STATUS"), std::string::npos) << out();
   for (pid_t p : recordedPids(dir + "/out")) EXPECT_FALSE(pidAlive(p)) << p;
 }
+
+#ifdef MS_HAVE_SIM
+// The real simulator (lock-step) with an arbiter-only stack: the robot is told to stop, so
+// it stays at its start, 2 m from the end goal.
+TEST_F(RunnerTest, RealSimulatorLockStepRunWithReportAndFailingExpect) {
+  auto yaml = [&](const std::string& expect) {
+    return "name: runner_sim\nduration_s: 1.0\nseed: 3\nphysics_hz: 1000\n"
+           "field: {x_min: -3, x_max: 3, y_min: -2, y_max: 2, walls: true}\n"
+           "robots:\n  - name: dd1\n    model: diffdrive\n    pose: [-1.0, 0.0, 0.0]\n"
+           "    control_period_s: 0.02\n    stack: " +
+           src("tests/tools/data/arbiter_stack.yaml") +
+           "\n    task: {task: stop}\n"
+           "obstacles:\n  - {shape: cylinder, pose: [0.0, 1.0], size: [0.25, 0.5]}\n"
+           "end: {type: at_goal, robot: dd1, tol_m: 0.05, goal: [1.0, 0.0, 0.0]}\n"
+           "expect:\n" +
+           expect;
+  };
+  EXPECT_EQ(run(yaml("  collisions: {max: 0}\n  path_length_m: {max: 0.01}\n"), {}, true), 0)
+      << out();
+  for (const char* f : {"trajectory.png", "velocities_dd1.png", "controller.png", "report.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/out/" + f)) << f;
+  const auto log = ms::tools::readLog(dir + "/out/log.lcm");
+  EXPECT_EQ(log.sim_t.size(), 51u) << "t = 0 .. 1 s every 20 ms";
+  EXPECT_EQ(log.missed_deadlines, 0);
+  for (pid_t p : recordedPids(dir + "/out")) EXPECT_FALSE(pidAlive(p)) << p;
+
+  EXPECT_EQ(run(yaml("  collisions: {max: 0}\n  final_position_error_m: {max: 0.05}\n"), {}, true),
+            1)
+      << out();
+  EXPECT_NE(out().find("FAILED: final_position_error_m = 2 > max 0.05"), std::string::npos)
+      << out();
+  for (pid_t p : recordedPids(dir + "/out")) EXPECT_FALSE(pidAlive(p)) << p;
+}
+#endif

@@ -247,6 +247,8 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
         if (t.has_goal) has_goal = true, gx = t.gx, gy = t.gy, gth = t.gtheta;
     if (!has_goal && rs && rs->has_goal)
       has_goal = true, gx = rs->gx, gy = rs->gy, gth = rs->gtheta;
+    if (spec && spec->end_has_goal && spec->end_robot == name)
+      has_goal = true, gx = spec->end_gx, gy = spec->end_gy, gth = spec->end_gtheta;
     if (has_goal && !truth.empty()) {
       const auto& f = truth.back();
       rm.m["final_position_error_m"] = num(std::hypot(f.x - gx, f.y - gy));

@@ -110,6 +110,14 @@ ScenarioSpec loadScenario(const std::string& file) {
                "unknown end type '" + s.end_type + "' (at_goal | ball_captured | duration)");
       s.end_robot = e.get<std::string>("robot", s.robots.front().name);
       s.end_tol_m = e.get<double>("tol_m", 0.05);
+      if (e.has("goal")) {
+        const auto g = e.get<std::vector<double>>("goal");
+        if (g.size() < 2) e.fail("goal", "expected [x, y, theta]");
+        s.end_has_goal = true;
+        s.end_gx = g[0];
+        s.end_gy = g[1];
+        s.end_gtheta = g.size() > 2 ? g[2] : 0.0;
+      }
     }
     if (s.end_robot.empty()) s.end_robot = s.robots.front().name;
     if (p.has("metrics")) s.safety_radius_m = p["metrics"].get<double>("safety_radius_m", -1);

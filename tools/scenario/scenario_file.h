@@ -42,6 +42,8 @@ struct ScenarioSpec {
   double fx_min = 0, fx_max = 0, fy_min = 0, fy_max = 0;
   std::string end_type = "duration", end_robot;
   double end_tol_m = 0.05;
+  bool end_has_goal = false;  // end.goal (else the robot's latest task goal)
+  double end_gx = 0, end_gy = 0, end_gtheta = 0;
   double safety_radius_m = -1;  // metrics.safety_radius_m (-1 = not given)
   std::vector<std::pair<std::string, Criterion>> expect;  // in file order
 };
