@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <set>
 #include <thread>
 
@@ -122,3 +123,31 @@ TEST(Replay, PlainLcmLogplayerRepublishesTheLog) {
   EXPECT_EQ(states, 20);
   EXPECT_EQ(cmds, 20);
 }
+
+#ifdef MS_HAVE_SIM
+// A real module on a real lock-step log: ms-scenario runs ms-sim with an arbiter-only
+// stack, then the arbiter replayed alone reproduces ACTUATION and ARBITER_STATUS exactly.
+TEST(Replay, ArbiterReproducesItsOutputsOnASimulatorLog) {
+  const std::string dir = tempDir("replay_sim");
+  std::ofstream(dir + "/s.yaml")
+      << "name: replay_sim\nduration_s: 0.6\nseed: 5\n"
+         "robots:\n  - name: dd1\n    model: diffdrive\n    pose: [0, 0, 0]\n"
+         "    control_period_s: 0.02\n    stack: "
+      << src("tests/tools/data/arbiter_stack.yaml")
+      << "\n    task: {task: stop}\nend: {type: duration}\n";
+  ProcessGroup pg(ms::isolatedUrl());
+  const pid_t run = pg.spawn(
+      bin("ms-scenario"), {dir + "/s.yaml", "--out", dir + "/out", "--no-plots"}, dir + "/run.out");
+  auto code = pg.wait(run, 120);
+  ASSERT_TRUE(code);
+  ASSERT_EQ(*code, 0) << readFile(dir + "/run.out");
+  const pid_t rp = pg.spawn(bin("ms-replay"), {dir + "/out/log.lcm", "--modules", "ms-arbiter"},
+                            dir + "/replay.out");
+  code = pg.wait(rp, 120);
+  ASSERT_TRUE(code);
+  const std::string out = readFile(dir + "/replay.out");
+  EXPECT_EQ(*code, 0) << out;
+  EXPECT_NE(out.find("dd1.ACTUATION                31 of 31 identical"), std::string::npos) << out;
+  EXPECT_NE(out.find("dd1.ARBITER_STATUS           31 of 31 identical"), std::string::npos) << out;
+}
+#endif

@@ -51,7 +51,7 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
       if (r.d_safe > 0) safety = r.d_safe;
   if (spec && spec->has_field) {
     p.polygon({spec->fx_min, spec->fx_max, spec->fx_max, spec->fx_min},
-              {spec->fy_min, spec->fy_min, spec->fy_max, spec->fy_max}, cv::Scalar(90, 90, 90), 1,
+              {spec->fy_min, spec->fy_min, spec->fy_max, spec->fy_max}, cv::Scalar(60, 60, 60), 2,
               false, false, "");
   }
   // Obstacles (filled) and their safety outlines (dashed), moving ones with their path.
