@@ -343,3 +343,38 @@ TEST(LaunchFile, SubstitutionAndResolution) {
   EXPECT_EQ(s.processes[0].args, (std::vector<std::string>{"--robot", "omni7", dir + "/params"}));
   EXPECT_EQ(s.processes[0].exe, sh);
 }
+
+TEST_F(LaunchTest, LcmLoggerRunsAsAnOrdinaryEntry) {
+  // Debian's lcm-logger takes the URL from LCM_DEFAULT_URL, which ms-launch sets.
+  const pid_t pid = launch(
+      "name: t\nprocesses:\n  - name: logger\n    command: lcm-logger\n"
+      "    args: [-f, \"${log_dir}/rec.lcm\"]\n    stop: {signal: SIGINT, grace_s: 3}\n",
+      {"--lcm-url", pg.url()});
+  lcm::LCM l(pg.url());
+  motionstack::ping_t m{};
+  m.size = 0;
+  // Publish until the logger has written something, then a known number more.
+  const std::string rec = dir + "/logs/rec.lcm";
+  for (int i = 0; i < 100; ++i) {
+    m.seq = -1;
+    l.publish("test.WARMUP", &m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    std::ifstream f(rec, std::ios::ate | std::ios::binary);
+    if (f && f.tellg() > 0) break;
+  }
+  for (int i = 0; i < 10; ++i) {
+    m.seq = i;
+    l.publish("test.DATA", &m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGINT);
+  auto code = pg.wait(pid, 10);
+  ASSERT_TRUE(code);
+  EXPECT_EQ(*code, 0);
+  lcm::LogFile log(rec, "r");
+  ASSERT_TRUE(log.good()) << readFile(dir + "/ms-launch.out");
+  int data = 0;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) data += ev->channel == "test.DATA";
+  EXPECT_EQ(data, 10);
+}

@@ -171,9 +171,12 @@ int main(int argc, char** argv) {
     for (const auto& [k, v] : r.stack_params) lo.set[k] = v;
     try {
       const auto ls = ms::launch::loadLaunchFile(stack, lo);
-      int n = 0;
-      for (const auto& p : ls.processes) n += p.status;
-      expected_status[r.name] = n;
+      // Each module reports under its own node name (its executable name): count the
+      // distinct commands of the entries that publish NODE_STATUS.
+      std::set<std::string> cmds;
+      for (const auto& p : ls.processes)
+        if (p.status) cmds.insert(p.exe);
+      expected_status[r.name] = static_cast<int>(cmds.size());
     } catch (const ms::launch::LaunchError& e) {
       std::fprintf(stderr, "ms-scenario: error: robot '%s': %s\nms-scenario: nothing started\n",
                    r.name.c_str(), e.what());
