@@ -10,6 +10,7 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <thread>
 
 #include "harness.h"
 #include "metrics.h"
@@ -169,3 +170,27 @@ TEST_F(RunnerTest, RealSimulatorLockStepRunWithReportAndFailingExpect) {
   for (pid_t p : recordedPids(dir + "/out")) EXPECT_FALSE(pidAlive(p)) << p;
 }
 #endif
+
+TEST_F(RunnerTest, InterruptStopsEverything) {
+  std::string yaml = scenario("  collisions: {max: 0}\n", 500.0);
+  yaml.replace(yaml.find("duration_s: 5"), 13, "duration_s: 500");  // a long run
+  std::ofstream(dir + "/s.yaml") << yaml;
+  const pid_t pid = pg.spawn(
+      bin("ms-scenario"),
+      {dir + "/s.yaml", "--out", dir + "/out", "--sim", bin("ms-test-fakesim"), "--no-plots"},
+      dir + "/runner.out");
+  // Wait until the simulator runs (its pid is recorded), then interrupt.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (readFile(dir + "/out/logs/pids.txt").find("ms-sim") == std::string::npos &&
+         std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_NE(readFile(dir + "/out/logs/pids.txt").find("ms-sim"), std::string::npos) << out();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGINT);
+  auto code = pg.wait(pid, 30);
+  ASSERT_TRUE(code);
+  EXPECT_EQ(*code, 130) << out();
+  const auto pids = recordedPids(dir + "/out");
+  EXPECT_GE(pids.size(), 5u);
+  for (pid_t p : pids) EXPECT_FALSE(pidAlive(p)) << "process " << p << " left behind";
+}
