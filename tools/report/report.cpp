@@ -62,7 +62,7 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
     if (t.moving) {
       std::vector<double> x, y;
       for (const auto& s : b) x.push_back(s.x), y.push_back(s.y);
-      p.line(x, y, cv::Scalar(150, 150, 150), 1, "", true);
+      p.line(x, y, cv::Scalar(110, 110, 110), 1, "", true);
     }
     const auto shape = ms::tools::shapeAt(t, t.moving ? b.back() : b.front());
     const std::string lab = first_obs ? "obstacle" : "";
@@ -127,7 +127,10 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
       if (a.active == prev) continue;
       const bool initial = prev == "\x01";
       prev = a.active;
-      if (initial) continue;
+      if (initial) {  // the controller active from the start, written at the start
+        p.text(b.front().x, b.front().y, a.active.empty() ? "none" : a.active, kSwitch);
+        continue;
+      }
       // Robot position at the switching instant (nearest truth sample).
       auto it = std::lower_bound(b.begin(), b.end(), a.t,
                                  [](const ms::tools::BodySample& s, double t) { return s.t < t; });
