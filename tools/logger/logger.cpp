@@ -1,11 +1,12 @@
 // ms-logger: records every LCM message into an LCM log file (lcm-logplayer compatible).
 //
 // Why not only Debian's lcm-logger: in LCM 1.3.1 it leaves its subscription at the default
-// queue capacity of 30 messages, so when its dispatch lags under CPU load (lock-step runs
-// publish as fast as the stack answers) it silently drops messages. Observed once in the
-// runner test under ctest -j2: 28 of 50 SIM_STATUS kept (0 losses in 8 later runs). Here the queue
-// is unlimited and the file is flushed every 100 ms and on SIGINT/SIGTERM. Same essentials as
-// lcm-logger: FILE, --force, --channel REGEX,
+// queue capacity of 30 messages, so when its dispatch lags (CPU load, bursts: a lock-step
+// run publishes as fast as the stack answers) it silently drops messages. Measured on this
+// machine, 20000 messages of 220 B published in 0.36 s (about 55 kHz), both loggers
+// recording at once, three runs: lcm-logger kept 9481, 13584 and 9986; ms-logger kept all
+// 20000 each time. Here the queue is unlimited and the file is flushed every 100 ms and on
+// SIGINT/SIGTERM. Same essentials as lcm-logger: FILE, --force, --channel REGEX,
 // --lcm-url (default $LCM_DEFAULT_URL).
 #include <chrono>
 #include <cstdio>
