@@ -75,7 +75,7 @@ TEST_F(LaunchTest, CrashingProcessRestartsWithGrowingDelaysThenGivesUp) {
   Listener ls(pg.url());
   const pid_t pid = launch("name: t\nprocesses:\n  - name: crash\n    command: " + dir +
                            "/crash.sh\n    restart: {policy: on-failure, max_retries: 3, "
-                           "backoff_s: 0.2}\n");
+                           "backoff_s: 0.3}\n");
   auto st = ls.waitFor<procman_status_t>("PROCMAN_STATUS", 15, [](const procman_status_t& m) {
     const auto* p = find(m, "crash");
     return p && p->state == "failed";
@@ -90,12 +90,12 @@ TEST_F(LaunchTest, CrashingProcessRestartsWithGrowingDelaysThenGivesUp) {
   ASSERT_EQ(t.size(), 4u) << "first start + 3 restarts, then it gives up";
   std::vector<double> d;
   for (std::size_t i = 1; i < t.size(); ++i) d.push_back(std::stod(t[i]) - std::stod(t[i - 1]));
-  std::printf("restart delays: %.3f %.3f %.3f s (backoff 0.2 s doubling)\n", d[0], d[1], d[2]);
-  // Lower bounds are guaranteed by the launcher (0.2, 0.4, 0.8 s); the doubling makes the
-  // delays grow.
-  EXPECT_GE(d[0], 0.2);
-  EXPECT_GE(d[1], 0.4);
-  EXPECT_GE(d[2], 0.8);
+  std::printf("restart delays: %.3f %.3f %.3f s (backoff 0.3 s doubling)\n", d[0], d[1], d[2]);
+  // Lower bounds are guaranteed by the launcher (0.3, 0.6, 1.2 s); the doubling makes the
+  // delays grow (margins of 0.3 s and more against scheduling jitter).
+  EXPECT_GE(d[0], 0.3);
+  EXPECT_GE(d[1], 0.6);
+  EXPECT_GE(d[2], 1.2);
   EXPECT_LT(d[0], d[1]);
   EXPECT_LT(d[1], d[2]);
   const std::string log = readFile(dir + "/logs/crash.log");
