@@ -210,6 +210,16 @@ int main(int argc, char** argv) {
   }
   std::size_t n_expected = 0;
   for (const auto& [k, v] : expected) n_expected += v.size();
+  // A log usually ends right after the last inputs (the sim exits, the recorder stops):
+  // trailing ticks whose outputs were never recorded are not replayed.
+  std::size_t n_ticks = ticks.size();
+  while (n_ticks > 0) {
+    bool any = false;
+    for (const auto& o : outputs) any = any || expected.count({o, ticks[n_ticks - 1]});
+    if (any) break;
+    --n_ticks;
+  }
+  const std::size_t skipped = ticks.size() - n_ticks;
   if (n_expected == 0) {
     std::fprintf(stderr, "ms-replay: error: the log has no messages on the modules' outputs (");
     for (const auto& o : outputs) std::fprintf(stderr, " %s", o.c_str());
@@ -297,7 +307,7 @@ int main(int argc, char** argv) {
 
   // Lock-step replay.
   long timeouts = 0;
-  for (std::size_t k = 0; k < ticks.size(); ++k) {
+  for (std::size_t k = 0; k < n_ticks; ++k) {
     for (const Event* e : feed[k])
       lcm.publish(e->channel, e->data.data(), static_cast<unsigned>(e->data.size()));
     const auto end = Clock::now() + std::chrono::duration<double>(timeout_s);
@@ -363,6 +373,9 @@ int main(int argc, char** argv) {
                 first_diff.count(ch) ? "; first difference at " : "",
                 first_diff.count(ch) ? first_diff[ch].c_str() : "");
   }
+  if (skipped)
+    std::printf("  %zu trailing tick(s) without recorded outputs (end of the log) not replayed\n",
+                skipped);
   if (timeouts)
     std::printf("  %ld ticks timed out waiting for outputs (%.1f s each)\n", timeouts, timeout_s);
   std::printf("ms-replay: %s (module logs in %s)\n",

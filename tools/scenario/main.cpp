@@ -21,6 +21,7 @@
 #include "child.h"
 #include "launch_file.h"
 #include "metrics.h"
+#include "motionstack/actuation_t.hpp"
 #include "motionstack/arbiter_status_t.hpp"
 #include "motionstack/node_status_t.hpp"
 #include "motionstack/ping_t.hpp"
@@ -90,6 +91,8 @@ std::string findFile(const std::string& f, const std::string& scenario_dir) {
 
 struct Progress {
   double sim_t = 0;
+  int64_t sim_us = -1;                        // utime of the last SIM_STATUS
+  std::map<std::string, int64_t> answered;    // robot -> last ACTUATION ref_utime
   std::map<std::string, std::string> active;  // robot -> controller
 };
 
@@ -339,7 +342,10 @@ int main(int argc, char** argv) {
       +[](const lcm::ReceiveBuffer* rb, const std::string&, Progress* p) {
         motionstack::sim_status_t m;
         try {
-          if (m.decode(rb->data, 0, rb->data_size) >= 0) p->sim_t = m.sim_time;
+          if (m.decode(rb->data, 0, rb->data_size) >= 0) {
+            p->sim_t = m.sim_time;
+            p->sim_us = m.utime;
+          }
         } catch (...) {
         }
       },
@@ -352,6 +358,20 @@ int main(int argc, char** argv) {
           try {
             if (m.decode(rb->data, 0, rb->data_size) >= 0)
               p->active[ch.substr(0, ch.find('.'))] = m.active.empty() ? "none" : m.active;
+          } catch (...) {
+          }
+        },
+        &prog);
+  for (const auto& r : spec.robots)
+    lcm.subscribeFunction(
+        ms::channel(r.name, "ACTUATION"),
+        +[](const lcm::ReceiveBuffer* rb, const std::string& ch, Progress* p) {
+          motionstack::actuation_t m;
+          try {
+            if (m.decode(rb->data, 0, rb->data_size) >= 0) {
+              auto& a = p->answered[ch.substr(0, ch.find('.'))];
+              a = std::max(a, m.ref_utime);
+            }
           } catch (...) {
           }
         },
@@ -398,6 +418,24 @@ int main(int argc, char** argv) {
       }
     }
     wall_s = std::chrono::duration<double>(Clock::now() - t_sim0).count();
+    // The sim publishes its last instant and exits without waiting for the answers: give
+    // the stacks a moment to answer it, so the log holds the outputs of every tick.
+    // At least 200 ms: the last SIM_STATUS may still be queued here when the exit is seen.
+    const auto drain_min = Clock::now() + std::chrono::milliseconds(200);
+    const auto drain_end = Clock::now() + std::chrono::milliseconds(1500);
+    while (!g_interrupted && Clock::now() < drain_end) {
+      if (Clock::now() < drain_min) {
+        lcm.handleTimeout(20);
+        continue;
+      }
+      bool all = prog.sim_us >= 0;
+      for (const auto& r : spec.robots) {
+        auto it = prog.answered.find(r.name);
+        all = all && it != prog.answered.end() && it->second >= prog.sim_us;
+      }
+      if (all) break;
+      lcm.handleTimeout(20);
+    }
     if (tty) std::printf("\n");
     if (sim.done && sim.code != 0)
       fail("the simulator exited with code " + std::to_string(sim.code) + " (see " + out_dir +
