@@ -196,3 +196,28 @@ TEST_F(RunnerTest, InterruptStopsEverything) {
   EXPECT_GE(pids.size(), 5u);
   for (pid_t p : pids) EXPECT_FALSE(pidAlive(p)) << "process " << p << " left behind";
 }
+
+TEST_F(RunnerTest, TwoRobotsTwoStacksPerRobotMetrics) {
+  const std::string stack = src("tests/tools/data/echo_stack.yaml");
+  const int code =
+      run("name: two\nduration_s: 5\nrobots:\n"
+          "  - {name: r1, pose: [0, 0, 0], stack: " +
+          stack +
+          ", task: {task: stabilize, goal: [1, 0, 0]}}\n"
+          "  - {name: r2, pose: [0, 2, 0], stack: " +
+          stack +
+          ", task: {task: stabilize, goal: [0, 2.5, 0]}}\n"
+          "end: {type: at_goal, robot: r1, tol_m: 0.02}\n"
+          "expect:\n  final_position_error_m: {max: 0.02}\n");
+  EXPECT_EQ(code, 0) << out();
+  const auto rep = ms::tools::computeReport(ms::tools::readLog(dir + "/out/log.lcm"), nullptr);
+  ASSERT_EQ(rep.robots.size(), 2u);
+  for (const auto& r : rep.robots) {
+    const double expect_len = r.robot == "r1" ? 1.0 : 0.5;
+    EXPECT_NEAR(*r.m.at("path_length_m").num, expect_len, 0.03) << r.robot;
+  }
+  const std::string json = readFile(dir + "/out/report.json");
+  EXPECT_NE(json.find("\"r1\": {"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"r2\": {"), std::string::npos) << json;
+  for (pid_t p : recordedPids(dir + "/out")) EXPECT_FALSE(pidAlive(p)) << p;
+}
