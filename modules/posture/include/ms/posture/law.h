@@ -53,7 +53,7 @@ struct WheelGeometry {
   double wheel_radius = 0.05;                               // m
   double wheel_base = 0.2;                                  // m, wheel distance from the centre
   std::array<double, 3> angles_deg = {60.0, 180.0, 300.0};  // wheel positions (body)
-  double wheel_speed_max = 48.0;                            // rad/s
+  double wheel_speed_max = 64.0;  // rad/s: the sim default (v_max + L omega_max)/r, 2 m/s, 6 rad/s
 };
 
 /// Wheel angular speeds for a body command: w_i = (-sin d_i vx + cos d_i vy + L omega)/r.

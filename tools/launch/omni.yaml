@@ -1,0 +1,17 @@
+# The omni3 stack (seed 000) without the simulator: perception, controllers, arbiter.
+# Entries are added by the engineers whose processes exist (one block each, keep simple).
+name: omni
+vars: {robot: omni1}
+processes:
+  - name: range_fusion
+    command: ms-range-fusion
+    args: [--robot, "${robot}", --mode, omni]
+    group: perception
+  - name: posture
+    command: ms-posture
+    args: [--robot, "${robot}"]
+    group: control
+  - name: arbiter
+    command: ms-arbiter
+    args: [--robot, "${robot}", --mode, select]
+    group: control
