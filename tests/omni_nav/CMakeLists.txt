@@ -4,3 +4,9 @@ ms_add_gtest(test_omni_posture test_posture.cpp LIBS ms_posture LABELS unit)
 ms_add_gtest(test_omni_fusion test_omni_fusion.cpp LIBS ms_range_fusion LABELS unit)
 ms_add_gtest(test_omni_posture_process test_posture_process.cpp LABELS integration)
 add_dependencies(test_omni_posture_process ms-posture)
+
+# Benchmark (not a test): per-tick compute of avoidance, posture, omni fusion.
+if(MS_BUILD_BENCHMARKS)
+  add_executable(bench_omni_nav bench_omni_nav.cpp)
+  target_link_libraries(bench_omni_nav PRIVATE ms_posture ms_range_fusion benchmark::benchmark)
+endif()

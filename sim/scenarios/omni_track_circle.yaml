@@ -1,0 +1,25 @@
+# Seed 000 Section II point tracking (eq. 3): a circle of radius 1 m about the origin,
+# one lap in 8 s (0.79 m/s, 0.62 m/s^2 centripetal), heading held at 0 (independent
+# orientation control). The robot starts at rest on the reference's start point.
+# Steady-state RMS tracking error <= 0.02 m (after 3 s) is checked by
+# tests/omni_nav/test_omni_scenarios.cpp from ground truth (no runner metric exists for it).
+name: omni_track_circle
+duration_s: 19
+seed: 1
+physics_hz: 1000
+field: {x_min: -6, x_max: 6, y_min: -4, y_max: 4, walls: true}
+robots:
+  - name: omni1
+    model: omni3
+    pose: [1.0, 0.0, 0.0]
+    control_period_s: 0.02
+    params: {v_max: 2.0, accel_max: 2.5}
+    sensors:
+      scan: {n: 360, max_range: 6.0, noise: 0.003}
+    stack: tools/launch/omni.yaml
+    task: {task: track, goal: [0.0, 0.0, 0.0],
+           params: {traj: 0, radius: 1.0, period: 8.0, phase: 0.0}}
+end: {type: duration}
+expect:
+  collisions: {max: 0}
+  missed_deadlines: {max: 0}

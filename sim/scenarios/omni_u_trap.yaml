@@ -1,0 +1,40 @@
+# Seed 000 Fig. 8: escaping a typical local minimum. The omni3 robot starts at rest at
+# (-2.5, 0) inside a U of cylinders (r = 0.2 m) whose closed side (x = -1.6) faces the goal
+# at the origin; it must leave the U backwards, go around an arm and stabilize at the
+# origin (paper: final error ~0.012 m).
+# shortest_path_m at safety_radius_m 0.45 (robot 0.25 + cylinder 0.2, the collision-free
+# minimum) is 5.50 m (visibility graph); path_length_m max 6.05 = 1.10 x that.
+name: omni_u_trap
+duration_s: 20
+seed: 1
+physics_hz: 1000
+field: {x_min: -6, x_max: 6, y_min: -4, y_max: 4, walls: true}
+robots:
+  - name: omni1
+    model: omni3
+    pose: [-2.5, 0.0, 0.0]
+    control_period_s: 0.02
+    params: {v_max: 2.0, accel_max: 2.5}
+    sensors:
+      scan: {n: 360, max_range: 6.0, noise: 0.003}
+    stack: tools/launch/omni.yaml
+    task: {task: stabilize, goal: [0.0, 0.0, 0.0]}
+obstacles:
+  - {shape: cylinder, pose: [-1.6, -0.9], size: [0.2, 0.5]}
+  - {shape: cylinder, pose: [-1.6, -0.45], size: [0.2, 0.5]}
+  - {shape: cylinder, pose: [-1.6, 0.0], size: [0.2, 0.5]}
+  - {shape: cylinder, pose: [-1.6, 0.45], size: [0.2, 0.5]}
+  - {shape: cylinder, pose: [-1.6, 0.9], size: [0.2, 0.5]}
+  - {shape: cylinder, pose: [-2.05, 0.9], size: [0.2, 0.5]}
+  - {shape: cylinder, pose: [-2.5, 0.9], size: [0.2, 0.5]}
+  - {shape: cylinder, pose: [-2.95, 0.9], size: [0.2, 0.5]}
+  - {shape: cylinder, pose: [-2.05, -0.9], size: [0.2, 0.5]}
+  - {shape: cylinder, pose: [-2.5, -0.9], size: [0.2, 0.5]}
+  - {shape: cylinder, pose: [-2.95, -0.9], size: [0.2, 0.5]}
+end: {type: at_goal, robot: omni1, tol_m: 0.02, settle_s: 0.5}
+metrics: {safety_radius_m: 0.45}
+expect:
+  collisions: {max: 0}
+  final_position_error_m: {max: 0.02}
+  path_length_m: {max: 6.05}
+  missed_deadlines: {max: 0}
