@@ -19,10 +19,27 @@ OmniConfig omniConfig(const std::string& file) {
   if (file.empty()) return c;
   const Params all = Params::load(file);
   const Params p = all.has("omni") ? all["omni"] : all;
-  p.requireOnly({"break_min", "break_incidence_deg", "range_sigma", "min_points", "r_min", "r_max",
-                 "fit_rms_max", "known_radius", "default_radius", "max_extent", "gate", "alpha",
-                 "beta", "radius_gain", "v_deadband", "confirm_hits", "max_missed_visible",
-                 "max_missed_occluded"});
+  p.requireOnly({"break_min",
+                 "break_incidence_deg",
+                 "range_sigma",
+                 "min_points",
+                 "r_min",
+                 "r_max",
+                 "fit_rms_max",
+                 "known_radius",
+                 "default_radius",
+                 "max_extent",
+                 "gate",
+                 "alpha",
+                 "beta",
+                 "radius_gain",
+                 "v_deadband",
+                 "confirm_hits",
+                 "max_missed_visible",
+                 "max_missed_occluded",
+                 "miss_v_decay",
+                 "v_max",
+                 "field"});
   c.break_min = p.get<double>("break_min", c.break_min);
   c.break_incidence_deg = p.get<double>("break_incidence_deg", c.break_incidence_deg);
   c.range_sigma = p.get<double>("range_sigma", c.range_sigma);
@@ -41,6 +58,18 @@ OmniConfig omniConfig(const std::string& file) {
   c.confirm_hits = p.get<int>("confirm_hits", c.confirm_hits);
   c.max_missed_visible = p.get<int>("max_missed_visible", c.max_missed_visible);
   c.max_missed_occluded = p.get<int>("max_missed_occluded", c.max_missed_occluded);
+  c.miss_v_decay = p.get<double>("miss_v_decay", c.miss_v_decay);
+  c.v_max = p.get<double>("v_max", c.v_max);
+  if (p.has("field")) {
+    const Params f = p["field"];
+    f.requireOnly({"use", "x_min", "x_max", "y_min", "y_max", "margin"});
+    c.use_field = f.get<bool>("use", c.use_field);
+    c.field_x_min = f.get<double>("x_min", c.field_x_min);
+    c.field_x_max = f.get<double>("x_max", c.field_x_max);
+    c.field_y_min = f.get<double>("y_min", c.field_y_min);
+    c.field_y_max = f.get<double>("y_max", c.field_y_max);
+    c.field_margin = f.get<double>("margin", c.field_margin);
+  }
   if (c.min_points < 3) p.fail("min_points", "must be >= 3");
   return c;
 }

@@ -72,6 +72,9 @@ struct Detector {
       for (const auto& p : P) mean_range += (p - o).norm();
       mean_range /= static_cast<double>(P.size());
       const bool fitted = fitCircle(P, &c, &r, &rms);
+      // Flat: a straight line explains the returns about as well as the circle (a wall).
+      const double lrms = lineRms(P);
+      if (fitted && lrms < 1.5 * std::max(rms, cfg.range_sigma)) return;
       if (fitted && r >= cfg.r_min && r <= cfg.r_max && rms <= cfg.fit_rms_max &&
           (c - o).norm() > mean_range) {
         out->push_back({c, r, static_cast<int>(idx.size()), false});
@@ -210,7 +213,18 @@ bool fitCircle(const std::vector<Eigen::Vector2d>& pts, Eigen::Vector2d* c, doub
 }
 
 std::vector<Circle> detectCircles(const ScanIn& scan, const Pose2& pose, const OmniConfig& cfg) {
-  const auto pts = scanPoints(scan, pose);
+  auto pts = scanPoints(scan, pose);
+  if (cfg.use_field) {  // the field walls are not obstacles
+    const double m = cfg.field_margin;
+    pts.erase(std::remove_if(pts.begin(), pts.end(),
+                             [&](const ScanPoint& q) {
+                               return q.p.x() < cfg.field_x_min + m ||
+                                      q.p.x() > cfg.field_x_max - m ||
+                                      q.p.y() < cfg.field_y_min + m ||
+                                      q.p.y() > cfg.field_y_max - m;
+                             }),
+              pts.end());
+  }
   std::vector<Circle> out;
   Detector d{pts, pose, cfg, &out};
   for (const auto& c : clusterPoints(pts, scan, cfg)) d.process(c);
@@ -221,7 +235,8 @@ std::vector<Track> OmniTracker::update(double t, const ScanIn& scan, const Pose2
   const double dt = has_t_ && t > last_t_ ? t - last_t_ : 0.0;
   last_t_ = t;
   has_t_ = true;
-  for (auto& tr : tracks_) tr.p += tr.v * dt;  // predict
+  for (auto& tr : tracks_)  // predict (tracks slower than the dead band are static)
+    if (tr.v.norm() >= cfg_.v_deadband) tr.p += tr.v * dt;
   const auto circles = detectCircles(scan, pose, cfg_);
   // Greedy nearest-neighbour association inside the gate.
   struct Pair {
@@ -244,6 +259,7 @@ std::vector<Track> OmniTracker::update(double t, const ScanIn& scan, const Pose2
     const Eigen::Vector2d res = z.c - tr.p;
     tr.p += cfg_.alpha * res;  // alpha-beta filter
     if (dt > 0) tr.v += (cfg_.beta / dt) * res;
+    if (tr.v.norm() > cfg_.v_max) tr.v *= cfg_.v_max / tr.v.norm();
     if (!z.known_radius || tr.hits == 0) tr.r += cfg_.radius_gain * (z.r - tr.r);
     ++tr.hits;
     tr.missed = tr.missed_occluded = 0;
@@ -276,6 +292,7 @@ std::vector<Track> OmniTracker::update(double t, const ScanIn& scan, const Pose2
         else
           seen_through = scan.origin_radius + rr > near + 0.15;
       }
+      tr.v *= cfg_.miss_v_decay;  // unobserved: do not extrapolate far
       if (seen_through)
         ++tr.missed;
       else

@@ -23,22 +23,28 @@ namespace ms::range_fusion {
 struct OmniConfig {
   double break_min = 0.05;            // m: smallest break distance between neighbouring returns
   double break_incidence_deg = 10.0;  // adaptive breakpoint: worst surface incidence kept
-  double range_sigma = 0.01;          // m: range noise (adds 3 sigma to the break distance)
-  int min_points = 3;                 // returns needed for an obstacle
-  double r_min = 0.05;                // m: plausible obstacle radii for the algebraic fit
+  double range_sigma = 0.005;         // m: range noise (adds 3 sigma to the break distance)
+  // Field bounds: returns beyond them less field_margin are the field walls (dropped).
+  bool use_field = true;
+  double field_x_min = -6, field_x_max = 6, field_y_min = -4, field_y_max = 4;
+  double field_margin = 0.06;
+  int min_points = 3;   // returns needed for an obstacle
+  double r_min = 0.05;  // m: plausible obstacle radii for the algebraic fit
   double r_max = 0.6;
-  double fit_rms_max = 0.02;     // m: worse fits are split or fitted with known radius
+  double fit_rms_max = 0.008;    // m: worse fits are split or fitted with known radius
   double known_radius = 0.0;     // m: > 0 always uses the known-radius fit
   double default_radius = 0.22;  // m: known-radius fallback
   double max_extent = 1.3;       // m: longer clusters are walls, not obstacles
   double gate = 0.5;             // m: association gate
   double alpha = 0.5;            // alpha-beta gains (per scan)
-  double beta = 0.05;
+  double beta = 0.02;
   double radius_gain = 0.2;
-  double v_deadband = 0.08;       // m/s: slower estimates are published as 0
+  double v_deadband = 0.15;       // m/s: slower estimates are published as 0 (and not predicted)
   int confirm_hits = 3;           // scans before a track is published
   int max_missed_visible = 5;     // scans a track survives when the beam sees through it
   int max_missed_occluded = 250;  // scans a track survives while hidden
+  double miss_v_decay = 0.8;      // velocity factor per scan a track is not seen
+  double v_max = 4.0;             // m/s: velocity estimates are clamped to this
 };
 
 struct ScanIn {

@@ -10,3 +10,10 @@ if(MS_BUILD_BENCHMARKS)
   add_executable(bench_omni_nav bench_omni_nav.cpp)
   target_link_libraries(bench_omni_nav PRIVATE ms_posture ms_range_fusion benchmark::benchmark)
 endif()
+
+# Scenarios through real processes (ms-sim + omni stack) in lock-step.
+ms_add_gtest(test_omni_scenarios test_omni_scenarios.cpp LIBS ms_posture LABELS scenario)
+add_dependencies(test_omni_scenarios ms-posture ms-range-fusion ms-arbiter)
+if(TARGET ms-sim)
+  add_dependencies(test_omni_scenarios ms-sim)
+endif()

@@ -253,6 +253,7 @@ Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacl
     // Eq. 2 (discrete-exact gain): world velocity A (p - p_g), speed-capped.
     Eigen::Vector2d u_nom = clampNorm(-stabGain(cfg_.stab_pole, cfg_.T) * e, cfg_.v_max);
     u = u_nom;
+    out.diag.push_back({"side_in", static_cast<double>(mem_.side)});  // detour side memory
     const auto r = avoid::plan(p, u_nom, g, obs, cfg_.avoid, &mem_);
     if (r.status == avoid::Status::Detour) {
       const double sp = std::min(u_nom.norm(), std::sqrt(cfg_.detour_lat_acc * dsafe_min));

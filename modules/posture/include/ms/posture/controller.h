@@ -38,7 +38,12 @@ struct Config {
   double done_tol_rad = 0.03;
   double done_speed = 0.03;
   int done_ticks = 10;
-  avoid::Config avoid;
+  avoid::Config avoid = defaultAvoid();
+  static avoid::Config defaultAvoid() {
+    avoid::Config a;
+    a.moving_speed_min = 0.2;  // m/s: below this a perceived obstacle is static (noise)
+    return a;
+  }
 
   /// Defaults overridden by a params file (keys as the field names, `avoid.c1` etc.).
   static Config fromParams(const Params& p);
