@@ -1,7 +1,8 @@
 # Seed 000 Section V.B: stabilize from (-3, 0) to (3, 0) across the paths of two moving
-# robots (cylinders r = 0.25 m at 1 m/s) timed to meet the robot on its straight line:
-# mover1 crosses x = -1 upwards at y = 0 at t ~ 1.5 s, mover2 crosses x = 1 downwards at
-# t ~ 2.6 s. Avoidance through the relative velocity (eq. 26). Expect no collision.
+# robots (cylinders r = 0.25 m at 1 m/s) going to and fro across the robot's straight line
+# (x = -1 and x = 1), timed so that a robot ignoring them hits both (tests/omni_nav checks
+# that): mover1 crosses y = 0 upwards at t = 1.5 s, mover2 downwards at t = 3.5 s.
+# Avoidance through the relative velocity (eq. 26). Expect no collision.
 name: omni_moving_obstacles
 duration_s: 15
 seed: 1
@@ -19,9 +20,9 @@ robots:
     task: {task: stabilize, goal: [3.0, 0.0, 0.0]}
 obstacles:
   - {name: mover1, shape: cylinder, pose: [-1.0, -1.5], size: [0.25, 0.5],
-     path: {type: line, points: [[-1.0, -1.5], [-1.0, 3.5]], speed: 1.0}}
-  - {name: mover2, shape: cylinder, pose: [1.0, 2.6], size: [0.25, 0.5],
-     path: {type: line, points: [[1.0, 2.6], [1.0, -3.5]], speed: 1.0}}
+     path: {type: loop, points: [[-1.0, -1.5], [-1.0, 2.5], [-1.0, -2.5]], speed: 1.0}}
+  - {name: mover2, shape: cylinder, pose: [1.0, 3.5], size: [0.25, 0.5],
+     path: {type: loop, points: [[1.0, 3.5], [1.0, -2.5]], speed: 1.0}}
 end: {type: at_goal, robot: omni1, tol_m: 0.02, settle_s: 0.5}
 metrics: {safety_radius_m: 0.5}
 expect:

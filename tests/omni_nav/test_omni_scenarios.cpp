@@ -148,8 +148,9 @@ SimRun runScenario(const std::string& scenario, const std::string& posture_param
   while (nodes.size() < 3 && elapsed() < 20) l.lcm().handleTimeout(50);
   l.lcm().unsubscribe(ns);
   EXPECT_EQ(nodes.size(), 3u) << "stack did not come up";
-  const pid_t sim =
-      g.spawn(bin("ms-sim"), {src("sim/scenarios/" + scenario + ".yaml"), "--lockstep"});
+  const std::string file =
+      scenario[0] == '/' ? scenario : src("sim/scenarios/" + scenario + ".yaml");
+  const pid_t sim = g.spawn(bin("ms-sim"), {file, "--lockstep"});
   while (elapsed() < wall_timeout_s) {
     l.lcm().handleTimeout(50);
     if (!g.alive(sim)) break;
@@ -284,4 +285,17 @@ TEST(OmniScenario, MovingObstaclesCollideWithoutAvoidance) {
   std::printf("omni_moving_obstacles without avoidance: collision ticks %d, hit %zu bodies\n",
               r.collision_ticks, r.hit.size());
   EXPECT_GT(r.collision_ticks, 0);
+}
+
+// Same scenario file, other noise: a sanity run driven by OMNI_EXTRA_SCENARIO (manual).
+TEST(OmniScenario, ExtraFromEnvironment) {
+  const char* f = getenv("OMNI_EXTRA_SCENARIO");
+  if (!f || !haveSim()) GTEST_SKIP() << "set OMNI_EXTRA_SCENARIO=/abs/path.yaml";
+  const SimRun r = runScenario(f);
+  ASSERT_FALSE(r.s.empty()) << r.logs;
+  std::printf(
+      "%s: t=%.2f s, final (%.4f, %.4f), path %.3f m, min clearance %.3f m, collision "
+      "ticks %d, missed %d\n",
+      f, r.s.back().t, r.s.back().p.x(), r.s.back().p.y(), pathLength(r), minClearance(r),
+      r.collision_ticks, r.missed_deadlines);
 }
