@@ -299,3 +299,18 @@ TEST(OmniScenario, ExtraFromEnvironment) {
       f, r.s.back().t, r.s.back().p.x(), r.s.back().p.y(), pathLength(r), minClearance(r),
       r.collision_ticks, r.missed_deadlines);
 }
+
+// Lock-step through the whole stack is reproducible: the same scenario twice gives the same
+// ground truth at every tick (exact-mode synchronizers, no wall clock in control code).
+TEST(OmniScenario, UTrapRunsAreIdentical) {
+  if (!haveSim()) GTEST_SKIP() << "ms-sim not built";
+  const SimRun a = runScenario("omni_u_trap");
+  const SimRun b = runScenario("omni_u_trap");
+  ASSERT_FALSE(a.s.empty());
+  ASSERT_EQ(a.s.size(), b.s.size());
+  for (std::size_t i = 0; i < a.s.size(); ++i) {
+    ASSERT_EQ(a.s[i].p.x(), b.s[i].p.x()) << "tick " << i;
+    ASSERT_EQ(a.s[i].p.y(), b.s[i].p.y()) << "tick " << i;
+    ASSERT_EQ(a.s[i].theta, b.s[i].theta) << "tick " << i;
+  }
+}

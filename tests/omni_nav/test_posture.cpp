@@ -302,3 +302,32 @@ TEST(PostureController, EscapesUTrapOnIdealPlant) {
   std::printf("ideal-plant U trap: %.2f s, path %.3f m, min clearance %.3f m\n", k * cfg.T, path,
               min_clear);
 }
+
+TEST(PostureController, TimedWaypointsReachedAndDone) {
+  mp::Config cfg;
+  mp::Controller c(cfg);
+  mp::TaskIn t;
+  t.task = "track";
+  t.goal_theta = 0.5;
+  t.params = {{"traj", 2},    {"n_wp", 3},    {"wp0_t", 0.0}, {"wp0_x", 0.0},
+              {"wp0_y", 0.0}, {"wp1_t", 2.0}, {"wp1_x", 1.0}, {"wp1_y", 0.5},
+              {"wp2_t", 4.0}, {"wp2_x", 1.5}, {"wp2_y", -0.5}};
+  ASSERT_EQ(c.setTask(t), "");
+  mp::StateIn s;
+  double worst = 0;
+  bool done = false;
+  for (int k = 0; k < 300; ++k) {
+    const auto o = c.step(s, {});
+    if (k * cfg.T > 0.5 && k * cfg.T < 4.0)
+      worst = std::max(worst, (Vector2d(s.x, s.y) - c.lastRef()).norm());
+    if (o.status == mp::kDone) done = true;
+    plantStep(&s, o, cfg.T);
+  }
+  EXPECT_TRUE(done);
+  EXPECT_LT(worst, 0.01);  // on the timed reference (minimum-jerk between waypoints)
+  EXPECT_LT(std::hypot(s.x - 1.5, s.y + 0.5), 1e-3);
+  EXPECT_NEAR(s.theta, 0.5, 1e-3);
+  // Non-increasing waypoint times are refused.
+  t.params["wp2_t"] = 1.0;
+  EXPECT_NE(c.setTask(t).find("increase"), std::string::npos);
+}
