@@ -24,7 +24,7 @@ obstacles:
   - {name: mover2, shape: cylinder, pose: [1.0, 3.5], size: [0.25, 0.5],
      path: {type: loop, points: [[1.0, 3.5], [1.0, -2.5]], speed: 1.0}}
 end: {type: at_goal, robot: omni1, tol_m: 0.02, settle_s: 0.5}
-metrics: {safety_radius_m: 0.5}
+metrics: {safety_radius_m: 0.25}  # obstacle shapes inflated by the robot radius
 expect:
   collisions: {max: 0}
   final_position_error_m: {max: 0.02}

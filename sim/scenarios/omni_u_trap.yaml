@@ -2,8 +2,9 @@
 # (-2.5, 0) inside a U of cylinders (r = 0.2 m) whose closed side (x = -1.6) faces the goal
 # at the origin; it must leave the U backwards, go around an arm and stabilize at the
 # origin (paper: final error ~0.012 m).
-# shortest_path_m at safety_radius_m 0.45 (robot 0.25 + cylinder 0.2, the collision-free
-# minimum) is 5.50 m (visibility graph); path_length_m max 6.05 = 1.10 x that.
+# shortest_path_m with the cylinders inflated by the robot radius (0.25 + 0.2 = 0.45 m, the
+# collision-free minimum) is 5.50 m (visibility graph); path_length_m max 6.05 = 1.10 x that
+# (the expect schema has no ratio; the runner reports shortest_path_m beside it).
 name: omni_u_trap
 duration_s: 20
 seed: 1
@@ -32,7 +33,7 @@ obstacles:
   - {shape: cylinder, pose: [-2.5, -0.9], size: [0.2, 0.5]}
   - {shape: cylinder, pose: [-2.95, -0.9], size: [0.2, 0.5]}
 end: {type: at_goal, robot: omni1, tol_m: 0.02, settle_s: 0.5}
-metrics: {safety_radius_m: 0.45}
+metrics: {safety_radius_m: 0.25}  # obstacle shapes inflated by the robot radius
 expect:
   collisions: {max: 0}
   final_position_error_m: {max: 0.02}
