@@ -20,7 +20,7 @@ namespace {
 // n obstacles, the first few across the robot-goal line so that the procedure works.
 std::vector<av::Obstacle> field(int n, bool moving, unsigned seed = 7) {
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> X(-5, 5), Y(-3.5, 3.5), V(-1, 1);
+  std::uniform_real_distribution<double> X(-7, 7), Y(-5, 5), V(-1, 1);
   std::vector<av::Obstacle> obs;
   for (int i = 0; i < n; ++i) {
     av::Obstacle o;
@@ -31,7 +31,7 @@ std::vector<av::Obstacle> field(int n, bool moving, unsigned seed = 7) {
         o.c = {X(rng), Y(rng)};
       } while (o.c.norm() < 0.8 || (o.c - Eigen::Vector2d(-3, 0)).norm() < 0.8);
     }
-    o.d_safe = 0.57;
+    o.d_safe = i < 3 ? 0.57 : 0.4;
     o.id = i;
     if (moving && i % 3 == 1) o.v = {V(rng), V(rng)};
     obs.push_back(o);
@@ -43,13 +43,15 @@ void BM_AvoidPlan(benchmark::State& st) {
   const auto obs = field(static_cast<int>(st.range(0)), st.range(1) != 0);
   av::Config cfg;
   av::Memory mem;
-  int detours = 0;
+  int detours = 0, unreachable = 0;
   for (auto _ : st) {
     const auto r = av::plan({-3, 0}, {1.5, 0}, {3, 0}, obs, cfg, &mem);
     detours += r.status == av::Status::Detour;
+    unreachable += r.status == av::Status::Unreachable;
     benchmark::DoNotOptimize(r);
   }
-  st.counters["detour_fraction"] = benchmark::Counter(detours, benchmark::Counter::kAvgIterations);
+  st.counters["detour"] = benchmark::Counter(detours, benchmark::Counter::kAvgIterations);
+  st.counters["unreachable"] = benchmark::Counter(unreachable, benchmark::Counter::kAvgIterations);
 }
 BENCHMARK(BM_AvoidPlan)
     ->ArgNames({"obstacles", "moving"})

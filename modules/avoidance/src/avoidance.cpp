@@ -282,9 +282,20 @@ bool goalEnclosed(const Eigen::Vector2d& p, const Eigen::Vector2d& goal,
 }
 
 Result plan(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des, const Eigen::Vector2d& goal,
-            const std::vector<Obstacle>& obstacles, const Config& cfg, Memory* mem) {
+            const std::vector<Obstacle>& all, const Config& cfg, Memory* mem) {
   const double speed = v_des.norm();
   const double dist_goal = (goal - p).norm();
+  // Only obstacles that could be met before the goal (static) or within the horizon
+  // (moving) can ever violate the safety condition in any direction: keep those.
+  std::vector<Obstacle> obstacles;
+  obstacles.reserve(all.size());
+  for (const auto& o : all) {
+    const double gap = (o.c - p).norm() - o.d_safe;
+    const double vo = o.v.norm();
+    const double reach =
+        vo > cfg.moving_speed_min ? (speed + vo) * cfg.horizon_s : dist_goal + 1e-9;
+    if (gap < reach) obstacles.push_back(o);
+  }
   Result r;
   if (speed < 1e-9) {
     r.status = Status::Clear;
@@ -302,7 +313,7 @@ Result plan(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des, const Eigen:
     return r;
   }
   std::string why;
-  if (goalEnclosed(p, goal, obstacles, &why)) {
+  if (goalEnclosed(p, goal, all, &why)) {
     r.status = Status::Unreachable;
     r.dir = v_des / speed;
     r.reason = why;
@@ -341,30 +352,43 @@ Result plan(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des, const Eigen:
   }
   for (int i = 0; i < cfg.heading_samples; ++i)
     cand.push_back(wrapAngle(phi0 + 2.0 * kPi * i / std::max(1, cfg.heading_samples)));
-  double best_dev = std::numeric_limits<double>::infinity();
-  double best_h = phi0, fallback_h = phi0, fallback_score = -1.0;
-  bool found = false;
+  // Least deviation first (with the side hysteresis); the first safe one wins.
+  std::vector<std::pair<double, double>> order;  // (deviation cost, heading)
+  order.reserve(cand.size());
   for (double h : cand) {
-    const Eigen::Vector2d vel = speed * unit(h);
-    double worst_entry = std::numeric_limits<double>::infinity();
-    int bad = 0;
-    for (const auto& o : obstacles) {
-      const Check c = checkObstacle(p, vel, dist_goal, o, cfg);
-      if (c.unsafe) {
-        ++bad;
-        worst_entry = std::min(worst_entry, c.entry_s);
-      }
-    }
     double dev = std::abs(wrapAngle(h - phi0));
     if (prefer != 0 && wrapAngle(h - phi0) * prefer < 0) dev += cfg.side_hysteresis;
-    if (bad == 0 && dev < best_dev) {
-      best_dev = dev;
+    order.push_back({dev, h});
+  }
+  std::sort(order.begin(), order.end());
+  double best_h = phi0, fallback_h = phi0, fallback_score = -1.0;
+  bool found = false;
+  for (const auto& [dev, h] : order) {
+    const Eigen::Vector2d vel = speed * unit(h);
+    bool safe = true;
+    for (const auto& o : obstacles)
+      if (checkObstacle(p, vel, dist_goal, o, cfg).unsafe) {
+        safe = false;
+        break;
+      }
+    if (safe) {
       best_h = h;
       found = true;
+      break;
     }
-    if (bad > 0 && worst_entry > fallback_score) {
-      fallback_score = worst_entry;
-      fallback_h = h;
+  }
+  if (!found) {  // no safe heading at this speed: the one whose first violation is latest
+    for (const auto& [dev, h] : order) {
+      const Eigen::Vector2d vel = speed * unit(h);
+      double worst_entry = std::numeric_limits<double>::infinity();
+      for (const auto& o : obstacles) {
+        const Check c = checkObstacle(p, vel, dist_goal, o, cfg);
+        if (c.unsafe) worst_entry = std::min(worst_entry, c.entry_s);
+      }
+      if (worst_entry > fallback_score) {
+        fallback_score = worst_entry;
+        fallback_h = h;
+      }
     }
   }
   m.gamma = wrapAngle((found ? best_h : fallback_h) - phi0);
