@@ -331,3 +331,29 @@ TEST(PostureController, TimedWaypointsReachedAndDone) {
   t.params["wp2_t"] = 1.0;
   EXPECT_NE(c.setTask(t).find("increase"), std::string::npos);
 }
+
+TEST(PostureController, TrackingAvoidsObstacleOnTheCircleAndRejoins) {
+  mp::Config cfg;
+  mp::Controller c(cfg);
+  mp::TaskIn t;
+  t.task = "track";
+  t.params = {{"traj", 0}, {"radius", 1.0}, {"period", 10.0}};
+  ASSERT_EQ(c.setTask(t), "");
+  const std::vector<mp::ObstacleIn> obs = {{1, 0.0, 1.0, 0.15, 0, 0}};  // on the circle at 90 deg
+  const double w = 2 * kPi / 10.0;
+  mp::StateIn s;
+  s.x = 1.0;
+  s.vy = w;
+  double min_clear = 1e9, late_err = 0;
+  for (int k = 0; k < 500; ++k) {  // one lap
+    const auto o = c.step(s, obs);
+    plantStep(&s, o, cfg.T);
+    min_clear = std::min(min_clear, std::hypot(s.x, s.y - 1.0) - 0.15 - cfg.robot_radius);
+    const double tk = (k + 1) * cfg.T;
+    // Far side of the circle (198-342 deg), after passing the obstacle: on the reference.
+    if (tk > 5.5 && tk < 9.5)
+      late_err = std::max(late_err, std::hypot(s.x - std::cos(w * tk), s.y - std::sin(w * tk)));
+  }
+  EXPECT_GT(min_clear, 0.05);
+  EXPECT_LT(late_err, 0.01);
+}
