@@ -16,6 +16,7 @@ robots:
     params: {v_max: 2.0, accel_max: 2.5}
     sensors:
       scan: {n: 360, max_range: 6.0, noise: 0.003}
+      state: {noise_xy: 0.002, noise_theta: 0.002, noise_v: 0.01, noise_omega: 0.01}
     stack: tools/launch/omni.yaml
     task: {task: track, goal: [0.0, 0.0, 0.0],
            params: {traj: 0, radius: 1.0, period: 8.0, phase: 0.0}}

@@ -293,6 +293,10 @@ TEST(OmniScenario, ExtraFromEnvironment) {
   if (!f || !haveSim()) GTEST_SKIP() << "set OMNI_EXTRA_SCENARIO=/abs/path.yaml";
   const SimRun r = runScenario(f);
   ASSERT_FALSE(r.s.empty()) << r.logs;
+  ms::posture::Trajectory circle;  // omni_track_circle's reference
+  circle.radius = 1.0;
+  circle.period = 8.0;
+  std::printf("circle-reference RMS after 3 s: %.4f m\n", trackingRms(r, circle, 3.0));
   std::printf(
       "%s: t=%.2f s, final (%.4f, %.4f), path %.3f m, min clearance %.3f m, collision "
       "ticks %d, missed %d\n",
