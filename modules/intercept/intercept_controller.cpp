@@ -63,6 +63,8 @@ void InterceptController::reset() {
   phase_ = Phase::Hold;
   last_bounces_ = -1;
   captured_ticks_ = lost_ticks_ = 0;
+  lambda_hold_ = 0.0;
+  last_via_ = false;
   invalid_since_ = -1.0;
   have_I_ = false;
 }
@@ -103,9 +105,25 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   invalid_since_ = -1.0;
 
   const ControllerParams& P = prm_;
-  const IPoint I = interceptPoint(b.p, b.v, b.a, P.d_I, r.p - b.p);
+  const IPoint I_ball = interceptPoint(b.p, b.v, b.a, P.d_I, r.p - b.p);
+  // The ball is an obstacle until capture: when it lies on the straight way to I (the
+  // robot is beside or behind it), the reference becomes a via point W on the robot's side
+  // of the ball, 45 deg ahead of it at via_radius, moving with the ball; I again once the
+  // way is clear. (The velocity-level avoidance below stays as the safety net.)
+  IPoint I = I_ball;
+  const double d_ball_safe = P.robot_radius + P.ball_radius + P.ball_safe_margin;
+  bool via = false;
+  if (P.avoid_ball && (r.p - I_ball.p).norm() > P.ready_dist &&
+      pointSegmentDistance(b.p, r.p, I_ball.p) < d_ball_safe + P.via_clearance) {
+    const Vec2 u = I_ball.dir;
+    const double side = cross2(u, r.p - b.p) >= 0.0 ? 1.0 : -1.0;
+    const Vec2 n = side * Vec2(-u.y(), u.x());
+    I.p = b.p + P.via_radius * (n + u).normalized();
+    via = true;
+  }
   const double t_stop = P.ball_decel > 0.0 ? b.v.norm() / P.ball_decel : 1e9;
   o.I = I;
+  o.via = via;
 
   // Events that invalidate the final approach: a bounce/kick or a jump of I.
   const bool bounced = last_bounces_ >= 0 && b.bounces != last_bounces_;
@@ -126,17 +144,31 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
     phase_ = Phase::PtStart;
 
   const Vec2 e = r.p - I.p, ed = r.v - I.v;
+  if (via && (phase_ == Phase::PtFinal || phase_ == Phase::Brake)) phase_ = Phase::PtStart;
   if (phase_ == Phase::Brake && e.norm() > 2.0 * P.ready_dist) phase_ = Phase::PtStart;  // lost
-  const bool at_I = e.norm() < P.at_I_pos_tol && ed.norm() < P.at_I_vel_tol;
+  const bool at_I = !via && e.norm() < P.at_I_pos_tol && ed.norm() < P.at_I_vel_tol;
   if (at_I && (phase_ == Phase::PtStart || phase_ == Phase::Ipng || phase_ == Phase::PtFinal))
     phase_ = Phase::Brake;
 
   const LambdaChoice ch = chooseLambda(r.p, r.v, I, P.lim, P.lambda_nominal, P.lambda_min,
                                        P.lambda_max, P.deadband, t_stop);
-  o.lambda = ch.lambda;
   o.lambda_lo = ch.lambda_lo;
   o.lambda_feasible = ch.feasible;
-  const Vec2 a_pt = pointTracking(r.p, r.v, I, ch.lambda);
+  // Eq. (6) is a condition on the initial error of a closed loop with a constant lambda:
+  // lambda is chosen when a point-tracking phase starts (t_S1, t_S2, after a bounce) and
+  // held while it still gives no overshoot within the limits; re-chosen otherwise.
+  if (via != last_via_ || bounced || jumped) lambda_hold_ = 0.0;
+  last_via_ = via;
+  auto ptCmd = [&]() -> Vec2 {
+    bool keep = lambda_hold_ > 0.0 && noOvershoot(e, ed, lambda_hold_, P.deadband);
+    if (keep) {
+      const Peak pk = predictPeak(e, ed, I, lambda_hold_, t_stop);
+      keep = pk.a <= P.lim.a_max * P.hold_slack && pk.v <= P.lim.v_max * P.hold_slack;
+    }
+    if (!keep) lambda_hold_ = ch.feasible ? ch.lambda : 0.0;
+    o.lambda = keep ? lambda_hold_ : ch.lambda;
+    return pointTracking(r.p, r.v, I, o.lambda);
+  };
   auto ipngCmd = [&] {
     const Vec2 rr = I.p - r.p, rd = I.v - r.v;
     const Vec2 a = ipng(rr, rd, P.N);
@@ -147,13 +179,13 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   Vec2 a = Vec2::Zero();
   switch (phase_) {
     case Phase::PtStart:
-      a = a_pt;
+      a = ptCmd();
       if (!P.pure_tracking && vr > vI + P.speed_margin) {
         const Vec2 a_ip = ipngCmd();
         if (feasibleAfter(r.p, r.v, a_ip, I, dt, t_stop)) {
           phase_ = Phase::Ipng;
           a = a_ip;
-        } else if (ch.feasible) {
+        } else if (ch.feasible && !via) {
           phase_ = Phase::PtFinal;  // already too close for IPNG: finish with PT
         }
       }
@@ -161,19 +193,23 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
     case Phase::Ipng:
       if (vr < vI - P.speed_margin) {  // slower than the ball: PT is better (Section III.E)
         phase_ = Phase::PtStart;
-        a = a_pt;
+        lambda_hold_ = 0.0;
+        a = ptCmd();
       } else {
         const Vec2 a_ip = ipngCmd();
         if (feasibleAfter(r.p, r.v, a_ip, I, dt, t_stop)) {
           a = a_ip;
         } else {
-          phase_ = Phase::PtFinal;  // t_S2: the last instant a no-overshoot lambda exists
-          a = a_pt;
+          // t_S2: the last instant a no-overshoot lambda exists (via: round the ball
+          // first, the final approach aims at I).
+          phase_ = via ? Phase::PtStart : Phase::PtFinal;
+          lambda_hold_ = 0.0;
+          a = ptCmd();
         }
       }
       break;
     case Phase::PtFinal:
-      a = a_pt;
+      a = ptCmd();
       break;
     case Phase::Brake:
     case Phase::Done:
@@ -208,10 +244,10 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   o.a = a;
   o.phase = phase_;
   o.status = phase_ == Phase::Done ? Output::Done : Output::Active;
-  std::snprintf(buf, sizeof buf, "%s%s |e|=%.3f m |de|=%.3f m/s lambda=%.2f (lo %.2f, %s)%s",
+  std::snprintf(buf, sizeof buf, "%s%s |e|=%.3f m |de|=%.3f m/s lambda=%.2f (lo %.2f, %s)%s%s",
                 phaseName(phase_), P.pure_tracking ? " (pure tracking)" : "", e.norm(), ed.norm(),
                 ch.lambda, ch.lambda_lo, ch.feasible ? "feasible" : "infeasible",
-                o.avoiding ? " avoiding" : "");
+                o.avoiding ? " avoiding" : "", via ? " via" : "");
   o.info = buf;
   return o;
 }

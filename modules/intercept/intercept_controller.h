@@ -22,10 +22,11 @@ struct ControllerParams {
   bool boost = true;               // acceleration boost along the LOS (Section III.C)
   double robot_radius = 0.25;      // m
   double ball_radius = 0.11;       // m
-  double d_I = 0.38;               // m, eq. (4): ball centre to I (touching + 2 cm)
-  double lambda_nominal = 1.0;     // 1/s, nominal pole of eq. (7); <= 0: largest feasible
+  double d_I = 0.40;               // m, eq. (4): ball centre to I (touching + 4 cm)
+  double lambda_nominal = 1.1;     // 1/s, nominal pole of eq. (7); <= 0: largest feasible
   double lambda_min = 0.3;         // 1/s, search interval for lambda (Section III.D)
   double lambda_max = 5.0;         // 1/s (lambda * control period stays well below 1)
+  double hold_slack = 1.1;         // a held lambda may exceed the limits by this factor
   double deadband = 0.02;          // m, eq. (6) ignores components already this close
   double at_I_pos_tol = 0.04;      // m, "at I": |p_r - p_I| (Section III.A)
   double at_I_vel_tol = 0.25;      // m/s, "at I": |v_r - v_I|
@@ -36,6 +37,8 @@ struct ControllerParams {
   bool avoid_ball = true;          // the ball is an obstacle until ready to capture
   double ball_safe_margin = 0.0;   // m added to robot_radius + ball_radius
   double ready_dist = 0.35;        // m, |p_r - p_I| below which the ball is no obstacle
+  double via_radius = 0.6;         // m, ball centre to the via point W round the ball
+  double via_clearance = 0.02;     // m, the way to I is blocked below d_safe + this (< d_I)
   double obstacle_margin = 0.05;   // m added to robot_radius + obstacle radius
   double avoid_lookahead_s = 1.5;  // s, obstacles farther than |v| * this are ignored
   double min_detour_speed = 0.0;   // m/s, least speed relative to an obstacle on a detour
@@ -72,7 +75,8 @@ struct Output {
   Vec2 v_cmd = Vec2::Zero();   // world velocity command (after limits and avoidance)
   Vec2 v_body = Vec2::Zero();  // body-frame velocity command
   double omega = 0.0;
-  IPoint I;
+  IPoint I;  // the reference tracked this tick (I, or the via point round the ball)
+  bool via = false;
   double lambda = 0.0, lambda_lo = 0.0;
   bool lambda_feasible = false;
   bool avoiding = false;
@@ -104,6 +108,8 @@ class InterceptController {
   ControllerParams prm_;
   Phase phase_ = Phase::Hold;
   int last_bounces_ = -1;
+  double lambda_hold_ = 0.0;  // lambda of the running point-tracking phase (0 = none)
+  bool last_via_ = false;
   int captured_ticks_ = 0;  // consecutive ticks the estimate says "captured"
   int lost_ticks_ = 0;      // consecutive ticks in Done without it
   double invalid_since_ = -1.0;
@@ -124,8 +130,8 @@ struct Field {
 struct TaskSettings {
   bool pure_tracking = false;
   double N = 3.0;
-  double lambda_nominal = 1.0;
-  double d_I = 0.38;
+  double lambda_nominal = 1.1;
+  double d_I = 0.40;
   bool boost = true;
 };
 

@@ -28,7 +28,7 @@ struct WorldSpec {
   Eigen::Vector2d ball_p{-3.0, -2.0};
   Eigen::Vector2d ball_v{0.7, 0.7};
   double ball_decel = 0.035;  // |(0.025, 0.025)|
-  double restitution = 0.8;
+  double restitution = 0.5;   // ms-sim ball default
   std::vector<Wall> walls;
   double robot_a_max = 2.5, robot_v_max = 2.0;
   double control_dt = 0.02;

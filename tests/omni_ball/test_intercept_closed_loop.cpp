@@ -15,6 +15,7 @@ namespace {
 test::WorldSpec fig9World(unsigned seed = 1) {
   test::WorldSpec w;
   w.seed = seed;
+  w.robot_p = {2.5, -3.0};
   w.walls.push_back({{-2.3, -0.54}, {-1.0, -0.54}});  // lower face of a box obstacle
   return w;
 }
@@ -64,4 +65,23 @@ TEST(InterceptClosedLoop, DISABLED_Trace) {
   if (getenv("L0")) cp.lambda_nominal = atof(getenv("L0"));
   cp.pure_tracking = getenv("PT") != nullptr;
   test::runKinematicIntercept(w, cp);
+}
+
+// Debugging aid: capture times over the nominal pole and the noise seed.
+TEST(InterceptClosedLoop, DISABLED_Sweep) {
+  const double rx = getenv("RX") ? atof(getenv("RX")) : 2.5;
+  const double ry = getenv("RY") ? atof(getenv("RY")) : -3.0;
+  for (double l0 : {0.7, 0.8, 0.9, 1.0, 1.1, 1.2}) {
+    for (unsigned seed : {1u, 2u, 3u}) {
+      intercept::ControllerParams cp;
+      cp.lambda_nominal = l0;
+      auto w = fig9World(seed);
+      w.robot_p = {rx, ry};
+      const auto c = test::runKinematicIntercept(w, cp);
+      cp.pure_tracking = true;
+      const auto p = test::runKinematicIntercept(w, cp);
+      std::printf("lambda0 %.1f seed %u: combined %.2f pure %.2f ratio %.3f\n", l0, seed,
+                  c.t_capture, p.t_capture, c.t_capture / p.t_capture);
+    }
+  }
 }
