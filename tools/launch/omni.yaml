@@ -1,20 +1,25 @@
+# The omni3 stack (seed 000) without the simulator: perception, controllers, arbiter.
+# Entries are added by the engineers whose processes exist (one block each, keep simple).
 name: omni
-description: omni3 stack (seed 000). Ball estimation + interception entries and the arbiter;
-  posture, range_fusion and the other omni modules are added by their owners.
 vars: {robot: omni1}
 processes:
-  - name: arbiter
-    command: ms-arbiter
+  - name: range_fusion
+    command: ms-range-fusion
+    args: [--robot, "${robot}", --mode, omni]
+    group: perception
+  - name: posture
+    command: ms-posture
     args: [--robot, "${robot}"]
     group: control
-    restart: {policy: on-failure, max_retries: 3, backoff_s: 0.5}
+  - name: arbiter
+    command: ms-arbiter
+    args: [--robot, "${robot}", --mode, select]
+    group: control
   - name: ball_estimator
     command: ms-ball-estimator
     args: [--robot, "${robot}"]
     group: perception
-    restart: {policy: on-failure, max_retries: 3, backoff_s: 0.5}
   - name: intercept
     command: ms-intercept
     args: [--robot, "${robot}"]
     group: control
-    restart: {policy: on-failure, max_retries: 3, backoff_s: 0.5}
