@@ -34,7 +34,8 @@ struct FilterParams {
   double init_speed_sigma = 2.0;  // m/s, velocity std of a new track
   double gate_nis = 13.8;         // chi^2(2) 99.9 %
   int outlier_count = 3;          // consecutive gated measurements that mean a bounce/kick
-  double timeout_s = 0.5;         // sim time without detection -> invalid, track dropped
+  double timeout_s = 1.5;         // sim time without detection -> invalid, track dropped
+                                  // (coasts on the friction model through occlusions)
   int min_updates = 5;            // fused measurements before the estimate is valid
   double max_dt = 0.2;            // s, larger prediction steps are split
 };

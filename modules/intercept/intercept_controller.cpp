@@ -4,10 +4,15 @@
 #include <cmath>
 #include <cstdio>
 
+#include "ms/avoidance.h"
 #include "ms/capture.h"
 #include "ms/geometry.h"
 
 namespace ms::intercept {
+
+namespace {
+constexpr int kBallId = 1000000;  // obstacle id of the ball in the avoidance planner
+}  // namespace
 
 const char* phaseName(Phase p) {
   switch (p) {
@@ -27,39 +32,8 @@ const char* phaseName(Phase p) {
   return "?";
 }
 
-bool avoidCircles(const Vec2& p_r, Vec2* v_cmd, const std::vector<Circle>& obs, double robot_r,
-                  double margin, double lookahead_s, double min_detour_speed) {
-  bool changed = false;
-  for (const auto& o : obs) {
-    const Vec2 d = o.p - p_r;
-    const double dist = d.norm();
-    if (dist < 1e-9) continue;
-    const double d_safe = robot_r + o.r + margin;
-    Vec2 v_rel = *v_cmd - o.v;  // eq. (26): moving obstacles through the relative velocity
-    const double speed = v_rel.norm();
-    if (speed < 1e-9 || v_rel.dot(d) <= 0.0) continue;  // not approaching
-    if (dist - d_safe > speed * lookahead_s) continue;  // out of reach for now
-    const Vec2 dh = d / dist;
-    if (dist <= d_safe) {
-      v_rel -= v_rel.dot(dh) * dh;  // inside the safety circle: no approaching component
-    } else {
-      const double beta = std::asin(std::min(1.0, d_safe / dist));  // eq. (23)
-      // alpha: angle from the obstacle direction to the motion direction
-      const double alpha = wrapAngle(std::atan2(v_rel.y(), v_rel.x()) - std::atan2(d.y(), d.x()));
-      if (std::abs(alpha) >= beta) continue;  // eq. (22): d_min = d_obs sin|alpha| >= d_safe
-      const double gamma = (alpha >= 0.0 ? beta : -beta) - alpha;  // eq. (24): |alpha+gamma|=beta
-      v_rel = rot2(gamma) * v_rel;
-      // A slow detour around a moving obstacle (the ball) would shadow it for ever:
-      // go round it at least at min_detour_speed relative to it.
-      if (v_rel.norm() < min_detour_speed) v_rel *= min_detour_speed / v_rel.norm();
-    }
-    *v_cmd = v_rel + o.v;
-    changed = true;
-  }
-  return changed;
-}
-
 void InterceptController::reset() {
+  avoid_mem_ = avoid::Memory{};
   phase_ = Phase::Hold;
   last_bounces_ = -1;
   captured_ticks_ = lost_ticks_ = 0;
@@ -224,13 +198,36 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   a = clampNorm(a, P.lim.a_max);
   Vec2 v_cmd = clampNorm(r.v + a * P.cmd_lead_s, P.lim.v_max);
 
-  // The ball (and the obstacles) are obstacles until the robot is ready to capture.
-  std::vector<Circle> obs = obstacles;
+  // The ball (and the obstacles) are obstacles until the robot is ready to capture:
+  // seed 000 Section V through ms_avoidance (eqs. 22-26; the ball moves: eq. 26).
+  std::vector<avoid::Obstacle> obs;
+  for (const auto& c : obstacles)
+    obs.push_back({c.p, c.v, avoid::dSafe(P.robot_radius, c.r, P.obstacle_margin),
+                   static_cast<int>(obs.size())});
   const bool ready = phase_ == Phase::Brake || phase_ == Phase::Done || e.norm() < P.ready_dist;
-  if (P.avoid_ball && !ready) obs.push_back({b.p, b.v, P.ball_radius + P.ball_safe_margin});
-  if (!obs.empty())
-    o.avoiding = avoidCircles(r.p, &v_cmd, obs, P.robot_radius, P.obstacle_margin,
-                              P.avoid_lookahead_s, P.min_detour_speed);
+  if (P.avoid_ball && !ready)
+    obs.push_back(
+        {b.p, b.v, avoid::dSafe(P.robot_radius, P.ball_radius, P.ball_safe_margin), kBallId});
+  if (!obs.empty() && v_cmd.norm() > 1e-6) {
+    const avoid::Result res = avoid::plan(r.p, v_cmd, I.p, obs, avoid_cfg_, &avoid_mem_);
+    if (res.status == avoid::Status::Detour) {
+      v_cmd = v_cmd.norm() * res.dir;
+      o.avoiding = true;
+    } else if (res.status == avoid::Status::Unreachable) {
+      // I lies inside an obstacle's circle (the ball is about to hit it): no tangent
+      // exists; do not close in on any obstacle within reach, slide along it instead.
+      for (const auto& ob : obs) {
+        const Vec2 d = ob.c - r.p;
+        const double dn = d.norm();
+        if (dn < 1e-9 || dn > ob.d_safe + P.unreachable_reach) continue;
+        const Vec2 dh = d / dn;
+        const double closing = (v_cmd - ob.v).dot(dh);
+        if (closing > 0.0) v_cmd -= closing * dh;
+      }
+      o.avoiding = true;
+    }
+    o.avoid_status = avoid::statusName(res.status);
+  }
   v_cmd = clampNorm(v_cmd, P.lim.v_max);
 
   // Orientation: independent first-order law keeping the robot facing the ball.

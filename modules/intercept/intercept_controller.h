@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "intercept_law.h"
+#include "ms/avoidance.h"
 
 namespace ms::intercept {
 
@@ -40,8 +41,7 @@ struct ControllerParams {
   double via_radius = 0.6;         // m, ball centre to the via point W round the ball
   double via_clearance = 0.02;     // m, the way to I is blocked below d_safe + this (< d_I)
   double obstacle_margin = 0.05;   // m added to robot_radius + obstacle radius
-  double avoid_lookahead_s = 1.5;  // s, obstacles farther than |v| * this are ignored
-  double min_detour_speed = 0.0;   // m/s, least speed relative to an obstacle on a detour
+  double unreachable_reach = 0.3;  // m beyond d_safe: no closing in when I is unreachable
   double cmd_lead_s = 0.02;        // s, v_cmd = v_r + a * lead (one control period)
   double invalid_fail_s = 1.0;     // s of invalid ball state before FAILED (else ACTIVE hold)
   int done_ticks = 3;              // consecutive "captured" estimates before DONE
@@ -80,16 +80,9 @@ struct Output {
   double lambda = 0.0, lambda_lo = 0.0;
   bool lambda_feasible = false;
   bool avoiding = false;
+  std::string avoid_status;  // ms_avoidance result (Clear / Detour / Unreachable)
   std::string info;
 };
-
-/// Velocity-level avoidance of circles (seed 000 eqs. 22-24 and 26 for single circles,
-/// applied in turn): when the relative velocity v - v_o points into the cone of half-angle
-/// beta = asin(d_safe / d_obs) around an obstacle within reach, it is rotated to the nearer
-/// cone edge (detour gamma with |alpha + gamma| = beta), keeping its norm. Inside d_safe
-/// the approaching component is removed. Returns true when the command was changed.
-bool avoidCircles(const Vec2& p_r, Vec2* v_cmd, const std::vector<Circle>& obs, double robot_r,
-                  double margin, double lookahead_s, double min_detour_speed = 0.0);
 
 class InterceptController {
  public:
@@ -106,6 +99,8 @@ class InterceptController {
   bool feasibleAfter(const Vec2& p_r, const Vec2& v_r, const Vec2& a, const IPoint& I, double dt,
                      double t_stop) const;
   ControllerParams prm_;
+  avoid::Config avoid_cfg_;
+  avoid::Memory avoid_mem_;
   Phase phase_ = Phase::Hold;
   int last_bounces_ = -1;
   double lambda_hold_ = 0.0;  // lambda of the running point-tracking phase (0 = none)

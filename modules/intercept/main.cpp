@@ -58,6 +58,10 @@ Config loadConfig(const std::string& file) {
                  "ball_safe_margin",
                  "ready_dist",
                  "obstacle_margin",
+                 "unreachable_reach",
+                 "hold_slack",
+                 "via_radius",
+                 "via_clearance",
                  "avoid_lookahead_s",
                  "min_detour_speed",
                  "cmd_lead_s",
@@ -89,8 +93,10 @@ Config loadConfig(const std::string& file) {
   p.ball_safe_margin = y.get<double>("ball_safe_margin", p.ball_safe_margin);
   p.ready_dist = y.get<double>("ready_dist", p.ready_dist);
   p.obstacle_margin = y.get<double>("obstacle_margin", p.obstacle_margin);
-  p.avoid_lookahead_s = y.get<double>("avoid_lookahead_s", p.avoid_lookahead_s);
-  p.min_detour_speed = y.get<double>("min_detour_speed", p.min_detour_speed);
+  p.unreachable_reach = y.get<double>("unreachable_reach", p.unreachable_reach);
+  p.hold_slack = y.get<double>("hold_slack", p.hold_slack);
+  p.via_radius = y.get<double>("via_radius", p.via_radius);
+  p.via_clearance = y.get<double>("via_clearance", p.via_clearance);
   p.cmd_lead_s = y.get<double>("cmd_lead_s", p.cmd_lead_s);
   p.invalid_fail_s = y.get<double>("invalid_fail_s", p.invalid_fail_s);
   p.done_ticks = y.get<int>("done_ticks", p.done_ticks);

@@ -5,3 +5,9 @@ ms_add_gtest(test_omni_ball_unit
   LIBS ms_ball_estimator ms_intercept LABELS unit)
 ms_add_gtest(test_omni_ball_nodes test_omni_ball_nodes.cpp LABELS integration)
 add_dependencies(test_omni_ball_nodes ms-ball-estimator ms-intercept ms-arbiter)
+
+# Benchmark: per-tick compute (separate executable, not a test).
+if(MS_BUILD_BENCHMARKS)
+  add_executable(bench_omni_ball bench_omni_ball.cpp)
+  target_link_libraries(bench_omni_ball PRIVATE ms_ball_estimator ms_intercept benchmark::benchmark)
+endif()

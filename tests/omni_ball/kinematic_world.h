@@ -23,6 +23,11 @@ struct Wall {
   Eigen::Vector2d a, b;  // segment; the ball reflects off it
 };
 
+struct Post {
+  Eigen::Vector2d c;  // a cylinder: the ball bounces off it, the robot must not touch it
+  double r;
+};
+
 struct WorldSpec {
   Eigen::Vector2d robot_p{0.5, -3.0};
   Eigen::Vector2d ball_p{-3.0, -2.0};
@@ -30,6 +35,7 @@ struct WorldSpec {
   double ball_decel = 0.035;  // |(0.025, 0.025)|
   double restitution = 0.5;   // ms-sim ball default
   std::vector<Wall> walls;
+  std::vector<Post> posts;  // given to the controller as obstacles (as range_fusion would)
   double robot_a_max = 2.5, robot_v_max = 2.0;
   double control_dt = 0.02;
   double physics_dt = 0.001;
@@ -46,6 +52,7 @@ struct RunResult {
   double t_bounce = -1.0;
   double min_dist_before_capture = 1e9;  // robot-ball centre distance while not captured
   int ball_hits = 0;                     // robot-ball contacts before capture (too fast)
+  int collisions = 0;                    // robot-post contacts
   double time_in_ipng = 0.0;
   std::vector<Eigen::Vector2d> robot_path, ball_path;
 };
@@ -64,7 +71,7 @@ inline RunResult runKinematicIntercept(const WorldSpec& w, intercept::Controller
   Eigen::Vector2d vcmd = Eigen::Vector2d::Zero();
   double omega = 0.0;
   const int sub = static_cast<int>(std::lround(w.control_dt / w.physics_dt));
-  bool touching = false;
+  bool touching = false, touching_post = false;
   for (int k = 0; k * w.control_dt <= w.max_time; ++k) {
     const double t = k * w.control_dt;
     if (ms::ballCaptured(rp, rv, cp.robot_radius, bp, bv, cp.ball_radius)) {
@@ -92,7 +99,9 @@ inline RunResult runKinematicIntercept(const WorldSpec& w, intercept::Controller
       bin.a = ball::frictionAccel(bv, w.ball_decel);
       bin.bounces = res.t_bounce >= 0 ? 1 : 0;
     }
-    const auto out = ctl.step(t, w.control_dt, rin, bin, {});
+    std::vector<intercept::Circle> obs;
+    for (const auto& p : w.posts) obs.push_back({p.c, Eigen::Vector2d::Zero(), p.r});
+    const auto out = ctl.step(t, w.control_dt, rin, bin, obs);
     if (w.verbose_every > 0 && k % w.verbose_every == 0)
       std::printf("t=%.2f r=(%.2f,%.2f) v=(%.2f,%.2f) b=(%.2f,%.2f) bv=(%.2f,%.2f) d=%.3f %s\n", t,
                   rp.x(), rp.y(), rv.x(), rv.y(), bp.x(), bp.y(), bv.x(), bv.y(), (bp - rp).norm(),
@@ -119,6 +128,21 @@ inline RunResult runKinematicIntercept(const WorldSpec& w, intercept::Controller
           }
         }
       }
+      for (const auto& pst : w.posts) {
+        Eigen::Vector2d n = bp - pst.c;
+        const double dn = n.norm();
+        if (dn < pst.r + cp.ball_radius && dn > 1e-9) {
+          n /= dn;
+          if (bv.dot(n) < 0) {
+            bv = bv - (1.0 + w.restitution) * bv.dot(n) * n;
+            if (res.t_bounce < 0) res.t_bounce = t + s * h;
+          }
+        }
+      }
+      bool in_post = false;
+      for (const auto& pst : w.posts) in_post |= (rp - pst.c).norm() < pst.r + cp.robot_radius;
+      if (in_post && !touching_post) ++res.collisions;
+      touching_post = in_post;
       const double dist = (bp - rp).norm();
       const bool touch = dist < cp.robot_radius + cp.ball_radius;
       if (touch && !touching && (bv - rv).norm() > ms::kCaptureRelSpeedMps) ++res.ball_hits;

@@ -16,7 +16,7 @@ test::WorldSpec fig9World(unsigned seed = 1) {
   test::WorldSpec w;
   w.seed = seed;
   w.robot_p = {2.5, -3.0};
-  w.walls.push_back({{-2.3, -0.54}, {-1.0, -0.54}});  // lower face of a box obstacle
+  w.posts.push_back({{-1.24, -0.61}, 0.3});  // the post of sim/scenarios/omni_intercept.yaml
   return w;
 }
 }  // namespace
@@ -53,6 +53,8 @@ TEST(InterceptClosedLoop, CombinedFasterThanPureTracking) {
     EXPECT_EQ(pt.time_in_ipng, 0.0);
     EXPECT_EQ(comb.ball_hits, 0) << seed;
     EXPECT_EQ(pt.ball_hits, 0) << seed;
+    EXPECT_EQ(comb.collisions, 0) << seed;
+    EXPECT_EQ(pt.collisions, 0) << seed;
   }
 }
 

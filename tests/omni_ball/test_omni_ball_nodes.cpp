@@ -132,7 +132,7 @@ struct Rig {
 }  // namespace
 
 // One BALL_STATE per tick, valid after the first detections, velocity of a ball rolling at
-// 1 m/s along x; detections stop -> valid=false after the 0.5 s timeout.
+// 1 m/s along x; detections stop -> valid=false after the 1.5 s timeout.
 TEST(OmniBallNodes, EstimatorPublishesEveryTickAndTimesOut) {
   Rig r;
   r.start("ms-ball-estimator");
@@ -152,14 +152,14 @@ TEST(OmniBallNodes, EstimatorPublishesEveryTickAndTimesOut) {
   EXPECT_NEAR(b->vx, 1.0, 0.1);
   EXPECT_NEAR(b->vy, 0.0, 0.1);
   bool went_invalid = false;
-  for (int k = 0; k < 40 && !went_invalid; ++k, u += T) {
+  for (int k = 0; k < 100 && !went_invalid; ++k, u += T) {
     r.detection(u, false, 0, 0);
     r.state(u);
     b = r.at<motionstack::ball_state_t>("r1.BALL_STATE", u);
     ASSERT_TRUE(b.has_value());
     if (!b->valid) {
       went_invalid = true;
-      EXPECT_GE(k, 24) << "invalid before the 0.5 s timeout";
+      EXPECT_GE(k, 74) << "invalid before the 1.5 s timeout";
     }
   }
   EXPECT_TRUE(went_invalid);

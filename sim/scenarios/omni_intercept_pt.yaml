@@ -1,0 +1,33 @@
+# Seed 000 Fig. 9 (the figure is lost): a rolling ball bouncing off an obstacle mid-run is
+# intercepted by an omni3 robot starting at rest; pure point tracking (the baseline of omni_intercept).
+# No easier than specified: robot-ball distance at start 5.59 m (>= 3), the ball's initial
+# line passes 3.18 m from the robot (>= 1), the ball (v = (0.7, 0.7) m/s,
+# a = (-0.025, -0.025) m/s^2) bounces off a post (cylinder r = 0.3 m) about 1.9 s into the
+# run (1..4 s) and rolls away from the robot; robot limits 2.0 m/s and 2.5 m/s^2.
+# omni_intercept and omni_intercept_pt are the same world; only the task parameter
+# pure_tracking differs. tests/omni_ball checks combined/pure-tracking <= 0.70.
+name: omni_intercept_pt
+description: ball interception, pure point tracking (the baseline of omni_intercept)
+duration_s: 20
+seed: 1
+physics_hz: 1000
+field: {x_min: -6, x_max: 6, y_min: -4, y_max: 4, walls: true}
+robots:
+  - name: omni1
+    model: omni3
+    pose: [2.5, -3.0, 3.14159]
+    control_period_s: 0.02
+    params: {v_max: 2.0, accel_max: 2.5}
+    sensors:
+      ball: {noise: 0.01}
+      scan: {n: 180, max_range: 8.0, noise: 0.005}
+    stack: tools/launch/omni.yaml
+    task: {task: intercept, params: {pure_tracking: 1}}
+ball: {position: [-3.0, -2.0], velocity: [0.7, 0.7], decel_per_axis: 0.025}
+obstacles:
+  # A post the ball (r = 0.11) strikes off-centre about 2 s into the run.
+  - {name: bouncer, shape: cylinder, pose: [-1.24, -0.61], size: [0.3, 0.5]}
+end: {type: ball_captured, robot: omni1}
+expect:
+  intercept_time_s: {min: 0.0}
+  collisions: {max: 0}
