@@ -1,9 +1,10 @@
 // ms-intercept: rolling-ball interception (seed 000 Section III) for an omni3 robot.
-// Inputs: <robot>.STATE (tick), <robot>.BALL_STATE (same tick), <robot>.OBSTACLES
-// (optional, previous tick), <robot>.TASK. Output: <robot>.CMD_INTERCEPT every tick:
-// IDLE (zeros) unless the task is "intercept"; ACTIVE / DONE (ball taken per
-// ms::ballCaptured) / FAILED (task rejected, ball state invalid too long) otherwise, with
-// `info` saying why. Thin adapter around InterceptController (intercept_controller.h).
+// Inputs: <robot>.STATE (tick), <robot>.BALL_STATE (same tick), <robot>.OBSTACLES (same
+// tick; params obstacles_input: required | optional | none), <robot>.TASK. Output:
+// <robot>.CMD_INTERCEPT every tick: IDLE (zeros) unless the task is "intercept"; ACTIVE / DONE
+// (ball taken per ms::ballCaptured) / FAILED (task rejected, ball state invalid too long)
+// otherwise, with `info` saying why. Thin adapter around InterceptController
+// (intercept_controller.h).
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -28,6 +29,10 @@ struct Config {
   mi::ControllerParams ctl;
   mi::Field field;
   double control_period_s = 0.02;
+  // required: OBSTACLES of the same tick is waited for (range_fusion publishes one per
+  // tick; deterministic in lock-step); optional: the previous tick's, if any (arrival
+  // order can matter); none: not subscribed.
+  std::string obstacles_input = "required";
 };
 
 Config loadConfig(const std::string& file) {
@@ -62,13 +67,12 @@ Config loadConfig(const std::string& file) {
                  "hold_slack",
                  "via_radius",
                  "via_clearance",
-                 "avoid_lookahead_s",
-                 "min_detour_speed",
                  "cmd_lead_s",
                  "invalid_fail_s",
                  "done_ticks",
                  "field",
-                 "control_period_s"});
+                 "control_period_s",
+                 "obstacles_input"});
   auto& p = c.ctl;
   p.lim.v_max = y.get<double>("v_max", p.lim.v_max);
   p.lim.a_max = y.get<double>("a_max", p.lim.a_max);
@@ -101,6 +105,10 @@ Config loadConfig(const std::string& file) {
   p.invalid_fail_s = y.get<double>("invalid_fail_s", p.invalid_fail_s);
   p.done_ticks = y.get<int>("done_ticks", p.done_ticks);
   c.control_period_s = y.get<double>("control_period_s", c.control_period_s);
+  c.obstacles_input = y.get<std::string>("obstacles_input", c.obstacles_input);
+  if (c.obstacles_input != "required" && c.obstacles_input != "optional" &&
+      c.obstacles_input != "none")
+    y.fail("obstacles_input", "must be required, optional or none");
   if (y.has("field")) {
     const ms::Params f = y["field"];
     c.field.x_min = f.get<double>("x_min", c.field.x_min);
@@ -148,6 +156,9 @@ int main(int argc, char** argv) {
   std::string task_error;  // why the current intercept task was rejected ("" = accepted)
   int64_t last_utime = -1;
 
+  std::vector<std::string> required = {"STATE", "BALL_STATE"}, optional;
+  if (cfg.obstacles_input == "required") required.push_back("OBSTACLES");
+  if (cfg.obstacles_input == "optional") optional.push_back("OBSTACLES");
   ms::TickSync sync(
       latest ? ms::TickSync::Mode::Latest : ms::TickSync::Mode::Exact, {"STATE", "BALL_STATE"},
       {"OBSTACLES"},
@@ -250,10 +261,11 @@ int main(int argc, char** argv) {
       [&](const motionstack::ball_state_t& m, const std::string&) {
         sync.push("BALL_STATE", m.utime, m);
       });
-  node.subscribe<motionstack::obstacle_list_t>(
-      ms::channel(cli.robot, "OBSTACLES"),
-      [&](const motionstack::obstacle_list_t& m, const std::string&) {
-        sync.push("OBSTACLES", m.utime, m);
-      });
+  if (cfg.obstacles_input != "none")
+    node.subscribe<motionstack::obstacle_list_t>(
+        ms::channel(cli.robot, "OBSTACLES"),
+        [&](const motionstack::obstacle_list_t& m, const std::string&) {
+          sync.push("OBSTACLES", m.utime, m);
+        });
   return node.run();
 }

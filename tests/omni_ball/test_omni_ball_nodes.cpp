@@ -30,8 +30,13 @@ struct Rig {
   Listener l{url};
   std::map<std::string, pid_t> pids;
 
+  std::string dir = tempDir("omni_ball_nodes");
   pid_t start(const std::string& exe, std::vector<std::string> extra = {}) {
     std::vector<std::string> args = {"--robot", "r1"};
+    if (exe == "ms-intercept") {  // no range_fusion in these tests
+      std::ofstream(dir + "/intercept.yaml") << "obstacles_input: none\n";
+      args.insert(args.end(), {"--params", dir + "/intercept.yaml"});
+    }
     args.insert(args.end(), extra.begin(), extra.end());
     const pid_t p = g.spawn(bin(exe), args);
     pids[exe] = p;
@@ -250,8 +255,7 @@ TEST(OmniBallNodes, InterceptRejectsNanAndOutOfFieldGoal) {
 // ramp_ticks 1), and says so.
 TEST(OmniBallNodes, KilledInterceptMakesArbiterStopRobot) {
   Rig r;
-  const std::string dir = tempDir("omni_ball_arbiter");
-  const std::string prm = dir + "/arbiter.yaml";
+  const std::string prm = r.dir + "/arbiter.yaml";
   std::ofstream(prm) << "watchdog_ticks: 3\nramp_ticks: 1\n";
   r.start("ms-ball-estimator");
   const pid_t ic = r.start("ms-intercept");

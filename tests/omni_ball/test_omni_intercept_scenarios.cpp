@@ -1,0 +1,95 @@
+// The omni_intercept scenarios (seed 000 Fig. 9) through the real processes: ms-scenario
+// starts ms-sim (lock-step) and the omni stack (tools/launch/omni.yaml) on an isolated LCM
+// URL and measures intercept_time_s from ground truth with ms::ballCaptured.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <lcm/lcm-cpp.hpp>
+
+#include "harness.h"
+#include "motionstack/sim_status_t.hpp"
+#include "ms/lcm_url.h"
+
+using namespace ms::test;
+
+namespace {
+struct ScenarioRun {
+  int exit_code = -1;
+  YAML::Node metrics;
+  std::string dir, log;
+};
+
+ScenarioRun runScenario(const std::string& name) {
+  ScenarioRun r;
+  r.dir = tempDir("omni_ball_" + name);
+  ProcessGroup g(ms::isolatedUrl());
+  const pid_t p = g.spawn(bin("ms-scenario"),
+                          {src("sim/scenarios/" + name + ".yaml"), "--out", r.dir, "--no-plots"});
+  const auto code = g.wait(p, 300);
+  r.log = g.logOf(p);
+  if (!code) return r;
+  r.exit_code = *code;
+  try {
+    r.metrics = YAML::LoadFile(r.dir + "/report.json")["metrics"];
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << name << ": report.json: " << e.what() << "\n" << r.log;
+  }
+  return r;
+}
+
+double metric(const ScenarioRun& r, const std::string& key) {
+  if (!r.metrics || !r.metrics[key] || r.metrics[key].IsNull()) return NAN;
+  return r.metrics[key].as<double>();
+}
+
+// First time (s) the ball's direction of motion turns by more than 20 deg between ticks.
+double firstBounceTime(const std::string& log_path) {
+  lcm::LogFile log(log_path, "r");
+  if (!log.good()) return NAN;
+  bool have = false;
+  double px = 0, py = 0;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    if (ev->channel != "SIM_STATUS") continue;
+    motionstack::sim_status_t s;
+    if (s.decode(ev->data, 0, ev->datalen) < 0) continue;
+    for (const auto& b : s.bodies) {
+      if (b.kind != "ball") continue;
+      const double sp = std::hypot(b.vx, b.vy);
+      if (sp < 0.05) break;
+      if (have) {
+        const double c = (px * b.vx + py * b.vy) / (std::hypot(px, py) * sp);
+        if (c < std::cos(20.0 * M_PI / 180.0)) return s.sim_time;
+      }
+      px = b.vx;
+      py = b.vy;
+      have = true;
+    }
+  }
+  return NAN;
+}
+}  // namespace
+
+// Combined PT + IPNG + braking captures within the paper's 6.87 s without a collision, in
+// at most 0.70 of the pure point-tracking time (paper 6.87 / 10.3 = 0.667); the ball
+// bounces off the post between 1 s and 4 s.
+TEST(OmniInterceptScenario, CombinedBeatsPureTracking) {
+  const ScenarioRun comb = runScenario("omni_intercept");
+  ASSERT_EQ(comb.exit_code, 0) << comb.log;
+  const ScenarioRun pt = runScenario("omni_intercept_pt");
+  ASSERT_EQ(pt.exit_code, 0) << pt.log;
+  const double tc = metric(comb, "intercept_time_s"), tp = metric(pt, "intercept_time_s");
+  std::printf("omni_intercept %.2f s, omni_intercept_pt %.2f s, ratio %.3f, rtf %.1f\n", tc, tp,
+              tc / tp, metric(comb, "realtime_factor"));
+  ASSERT_TRUE(std::isfinite(tc));
+  ASSERT_TRUE(std::isfinite(tp));
+  EXPECT_LE(tc, 6.87);
+  EXPECT_LE(tc / tp, 0.70);
+  EXPECT_EQ(metric(comb, "collisions"), 0.0);
+  EXPECT_EQ(metric(pt, "collisions"), 0.0);
+  EXPECT_EQ(metric(comb, "missed_deadlines"), 0.0);
+  const double tb = firstBounceTime(comb.dir + "/log.lcm");
+  EXPECT_GE(tb, 1.0);
+  EXPECT_LE(tb, 4.0);
+  EXPECT_LT(tb, tc);  // the bounce happens before the capture
+}
