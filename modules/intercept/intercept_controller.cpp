@@ -228,6 +228,22 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
     }
     o.avoid_status = avoid::statusName(res.status);
   }
+  // Braking-distance guard (world obstacles): the direction from the planner is followed
+  // with inertia, so the closing speed toward an obstacle is limited to what the robot can
+  // still brake away before touching it: v_close <= sqrt(2 * guard_decel * gap).
+  for (const auto& c : obstacles) {
+    const Vec2 d = c.p - r.p;
+    const double dn = d.norm();
+    if (dn < 1e-9) continue;
+    const Vec2 dh = d / dn;
+    const double gap = std::max(0.0, dn - P.robot_radius - c.r - P.guard_margin);
+    const double closing = (v_cmd - c.v).dot(dh);
+    const double allowed = std::sqrt(2.0 * P.guard_decel * gap);
+    if (closing > allowed) {
+      v_cmd -= (closing - allowed) * dh;
+      o.avoiding = true;
+    }
+  }
   v_cmd = clampNorm(v_cmd, P.lim.v_max);
 
   // Orientation: independent first-order law keeping the robot facing the ball.

@@ -41,6 +41,8 @@ struct ControllerParams {
   double via_radius = 0.6;         // m, ball centre to the via point W round the ball
   double via_clearance = 0.02;     // m, the way to I is blocked below d_safe + this (< d_I)
   double obstacle_margin = 0.05;   // m added to robot_radius + obstacle radius
+  double guard_decel = 1.5;        // m/s^2, braking-distance guard toward obstacles
+  double guard_margin = 0.05;      // m, gap kept by the guard
   double unreachable_reach = 0.3;  // m beyond d_safe: no closing in when I is unreachable
   double cmd_lead_s = 0.02;        // s, v_cmd = v_r + a * lead (one control period)
   double invalid_fail_s = 1.0;     // s of invalid ball state before FAILED (else ACTIVE hold)

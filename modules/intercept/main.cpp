@@ -64,6 +64,8 @@ Config loadConfig(const std::string& file) {
                  "ready_dist",
                  "obstacle_margin",
                  "unreachable_reach",
+                 "guard_decel",
+                 "guard_margin",
                  "hold_slack",
                  "via_radius",
                  "via_clearance",
@@ -98,6 +100,8 @@ Config loadConfig(const std::string& file) {
   p.ready_dist = y.get<double>("ready_dist", p.ready_dist);
   p.obstacle_margin = y.get<double>("obstacle_margin", p.obstacle_margin);
   p.unreachable_reach = y.get<double>("unreachable_reach", p.unreachable_reach);
+  p.guard_decel = y.get<double>("guard_decel", p.guard_decel);
+  p.guard_margin = y.get<double>("guard_margin", p.guard_margin);
   p.hold_slack = y.get<double>("hold_slack", p.hold_slack);
   p.via_radius = y.get<double>("via_radius", p.via_radius);
   p.via_clearance = y.get<double>("via_clearance", p.via_clearance);

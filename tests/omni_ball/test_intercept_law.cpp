@@ -210,3 +210,50 @@ TEST(InterceptTask, RejectsNanAndOutOfFieldGoalsAndBadParams) {
   EXPECT_NE(checkInterceptTask(false, 0, 0, {"pure_tracking"}, {0.5}, f, &s), "");
   EXPECT_NE(checkInterceptTask(false, 0, 0, {"d_I"}, {std::nan("")}, f, &s), "");
 }
+
+// The ball is an obstacle until capture: with the ball between the robot and I, the
+// reference becomes the via point on the robot's side; with a clear way it is I itself.
+TEST(InterceptController, BallBetweenRobotAndIGoesRoundIt) {
+  InterceptController c;
+  RobotIn r;
+  r.p = {-1.5, 0.05};  // behind the ball, slightly to its left
+  r.v = {0.5, 0.0};
+  BallIn b;
+  b.valid = true;
+  b.p = {0, 0};
+  b.v = {0.5, 0};  // I at (0.4, 0): straight through the ball
+  const Output o = c.step(0, 0.02, r, b, {});
+  EXPECT_TRUE(o.via);
+  EXPECT_GT(o.I.p.y(), 0.3);  // on the robot's (left) side
+  const Vec2 v_world = ms::rot2(r.theta + 0.5 * o.omega * 0.02) * o.v_body;
+  // It heads for the via point (left of the ball), not straight through the ball.
+  EXPECT_GT(o.a.y(), 0.1);
+  EXPECT_GE(v_world.y(), 0.0);
+  const Output o2 = [&] {
+    InterceptController c2;
+    RobotIn r2 = r;
+    r2.p = {1.5, 1.0};  // ahead of the ball: a clear way to I, no via point
+    return c2.step(0, 0.02, r2, b, {});
+  }();
+  EXPECT_FALSE(o2.via);
+  EXPECT_NEAR((o2.I.p - Vec2(0.4, 0)).norm(), 0.0, 1e-9);
+}
+
+// Braking-distance guard: heading at 2 m/s straight at a post 0.3 m away (gap), the closing
+// speed is cut to sqrt(2 * guard_decel * (gap - margin)).
+TEST(InterceptController, GuardLimitsClosingSpeedTowardObstacles) {
+  InterceptController c;
+  RobotIn r;
+  r.p = {0, 0};
+  r.v = {2.0, 0};
+  BallIn b;
+  b.valid = true;
+  b.p = {4, 0};
+  b.v = {0.7, 0};
+  const Circle post{{0.85, 0.0}, {0, 0}, 0.3};  // gap 0.85 - 0.25 - 0.3 = 0.3 m
+  const Output o = c.step(0, 0.02, r, b, {post});
+  const ControllerParams& P = c.params();
+  const double allowed = std::sqrt(2 * P.guard_decel * (0.3 - P.guard_margin));
+  EXPECT_LE(o.v_cmd.x(), allowed + 1e-9);
+  EXPECT_TRUE(o.avoiding);
+}
