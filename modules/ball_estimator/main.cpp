@@ -97,12 +97,29 @@ int main(int argc, char** argv) {
       },
       "STATE");
 
+  // A rejected detection (NaN, corrupt) must not stall the tick: the sim publishes the
+  // detection before STATE, so a rejection seen since the last STATE stands for this tick's
+  // detection, which then counts as "not detected".
+  const std::string det_chan = ms::channel(cli.robot, "BALL_DETECTION");
+  bool det_rejected = false;
+  node.onReject([&](const std::string& chan, const std::string&) {
+    if (chan == det_chan) det_rejected = true;
+  });
   node.subscribe<motionstack::robot_state_t>(
-      ms::channel(cli.robot, "STATE"), [&](const motionstack::robot_state_t& m,
-                                           const std::string&) { sync.push("STATE", m.utime, m); });
+      ms::channel(cli.robot, "STATE"),
+      [&](const motionstack::robot_state_t& m, const std::string&) {
+        if (det_rejected) {
+          det_rejected = false;
+          motionstack::ball_detection_t none{};
+          none.utime = m.utime;
+          none.robot = cli.robot;
+          none.detected = false;
+          sync.push("BALL_DETECTION", m.utime, none);
+        }
+        sync.push("STATE", m.utime, m);
+      });
   node.subscribe<motionstack::ball_detection_t>(
-      ms::channel(cli.robot, "BALL_DETECTION"),
-      [&](const motionstack::ball_detection_t& m, const std::string&) {
+      det_chan, [&](const motionstack::ball_detection_t& m, const std::string&) {
         sync.push("BALL_DETECTION", m.utime, m);
       });
   return node.run();

@@ -159,6 +159,9 @@ int main(int argc, char** argv) {
   std::optional<motionstack::task_t> task;
   std::string task_error;  // why the current intercept task was rejected ("" = accepted)
   int64_t last_utime = -1;
+  int64_t last_state_utime = -1;  // newest STATE seen (for rejected inputs)
+  int64_t bs_reject_utime = -1;   // tick whose BALL_STATE was rejected, and why
+  std::string bs_reject_why;
 
   std::vector<std::string> required = {"STATE", "BALL_STATE"}, optional;
   if (cfg.obstacles_input == "required") required.push_back("OBSTACLES");
@@ -200,7 +203,9 @@ int main(int argc, char** argv) {
           b.v = {bs->vx, bs->vy};
           b.a = {bs->ax, bs->ay};
           b.bounces = bs->bounces;
-          if (!bs->valid) b.why = "estimator reports valid=false";
+          if (!bs->valid)
+            b.why = utime == bs_reject_utime ? "BALL_STATE rejected: " + bs_reject_why
+                                             : "estimator reports valid=false";
           std::vector<mi::Circle> obs;
           if (ob)
             for (const auto& o : ob->obstacles) obs.push_back({{o.x, o.y}, {o.vx, o.vy}, o.r});
@@ -257,18 +262,42 @@ int main(int argc, char** argv) {
                     s.pure_tracking ? "pure tracking" : "combined PT + IPNG", s.N, s.lambda_nominal,
                     s.d_I);
       });
+  // A rejected BALL_STATE / OBSTACLES (NaN, corrupt) must not stall the tick: they answer
+  // the latest STATE, so a rejection stands for that tick's message (an invalid ball state:
+  // hold still and say why; no obstacles).
+  const std::string bs_chan = ms::channel(cli.robot, "BALL_STATE");
+  const std::string obs_chan = ms::channel(cli.robot, "OBSTACLES");
+  node.onReject([&](const std::string& chan, const std::string& why) {
+    if (last_state_utime < 0) return;
+    if (chan == bs_chan) {
+      motionstack::ball_state_t none{};
+      none.utime = last_state_utime;
+      none.robot = cli.robot;
+      none.valid = false;
+      bs_reject_utime = last_state_utime;
+      bs_reject_why = why;
+      sync.push("BALL_STATE", last_state_utime, none);
+    } else if (chan == obs_chan && cfg.obstacles_input == "required") {
+      motionstack::obstacle_list_t none{};
+      none.utime = last_state_utime;
+      none.robot = cli.robot;
+      none.n = 0;
+      sync.push("OBSTACLES", last_state_utime, none);
+    }
+  });
   node.subscribe<motionstack::robot_state_t>(
-      ms::channel(cli.robot, "STATE"), [&](const motionstack::robot_state_t& m,
-                                           const std::string&) { sync.push("STATE", m.utime, m); });
+      ms::channel(cli.robot, "STATE"),
+      [&](const motionstack::robot_state_t& m, const std::string&) {
+        last_state_utime = m.utime;
+        sync.push("STATE", m.utime, m);
+      });
   node.subscribe<motionstack::ball_state_t>(
-      ms::channel(cli.robot, "BALL_STATE"),
-      [&](const motionstack::ball_state_t& m, const std::string&) {
+      bs_chan, [&](const motionstack::ball_state_t& m, const std::string&) {
         sync.push("BALL_STATE", m.utime, m);
       });
   if (cfg.obstacles_input != "none")
     node.subscribe<motionstack::obstacle_list_t>(
-        ms::channel(cli.robot, "OBSTACLES"),
-        [&](const motionstack::obstacle_list_t& m, const std::string&) {
+        obs_chan, [&](const motionstack::obstacle_list_t& m, const std::string&) {
           sync.push("OBSTACLES", m.utime, m);
         });
   return node.run();

@@ -170,6 +170,38 @@ TEST(OmniBallNodes, EstimatorPublishesEveryTickAndTimesOut) {
   EXPECT_TRUE(went_invalid);
 }
 
+// A NaN detection is rejected (counted, reason in NODE_STATUS) and the tick is still
+// answered (as "not detected"), so the chain never stalls on bad input.
+TEST(OmniBallNodes, EstimatorRejectsNanDetectionWithoutStalling) {
+  Rig r;
+  r.start("ms-ball-estimator");
+  r.waitUp();
+  r.listen<motionstack::ball_state_t>("r1.BALL_STATE");
+  int64_t u = T;
+  for (int k = 0; k < 10; ++k, u += T) {
+    r.detection(u, true, 0.5 * u * 1e-6, 0.0);
+    r.state(u);
+    ASSERT_TRUE(r.at<motionstack::ball_state_t>("r1.BALL_STATE", u).has_value());
+  }
+  r.detection(u, true, std::nan(""), 0.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // arrives before STATE
+  r.state(u);
+  auto b = r.at<motionstack::ball_state_t>("r1.BALL_STATE", u);
+  ASSERT_TRUE(b.has_value()) << "tick with a rejected detection was not answered";
+  EXPECT_TRUE(b->valid);  // coasting on the model
+  EXPECT_TRUE(std::isfinite(b->x));
+  auto st = r.l.waitFor<motionstack::node_status_t>(
+      "r1.NODE_STATUS", 5, [](const motionstack::node_status_t& s) { return s.rejected >= 1; });
+  ASSERT_TRUE(st.has_value());
+  EXPECT_NE(st->last_reject.find("BALL_DETECTION"), std::string::npos) << st->last_reject;
+  u += T;
+  r.detection(u, true, 0.5 * u * 1e-6, 0.0);
+  r.state(u);
+  b = r.at<motionstack::ball_state_t>("r1.BALL_STATE", u);
+  ASSERT_TRUE(b.has_value());
+  EXPECT_NEAR(b->vx, 0.5, 0.2);
+}
+
 // An invalid ball state makes ms-intercept hold still (zero command) and say why; FAILED
 // once it lasts longer than invalid_fail_s (1 s of sim time).
 TEST(OmniBallNodes, InterceptHoldsStillOnInvalidBallState) {
@@ -212,6 +244,37 @@ TEST(OmniBallNodes, InterceptHoldsStillOnInvalidBallState) {
   ASSERT_TRUE(c.has_value());
   EXPECT_EQ(c->status, controller_cmd_t::ACTIVE);
   EXPECT_GT(std::hypot(c->vx, c->vy), 0.0);
+}
+
+// A NaN ball state is rejected at the bus; the tick is still answered: hold still, and
+// say that the ball state was rejected.
+TEST(OmniBallNodes, InterceptAnswersTickWithRejectedBallState) {
+  Rig r;
+  r.start("ms-intercept");
+  r.waitUp();
+  r.listen<controller_cmd_t>("r1.CMD_INTERCEPT");
+  r.task("intercept", 1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  int64_t u = T;
+  r.ballState(u, true);
+  r.state(u, 0.5, 0.5);
+  auto c = r.at<controller_cmd_t>("r1.CMD_INTERCEPT", u);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_GT(std::hypot(c->vx, c->vy), 0.0);
+  u += T;
+  r.state(u, 0.5, 0.5);  // as in the stack: the estimator answers STATE
+  motionstack::ball_state_t bad{};
+  bad.utime = u;
+  bad.robot = "r1";
+  bad.valid = true;
+  bad.x = std::nan("");
+  r.l.lcm().publish("r1.BALL_STATE", &bad);
+  c = r.at<controller_cmd_t>("r1.CMD_INTERCEPT", u);
+  ASSERT_TRUE(c.has_value()) << "tick with a rejected BALL_STATE was not answered";
+  EXPECT_EQ(c->vx, 0.0);
+  EXPECT_EQ(c->vy, 0.0);
+  EXPECT_NE(c->info.find("BALL_STATE rejected"), std::string::npos) << c->info;
+  EXPECT_TRUE(r.g.alive(r.pids["ms-intercept"]));
 }
 
 // A task with a NaN goal is rejected at the bus (counted, reason in NODE_STATUS); one with
