@@ -15,3 +15,11 @@ processes:
     command: ms-arbiter
     args: [--robot, "${robot}", --mode, select]
     group: control
+  - name: ball_estimator
+    command: ms-ball-estimator
+    args: [--robot, "${robot}"]
+    group: perception
+  - name: intercept
+    command: ms-intercept
+    args: [--robot, "${robot}"]
+    group: control
