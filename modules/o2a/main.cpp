@@ -27,6 +27,11 @@ void loadParams(const std::string& file, ms::cart::Geometry* g, ms::cart::O2aPar
   p->d0 = P.get<double>("d0", p->d0);
   p->v_follow = P.get<double>("v_follow", p->v_follow);
   p->lambda_pan = P.get<double>("lambda_pan", p->lambda_pan);
+  p->D_plus = P.get<double>("D_plus", p->D_plus);
+  p->D_minus = P.get<double>("D_minus", p->D_minus);
+  p->Ts = P.get<double>("Ts", p->Ts);
+  p->gradient_v = P.get<bool>("gradient_v", p->gradient_v);
+  p->max_step = P.get<double>("max_step", p->max_step);
   p->image_width = P.get<double>("image_width", p->image_width);
   p->v_max = P.get<double>("v_max", p->v_max);
   p->omega_max = P.get<double>("omega_max", p->omega_max);

@@ -54,9 +54,28 @@ Eigen::Matrix<double, 3, 2> pinv(const Eigen::Matrix<double, 2, 3>& W) {
 O2aOutput O2a::compute(const O2aInput& in) const {
   O2aOutput out;
   out.h_ob = hOb(in.obstacle, p_, &out.g);
-  Eigen::Vector3d gp = out.g;
-  if (in.obstacle.valid && p_.lambda * p_.beta > 0)
-    gp(0) -= p_.v_follow / (p_.lambda * p_.beta);  // progress term (see header)
+  // Path following (seed 3.2): omega steers (delta, alpha) while v stays non-zero; by
+  // default the criterion is minimised through omega only, v being the progress term.
+  if (!p_.gradient_v) out.g(0) = 0.0;
+  // Gradient of the sliding variable z (g = z grad z) for the discrete-time step bound.
+  const double z = std::sqrt(2.0 * out.h_ob);
+  const Eigen::Vector3d gz = z > 1e-9 ? Eigen::Vector3d(out.g / z) : Eigen::Vector3d::Zero();
+  // beta_eff <= beta so that one period changes z by at most max_step of itself
+  // (lambda beta Ts |P grad z|^2 <= max_step); see header.
+  auto betaFor = [&](const Eigen::Vector3d& gzp) {
+    const double s2 = gzp.squaredNorm();
+    const double lim =
+        p_.lambda * p_.Ts * s2 > 0 ? p_.max_step / (p_.lambda * p_.Ts * s2) : p_.beta;
+    return std::min(p_.beta, lim);
+  };
+  // Progress term (see header): g' = g - v_follow / (lambda beta) e_v.
+  auto withProgress = [&](double beta) {
+    Eigen::Vector3d gp = out.g;
+    if (in.obstacle.valid && p_.lambda * beta > 0) gp(0) -= p_.v_follow / (p_.lambda * beta);
+    return gp;
+  };
+  const double beta_free = betaFor(gz);
+  const Eigen::Vector3d gp = withProgress(beta_free);
 
   // Visible points with a usable depth.
   std::vector<ImagePoint> pts = in.points;
@@ -64,8 +83,30 @@ O2aOutput O2a::compute(const O2aInput& in) const {
     if (!(q.Z > p_.min_Z) || !std::isfinite(q.Z)) q.visible = false;
   out.occ = computeOcclusion(pts, in.occluders, p_.image_width);
 
-  if (out.occ.present) {
-    out.mode = "occlusion";
+  // No-occluder solution: eq. 8 with W_occ absent reduces to e = beta g (projector = I)
+  // for the base; the pan keeps the target centred (see header for why).
+  Eigen::Vector3d q_free = -p_.lambda * beta_free * gp;
+  q_free(2) = 0.0;
+  double xs = 0, Zs = 0;
+  int n = 0;
+  for (const auto& q : pts)
+    if (q.visible) {
+      xs += q.x;
+      Zs += q.Z;
+      ++n;
+    }
+  if (n > 0) {
+    xs /= n;
+    Zs /= n;
+    // x_dot = r (v, omega, varpi)^T; solve r2 varpi = -lambda_pan x - r0 v - r1 omega.
+    const Eigen::RowVector3d r = dxDq(g_, in.pan, xs, Zs);
+    if (std::abs(r(2)) > 1e-6)
+      q_free(2) = (-p_.lambda_pan * xs - r(0) * q_free(0) - r(1) * q_free(1)) / r(2);
+  }
+  out.mode = n > 0 ? "centring" : "blind";
+  out.qdot = q_free;
+
+  if (out.occ.present && out.occ.D_occ < p_.D_plus) {
     const ImagePoint& s = pts[out.occ.point];
     const double x_occ = s.x + (out.occ.u_occ - s.u) / in.fx;
     const double Z_occ = std::max(in.occluders[out.occ.occluder].depth, p_.min_Z);
@@ -73,33 +114,13 @@ O2aOutput O2a::compute(const O2aInput& in) const {
     out.e_occ = eOcc(out.occ, p_.image_width / 2.0, p_.min_D_occ);
     const Eigen::Matrix<double, 3, 2> Wp = pinv(out.W);
     const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - Wp * out.W;
-    const Eigen::Vector3d e = Wp * out.e_occ + p_.beta * P * gp;  // eq. 8
-    out.qdot = -p_.lambda * e;                                    // eq. 13
-  } else {
-    // No occluder: eq. 8 reduces to e = beta g (projector = I) for the base; the pan
-    // keeps the target centred (see header for why).
-    const Eigen::Vector3d e = p_.beta * gp;
-    out.qdot = -p_.lambda * e;
-    out.qdot(2) = 0.0;
-    double xs = 0, Zs = 0;
-    int n = 0;
-    for (const auto& q : pts)
-      if (q.visible) {
-        xs += q.x;
-        Zs += q.Z;
-        ++n;
-      }
-    if (n > 0) {
-      out.mode = "centring";
-      xs /= n;
-      Zs /= n;
-      // x_dot = r (v, omega, varpi)^T; solve r2 varpi = -lambda_pan x - r0 v - r1 omega.
-      const Eigen::RowVector3d r = dxDq(g_, in.pan, xs, Zs);
-      if (std::abs(r(2)) > 1e-6)
-        out.qdot(2) = (-p_.lambda_pan * xs - r(0) * out.qdot(0) - r(1) * out.qdot(1)) / r(2);
-    } else {
-      out.mode = "blind";
-    }
+    const double beta_occ = betaFor(P * gz);
+    const Eigen::Vector3d e = Wp * out.e_occ + beta_occ * P * withProgress(beta_occ);  // eq. 8
+    const Eigen::Vector3d q_occ = -p_.lambda * e;                                      // eq. 13
+    const double D = out.occ.D_occ;
+    out.w_occ = D <= p_.D_minus ? 1.0 : (p_.D_plus - D) / (p_.D_plus - p_.D_minus);
+    out.qdot = out.w_occ * q_occ + (1.0 - out.w_occ) * q_free;
+    out.mode = "occlusion";
   }
   out.scaled = scaleInto(&out.qdot, p_.v_max, p_.omega_max, p_.pan_rate_max);
   return out;

@@ -23,6 +23,30 @@
 // the projected term then moves the cart forward at v_follow along the directions that
 // do not disturb the occlusion task.
 //
+// Occluder risk: only an occluder inside the envelope Xi+ (D_occ < D+, seed section 3.2)
+// is a risk; farther ones are ignored, else the D_bord component (hundreds of pixels)
+// would take all the freedom the obstacle criterion needs, for no benefit.
+//
+// Path following (seed 3.2: "find a controller omega ... under the assumption that v
+// always remains nonzero"): gradient_v = false descends h_ob through omega only (g_v = 0),
+// v being the progress term. The default keeps the seed's full gradient (eq. 8): its v
+// component slows the cart on the sliding surface, which lets the nominal task finish
+// when the goal lies within d+ of an obstacle (with g_v = 0 the progress term keeps
+// pushing along the obstacle there).
+//
+// Discrete time (Ts = 150 ms): the obstacle term is a gradient step on h_ob = z^2/2. With
+// the gains needed to turn away in time, lambda beta Ts |grad z|^2 exceeds 1 near small
+// obstacles (grad z includes k chi), and z oscillates tick to tick. beta is therefore
+// reduced, when needed, so that one period changes z by at most max_step of itself.
+//
+// Occlusion risk: only an occluder inside the envelope Xi+ (D_occ < D+, seed section
+// 3.2) is a risk; farther ones are ignored, else the D_bord component (hundreds of
+// pixels) would take the freedom the obstacle criterion needs, for no benefit. So that
+// q_dot_o2a stays continuous when an occluder crosses Xi+ (the arbiter may apply O2A
+// alone because of a collision risk), the occlusion solution (eq. 13) is blended with the
+// no-occluder solution below by w = mu(D_occ) with the seed's ramp between D- and D+
+// (w = 1 inside Xi-: eq. 13 exactly).
+//
 // No occluder in view: W_occ does not exist and the redundancy is total, so the pan is
 // free. We use it to keep the target centred in the image (x of the centroid driven to 0
 // with rate lambda_pan). Users expect this: when the collision risk hands the base to
@@ -40,15 +64,20 @@
 namespace ms::cart {
 
 struct O2aParams {
-  double lambda = 0.5;       // lambda_o2a
+  double lambda = 1.0;       // lambda_o2a
   double beta = 1.0;         // beta_o2a
   double k = 0.5;            // m/rad, sliding gain of h_ob
   double d0 = 0.6;           // m, the path envelope xi_0
-  double v_follow = 0.15;    // m/s, progress along the obstacle (see header)
+  double v_follow = 0.2;     // m/s, progress along the obstacle (see header)
   double lambda_pan = 1.0;   // 1/s, target centring with the pan when no occluder
   double image_width = 640;  // px, image sides at u = 0 and u = width (D_max = width/2)
+  double D_plus = 80.0;      // px, envelope Xi+: farther occluders are not a risk
+  double D_minus = 30.0;     // px, envelope Xi-: eq. 13 applies alone inside
   double min_D_occ = 1.0;    // px, floor of D_occ (never divide by zero)
   double min_Z = 0.05;       // m, floor of depths (never divide by zero)
+  bool gradient_v = true;    // descend h_ob through v too (seed eq. 8; see header)
+  double Ts = 0.15;          // s, control period (discrete-time step bound)
+  double max_step = 0.5;     // largest fraction of z removed in one period
   double flat_R = 1e3;       // m, curvature radius treated as flat beyond this
   double v_max = 0.5, omega_max = 1.5, pan_rate_max = 1.5;
 };
@@ -75,6 +104,7 @@ struct O2aOutput {
   Eigen::Vector3d g = Eigen::Vector3d::Zero();
   double h_ob = 0;
   bool scaled = false;
+  double w_occ = 0;  // weight of the occlusion solution (see header)
   std::string mode;  // "occlusion", "centring", "blind"
 };
 

@@ -4,3 +4,5 @@ if(NOT TARGET ms_render)
   add_subdirectory(${CMAKE_SOURCE_DIR}/sim/render ${CMAKE_BINARY_DIR}/sim_render)
 endif()
 ms_add_gtest(test_vision test_vision.cpp LIBS ms_vision ms_render LABELS unit)
+ms_add_gtest(test_cart_closed_loop test_cart_closed_loop.cpp
+             LIBS ms_vision ms_o2a ms_cart ms_range_fusion ms_render LABELS unit)

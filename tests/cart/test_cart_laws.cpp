@@ -105,7 +105,7 @@ namespace {
 struct OccScene {
   Geometry g = geom();
   double fx = 500, cx = 319.5, width = 640;
-  Eigen::Vector3d target{3.0, 0.1, 0.5}, edge{1.5, -0.25, 0.5};
+  Eigen::Vector3d target{3.0, 0.1, 0.5}, edge{1.5, -0.12, 0.5};
   Occlusion occ(const Pose& p, ImagePoint* s, double* x_occ, double* Z_occ) const {
     double Zs, Zo;
     const Eigen::Vector2d ps = project(g, p, target, &Zs);
