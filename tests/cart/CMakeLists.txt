@@ -6,3 +6,6 @@ endif()
 ms_add_gtest(test_vision test_vision.cpp LIBS ms_vision ms_render LABELS unit)
 ms_add_gtest(test_cart_closed_loop test_cart_closed_loop.cpp
              LIBS ms_vision ms_o2a ms_cart ms_range_fusion ms_render LABELS unit)
+ms_add_gtest(test_cart_processes test_cart_processes.cpp
+             LIBS ms_range_fusion ms_cart ms_render opencv_imgproc LABELS integration)
+add_dependencies(test_cart_processes ms-vision ms-range-fusion ms-visual-servo ms-o2a)

@@ -161,4 +161,25 @@ struct World {
   }
 };
 
+// The scenes of sim/scenarios/cart_task1.yaml and cart_task2.yaml (keep them in sync).
+// Task 1: a low cylinder on the direct path threatens a collision; the detour around it
+// brings a tall box between the camera and the target (occlusion risk).
+inline World task1World() {
+  World w;
+  w.addTarget(5.0, 0.0, 0.5, M_PI);
+  w.addCylinder(1.5, -0.3, 0.2, 0.3);
+  w.addBox(2.8, 0.55, 0.3, 0.3, 0.0, 0.9);
+  return w;
+}
+
+// Task 2: two walls forming a staggered corridor: wall 1 (left) first, near the line of
+// sight (occlusion risk), then wall 2 (right) ahead (collision risk).
+inline World task2World() {
+  World w;
+  w.addTarget(4.5, 0.3, 0.5, M_PI);
+  w.addBox(1.7, 0.75, 1.6, 0.1);
+  w.addBox(3.0, -0.85, 1.6, 0.1);
+  return w;
+}
+
 }  // namespace cart_test

@@ -88,34 +88,11 @@ RunResult run(const World& w, Pose p, int ticks, bool verbose) {
   return r;
 }
 
-World task1() {
-  World w;
-  w.addTarget(5.0, 0.0, 0.5, M_PI);
-  // Collision threat on the direct path, lower than the camera (does not hide the target).
-  auto env = [](const char* n, double d) {
-    const char* e = std::getenv(n);
-    return e ? std::atof(e) : d;
-  };
-  w.addCylinder(env("CYL_X", 1.5), env("CYL_Y", -0.3), 0.2, 0.3);
-  // Tall box beside the direct line of sight: the detour around the cylinder (on its left)
-  // brings it between the camera and the target.
-  w.addBox(env("BOX_X", 2.8), env("BOX_Y", 0.55), 0.3, 0.3, 0.0, 0.9);
-  return w;
-}
-
-World task2() {
-  World w;
-  w.addTarget(4.5, 0.3, 0.5, M_PI);
-  w.addBox(1.7, 0.75, 1.6, 0.1);   // wall 1 (left of the corridor)
-  w.addBox(3.0, -0.85, 1.6, 0.1);  // wall 2 (right), ahead
-  return w;
-}
-
 }  // namespace
 
 TEST(CartClosedLoop, Task1NoCollisionTargetAlwaysVisibleConverges) {
   const bool verbose = std::getenv("CART_VERBOSE") != nullptr;
-  const RunResult r = run(task1(), Pose{0, 0, 0, 0}, 300, verbose);
+  const RunResult r = run(task1World(), Pose{0, 0, 0, 0}, 300, verbose);
   std::printf(
       "task1: clearance %.3f m, min D_occ %.1f px, visible %d/%d, rms %.3f px, max dmu %.3f, "
       "max mu_coll %.2f mu_occ %.2f\n",
@@ -132,7 +109,7 @@ TEST(CartClosedLoop, Task1NoCollisionTargetAlwaysVisibleConverges) {
 
 TEST(CartClosedLoop, Task2CorridorNoCollisionTargetAlwaysVisibleConverges) {
   const bool verbose = std::getenv("CART_VERBOSE") != nullptr;
-  const RunResult r = run(task2(), Pose{0, 0, 0, 0}, 300, verbose);
+  const RunResult r = run(task2World(), Pose{0, 0, 0, 0}, 300, verbose);
   std::printf(
       "task2: clearance %.3f m, min D_occ %.1f px, visible %d/%d, rms %.3f px, max dmu %.3f, "
       "max mu_coll %.2f mu_occ %.2f\n",
