@@ -1,0 +1,31 @@
+# Seed 002 task 2 (Figs. 7-8): two walls forming a staggered corridor: wall 1 (left) first,
+# near the line of sight (occlusion risk), then wall 2 (right) ahead (collision risk).
+# Same scene as cart_test::task2World() in tests/cart/cart_world.h.
+name: cart_task2
+duration_s: 45
+seed: 3
+physics_hz: 1000
+field: {x_min: -1.5, x_max: 6.0, y_min: -3, y_max: 3, walls: false}
+robots:
+  - name: cart1
+    model: cart_pan
+    pose: [0.0, 0.0, 0.0]
+    control_period_s: 0.15
+    params: {radius: 0.2, v_max: 0.6, v_min: -0.6, omega_max: 1.5, pan_rate_max: 1.5,
+             Dx: 0.1, a: 0.0, b: 0.0, camera_height: 0.5}
+    sensors:
+      sonar: {cone_half_angle: 0.1309, rays_per_cone: 7, max_range: 3.0}
+      camera: {width: 640, height: 480, fx: 500, fy: 500}
+    stack: tools/launch/cart.yaml
+    task: {task: visual_servo}
+obstacles:
+  - {name: wall1, shape: box, pose: [1.7, 0.75, 0.0], size: [1.6, 0.1, 0.5]}
+  - {name: wall2, shape: box, pose: [3.0, -0.85, 0.0], size: [1.6, 0.1, 0.5]}
+targets:
+  - {pose: [4.5, 0.3, 0.5, 3.14159265], square: 0.2, dot_radius: 0.02}
+end: {type: duration}
+metrics: {safety_radius_m: 0.2}
+expect:
+  collisions: {max: 0}
+  target_visible_fraction: {min: 1.0}
+  missed_deadlines: {max: 0}
