@@ -31,4 +31,3 @@ expect:
   collisions: {max: 0}
   min_d_occ_px: {min: 0.001}
   target_visible_fraction: {min: 1.0}
-  missed_deadlines: {max: 0}

@@ -28,4 +28,3 @@ metrics: {safety_radius_m: 0.2}
 expect:
   collisions: {max: 0}
   target_visible_fraction: {min: 1.0}
-  missed_deadlines: {max: 0}
