@@ -19,12 +19,13 @@ robots:
     stack: tools/launch/cart.yaml
     task: {task: visual_servo}
 obstacles:
-  - {name: wall1, shape: box, pose: [1.7, 0.75, 0.0], size: [1.6, 0.1, 0.5]}
-  - {name: wall2, shape: box, pose: [3.0, -0.85, 0.0], size: [1.6, 0.1, 0.5]}
+  - {name: wall1, shape: box, pose: [1.7, 0.55, 0.0], size: [1.6, 0.1, 0.8]}
+  - {name: wall2, shape: box, pose: [3.0, -0.85, 0.0], size: [1.6, 0.1, 0.8]}
 targets:
   - {pose: [4.5, 0.3, 0.5, 3.14159265], square: 0.2, dot_radius: 0.02}
 end: {type: duration}
 metrics: {safety_radius_m: 0.2}
 expect:
   collisions: {max: 0}
+  min_d_occ_px: {min: 0.001}
   target_visible_fraction: {min: 1.0}

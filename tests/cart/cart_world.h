@@ -173,12 +173,12 @@ inline World task1World() {
 }
 
 // Task 2: two walls forming a staggered corridor: wall 1 (left) first, near the line of
-// sight (occlusion risk), then wall 2 (right) ahead (collision risk).
+// sight (occlusion risk, and a first collision risk), then wall 2 (right) ahead (collision risk).
 inline World task2World() {
   World w;
   w.addTarget(4.5, 0.3, 0.5, M_PI);
-  w.addBox(1.7, 0.75, 1.6, 0.1);
-  w.addBox(3.0, -0.85, 1.6, 0.1);
+  w.addBox(1.7, 0.55, 1.6, 0.1, 0.0, 0.8);
+  w.addBox(3.0, -0.85, 1.6, 0.1, 0.0, 0.8);
   return w;
 }
 

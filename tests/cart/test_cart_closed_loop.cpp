@@ -120,4 +120,6 @@ TEST(CartClosedLoop, Task2CorridorNoCollisionTargetAlwaysVisibleConverges) {
   EXPECT_GT(r.min_d_occ, 0.0);
   EXPECT_LT(r.final_rms, 1.0);
   EXPECT_LT(r.max_dmu, 0.3) << "mu_o2a must vary smoothly";
+  EXPECT_GT(r.max_mu_occ, 0.2) << "the scene must actually threaten an occlusion";
+  EXPECT_GT(r.max_mu_coll, 0.3) << "the scene must actually threaten a collision";
 }
