@@ -17,3 +17,7 @@ if(MS_BUILD_BENCHMARKS)
   target_link_libraries(bench_cart PRIVATE ms_vision ms_o2a ms_cart ms_range_fusion ms_render
                         benchmark::benchmark)
 endif()
+if(TARGET ms_sim)
+  ms_add_gtest(test_cart_sim_kinematics test_cart_sim_kinematics.cpp LIBS ms_cart ms_sim
+               LABELS unit)
+endif()
