@@ -46,7 +46,7 @@ class Recorder {
   std::vector<Msg> until(ProcessGroup& g, pid_t sim, double timeout_s, int* exit_code) {
     const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
     while (std::chrono::steady_clock::now() < end && g.alive(sim)) lcm_.handleTimeout(20);
-    // Drain the backlog: handleTimeout() dispatches one message per call.
+    // drain what is still queued (handleTimeout handles one message per call)
     while (lcm_.handleTimeout(200) > 0) {
     }
     const auto code = g.wait(sim, 0.5);
@@ -371,6 +371,23 @@ TEST(SimLockstep, SameSeedBitIdenticalOtherSeedChangesNoiseOnly) {
   }
   EXPECT_TRUE(a.at("dd1.STATE") == b.at("dd1.STATE"));
   EXPECT_FALSE(a.at("dd1.STATE") == c.at("dd1.STATE"));
+
+  // the dynamic omni3 with the ball, contacts and a moving obstacle, in separate processes
+  const std::vector<std::string> ro = {"--robots", "omni1", "--vx",    "1.5",
+                                       "--vy",     "0.4",   "--omega", "0.8"};
+  const auto oa = runOnce("sim_smoke_omni.yaml", {}, ro);
+  const auto ob = runOnce("sim_smoke_omni.yaml", {}, ro);
+  const auto oc = runOnce("sim_smoke_omni.yaml", {"--seed", "12345"}, ro);
+  ASSERT_EQ(oa.at("SIM_STATUS").size(), 151u);
+  EXPECT_TRUE(oa.at("SIM_STATUS") == ob.at("SIM_STATUS"));
+  EXPECT_TRUE(oa.at("omni1.STATE") == ob.at("omni1.STATE"));
+  EXPECT_TRUE(oa.at("SIM_STATUS") == oc.at("SIM_STATUS"));
+  EXPECT_FALSE(oa.at("omni1.STATE") == oc.at("omni1.STATE"));
+  // and the run is not trivial: the robot hit something (walls or obstacles)
+  motionstack::sim_status_t last;
+  const auto& bytes = oa.at("SIM_STATUS").rbegin()->second;
+  ASSERT_GT(last.decode(bytes.data(), 0, static_cast<int>(bytes.size())), 0);
+  EXPECT_GT(std::hypot(last.bodies[0].x + 2.5, last.bodies[0].y), 1.0);
 }
 
 // A broken scenario: exit 2 and the error names file, line and key.
@@ -389,4 +406,157 @@ TEST(SimLockstep, BrokenScenarioExitsWithFileLineKey) {
   const std::string log = readFile(dir + "/sim.log");
   EXPECT_NE(log.find(file + ":7"), std::string::npos) << log;
   EXPECT_NE(log.find("colour"), std::string::npos) << log;
+}
+
+namespace {
+std::string writeScenario(const std::string& tag, const std::string& text) {
+  const std::string file = tempDir(tag) + "/" + tag + ".yaml";
+  std::ofstream(file) << text;
+  return file;
+}
+}  // namespace
+
+// End conditions: at_goal (tolerance + settle time) and ball_captured end the run early
+// with done = true on the last SIM_STATUS.
+TEST(SimLockstep, EndConditionsAtGoalAndBallCaptured) {
+  {
+    const std::string f =
+        writeScenario("end_goal",
+                      "name: end_goal\nduration_s: 20\n"
+                      "robots:\n  - name: r\n    model: diffdrive\n    pose: [0, 0, 0]\n"
+                      "    task: {task: navigate, goal: [1.0, 0.0]}\n"
+                      "end: {type: at_goal, robot: r, tol_m: 0.05, settle_s: 0.1}\n");
+    ProcessGroup g(ms::isolatedUrl());
+    g.spawn(bin("ms-sim-responder"), {"--robots", "r", "--vx", "0.01"});
+    Recorder rec(g.url());
+    const pid_t sim = g.spawn(bin("ms-sim"), {f});
+    int code = -1;
+    const auto msgs = rec.until(g, sim, 60, &code);
+    ASSERT_EQ(code, 0) << g.logOf(sim);
+    const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+    ASSERT_FALSE(ss.empty());
+    EXPECT_TRUE(ss.back().done);
+    // 0.01 m/s never gets within tol in 20 s: the duration ends it
+    EXPECT_NEAR(ss.back().sim_time, 20.0, 1e-9);
+  }
+  {
+    const std::string f =
+        writeScenario("end_goal2",
+                      "name: end_goal2\nduration_s: 20\n"
+                      "robots:\n  - name: r\n    model: diffdrive\n    pose: [0, 0, 0]\n"
+                      "    task: {task: navigate, goal: [1.0, 0.0]}\n"
+                      "end: {type: at_goal, robot: r, tol_m: 0.05, settle_s: 0.1}\n");
+    ProcessGroup g(ms::isolatedUrl());
+    g.spawn(bin("ms-sim-responder"), {"--robots", "r", "--vx", "0.2"});
+    Recorder rec(g.url());
+    const pid_t sim = g.spawn(bin("ms-sim"), {f});
+    int code = -1;
+    const auto msgs = rec.until(g, sim, 60, &code);
+    ASSERT_EQ(code, 0) << g.logOf(sim);
+    const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+    ASSERT_FALSE(ss.empty());
+    EXPECT_TRUE(ss.back().done);
+    // at 0.2 m/s: within tol from x = 0.95 (first instant t = 4.76 s), done once it has
+    // stayed within for settle_s = 0.1 s
+    EXPECT_NEAR(ss.back().sim_time, 4.76 + 0.1, 1e-9);
+    EXPECT_NEAR(ss.back().bodies[0].x, 0.2 * 4.86, 1e-9);
+  }
+  {
+    const std::string f = writeScenario("end_ball",
+                                        "name: end_ball\nduration_s: 20\n"
+                                        "robots:\n  - {name: o, model: omni3, pose: [0, 0, 0]}\n"
+                                        "ball: {position: [1.5, 0.0], velocity: [-0.4, 0.0]}\n"
+                                        "end: {type: ball_captured, robot: o}\n");
+    ProcessGroup g(ms::isolatedUrl());
+    g.spawn(bin("ms-sim-responder"), {"--robots", "o"});
+    Recorder rec(g.url());
+    const pid_t sim = g.spawn(bin("ms-sim"), {f});
+    int code = -1;
+    const auto msgs = rec.until(g, sim, 60, &code);
+    ASSERT_EQ(code, 0) << g.logOf(sim);
+    const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+    ASSERT_FALSE(ss.empty());
+    EXPECT_TRUE(ss.back().done);
+    // captured when the centres are within 0.25 + 0.11 + 0.05 = 0.41 m: after (1.5 - 0.41)
+    // / 0.4 = 2.725 s
+    EXPECT_NEAR(ss.back().sim_time, 2.725, 0.03);
+  }
+}
+
+// Real time: the same publications, nothing waits; runs to the end and applies commands.
+TEST(SimLockstep, RealTimeModeRunsAndAppliesCommands) {
+  ProcessGroup g(ms::isolatedUrl());
+  g.spawn(bin("ms-sim-responder"), {"--robots", "dd1", "--vx", "0.3"});
+  Recorder rec(g.url());
+  const pid_t sim = g.spawn(bin("ms-sim"), {scen("sim_smoke_diffdrive.yaml"), "--realtime", "4"});
+  int code = -1;
+  const auto msgs = rec.until(g, sim, 60, &code);
+  ASSERT_EQ(code, 0) << g.logOf(sim);
+  const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+  ASSERT_FALSE(ss.empty());
+  EXPECT_TRUE(ss.back().done);
+  // commands arrive when they arrive (nothing waits): the robot moved, at most 1.2 m
+  EXPECT_GT(ss.back().bodies[0].x, -2.0 + 0.3 * 2.0);
+  EXPECT_LE(ss.back().bodies[0].x, -2.0 + 0.3 * 4.0 + 1e-9);
+}
+
+// A wrong flag exits 2.
+TEST(SimLockstep, BadFlagsExit2) {
+  ProcessGroup g(ms::isolatedUrl());
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{scen("sim_smoke_diffdrive.yaml"), "--bogus"},
+        std::vector<std::string>{scen("sim_smoke_diffdrive.yaml"), "--lockstep", "--realtime", "2"},
+        std::vector<std::string>{}}) {
+    const pid_t p = g.spawn(bin("ms-sim"), args);
+    const auto code = g.wait(p, 20);
+    ASSERT_TRUE(code.has_value());
+    EXPECT_EQ(*code, 2);
+  }
+}
+
+// Two robots with different control periods (omni 20 ms, cart 150 ms): each robot's
+// messages at its own instants, SIM_STATUS at the union, both answered.
+TEST(SimLockstep, TwoRobotsWithDifferentPeriods) {
+  const std::string f =
+      writeScenario("two_robots",
+                    "name: two_robots\nduration_s: 3.0\n"
+                    "robots:\n"
+                    "  - {name: o1, model: omni3, pose: [0, 0, 0]}\n"
+                    "  - {name: c1, model: cart_pan, pose: [2, 2, 0], control_period_s: 0.15,\n"
+                    "     sensors: {camera: {enabled: false}}}\n"
+                    "tasks:\n"
+                    "  - {at: 0.02, robot: c1, task: visual_servo}\n"
+                    "  - {at: 0.04, robot: o1, task: stabilize, goal: [1, 1, 0]}\n");
+  ProcessGroup g(ms::isolatedUrl());
+  g.spawn(bin("ms-sim-responder"), {"--robots", "o1", "c1", "--vx", "0.2"});
+  Recorder rec(g.url());
+  const pid_t sim = g.spawn(bin("ms-sim"), {f});
+  int code = -1;
+  const auto msgs = rec.until(g, sim, 60, &code);
+  ASSERT_EQ(code, 0) << g.logOf(sim);
+  std::set<int64_t> o, c, s;
+  for (const auto& m : all<motionstack::robot_state_t>(msgs, "o1.STATE")) o.insert(m.utime);
+  for (const auto& m : all<motionstack::robot_state_t>(msgs, "c1.STATE")) c.insert(m.utime);
+  const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+  for (const auto& m : ss) s.insert(m.utime);
+  EXPECT_EQ(o.size(), 151u);
+  EXPECT_EQ(c.size(), 21u);
+  // each task at its robot's first instant at or after its time
+  const auto to = all<motionstack::task_t>(msgs, "o1.TASK");
+  const auto tc = all<motionstack::task_t>(msgs, "c1.TASK");
+  ASSERT_FALSE(to.empty());
+  ASSERT_FALSE(tc.empty());
+  EXPECT_EQ(to.front().utime, 40000);
+  EXPECT_EQ(to.front().task, "stabilize");
+  EXPECT_EQ(tc.front().utime, 150000);
+  EXPECT_EQ(tc.front().task, "visual_servo");
+  EXPECT_EQ(s.size(), 151u + 21u - 11u);  // common instants every 300 ms
+  for (int64_t u : c) EXPECT_EQ(u % 150000, 0);
+  EXPECT_TRUE(all<motionstack::range_scan_t>(msgs, "c1.SONAR").size() >= 21u);
+  EXPECT_TRUE(all<motionstack::range_scan_t>(msgs, "o1.SCAN").size() >= 151u);
+  ASSERT_FALSE(ss.empty());
+  EXPECT_EQ(ss.back().missed_deadlines, 0);
+  // both moved at 0.2 m/s for 3 s (the omni after its acceleration ramp)
+  EXPECT_NEAR(ss.back().bodies[1].x, 2.0 + 0.6, 1e-9);
+  EXPECT_NEAR(ss.back().bodies[0].x, 0.6 - 0.5 * 0.2 * 0.2 / 2.5, 0.01);
 }

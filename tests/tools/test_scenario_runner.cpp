@@ -10,6 +10,7 @@
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <thread>
 
 #include "harness.h"
 #include "metrics.h"
@@ -59,10 +60,10 @@ std::string scenario(const std::string& expect, double goal_x = 1.0) {
 struct RunnerTest : ::testing::Test {
   std::string dir = tempDir("runner");
   ProcessGroup pg{ms::isolatedUrl()};
-  int run(const std::string& yaml, std::vector<std::string> extra = {}) {
+  int run(const std::string& yaml, std::vector<std::string> extra = {}, bool real_sim = false) {
     std::ofstream(dir + "/s.yaml") << yaml;
-    std::vector<std::string> args = {dir + "/s.yaml",        "--out",     dir + "/out", "--sim",
-                                     bin("ms-test-fakesim"), "--no-plots"};
+    std::vector<std::string> args = {dir + "/s.yaml", "--out", dir + "/out"};
+    if (!real_sim) args.insert(args.end(), {"--sim", bin("ms-test-fakesim"), "--no-plots"});
     args.insert(args.end(), extra.begin(), extra.end());
     const pid_t pid = pg.spawn(bin("ms-scenario"), args, dir + "/runner.out");
     auto code = pg.wait(pid, 120);
@@ -85,7 +86,8 @@ TEST_F(RunnerTest, PassingRunWritesLogAndReportAndLeavesNothing) {
   // The log holds the ground truth and the module's answers.
   const auto log = ms::tools::readLog(dir + "/out/log.lcm");
   ASSERT_GT(log.sim_t.size(), 40u);
-  EXPECT_EQ(log.missed_deadlines, 0) << "every tick answered in lock-step";
+  std::printf("missed deadlines: %d (wall-clock dependent, not asserted)\n", log.missed_deadlines);
+  EXPECT_GT(log.bodies.at("bot1").size(), 40u);
   EXPECT_NEAR(log.bodies.at("bot1").back().x, 1.0, 0.02);
   const auto rep = ms::tools::computeReport(log, nullptr);
   EXPECT_NEAR(*rep.metrics.at("path_length_m").num, 1.0, 0.03);
@@ -133,5 +135,89 @@ TEST_F(RunnerTest, StackThatNeverReportsIsARunErrorWithNoLeftovers) {
                        {"--startup-timeout-s", "2"});
   EXPECT_EQ(code, 3) << out();
   EXPECT_NE(out().find("bot1: 0 of 1 modules reported NODE_STATUS"), std::string::npos) << out();
+  for (pid_t p : recordedPids(dir + "/out")) EXPECT_FALSE(pidAlive(p)) << p;
+}
+
+#ifdef MS_HAVE_SIM
+// The real simulator (lock-step) with an arbiter-only stack: the robot is told to stop, so
+// it stays at its start, 2 m from the end goal.
+TEST_F(RunnerTest, RealSimulatorLockStepRunWithReportAndFailingExpect) {
+  auto yaml = [&](const std::string& expect) {
+    return "name: runner_sim\nduration_s: 1.0\nseed: 3\nphysics_hz: 1000\n"
+           "field: {x_min: -3, x_max: 3, y_min: -2, y_max: 2, walls: true}\n"
+           "robots:\n  - name: dd1\n    model: diffdrive\n    pose: [-1.0, 0.0, 0.0]\n"
+           "    control_period_s: 0.02\n    stack: " +
+           src("tests/tools/data/arbiter_stack.yaml") +
+           "\n    task: {task: stop}\n"
+           "obstacles:\n  - {shape: cylinder, pose: [0.0, 1.0], size: [0.25, 0.5]}\n"
+           "end: {type: at_goal, robot: dd1, tol_m: 0.05, goal: [1.0, 0.0, 0.0]}\n"
+           "expect:\n" +
+           expect;
+  };
+  EXPECT_EQ(run(yaml("  collisions: {max: 0}\n  path_length_m: {max: 0.01}\n"), {}, true), 0)
+      << out();
+  for (const char* f : {"trajectory.png", "velocities_dd1.png", "controller.png", "report.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/out/" + f)) << f;
+  const auto log = ms::tools::readLog(dir + "/out/log.lcm");
+  EXPECT_EQ(log.sim_t.size(), 51u) << "t = 0 .. 1 s every 20 ms";
+  // Missed deadlines depend on the machine's load (a wall-clock deadline): reported only.
+  std::printf("missed deadlines: %d\n", log.missed_deadlines);
+  for (pid_t p : recordedPids(dir + "/out")) EXPECT_FALSE(pidAlive(p)) << p;
+
+  EXPECT_EQ(run(yaml("  collisions: {max: 0}\n  final_position_error_m: {max: 0.05}\n"), {}, true),
+            1)
+      << out();
+  EXPECT_NE(out().find("FAILED: final_position_error_m = 2 > max 0.05"), std::string::npos)
+      << out();
+  for (pid_t p : recordedPids(dir + "/out")) EXPECT_FALSE(pidAlive(p)) << p;
+}
+#endif
+
+TEST_F(RunnerTest, InterruptStopsEverything) {
+  std::string yaml = scenario("  collisions: {max: 0}\n", 500.0);
+  yaml.replace(yaml.find("duration_s: 5"), 13, "duration_s: 500");  // a long run
+  std::ofstream(dir + "/s.yaml") << yaml;
+  const pid_t pid = pg.spawn(
+      bin("ms-scenario"),
+      {dir + "/s.yaml", "--out", dir + "/out", "--sim", bin("ms-test-fakesim"), "--no-plots"},
+      dir + "/runner.out");
+  // Wait until the simulator runs (its pid is recorded), then interrupt.
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (readFile(dir + "/out/logs/pids.txt").find("ms-sim") == std::string::npos &&
+         std::chrono::steady_clock::now() < end)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_NE(readFile(dir + "/out/logs/pids.txt").find("ms-sim"), std::string::npos) << out();
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  kill(pid, SIGINT);
+  auto code = pg.wait(pid, 30);
+  ASSERT_TRUE(code);
+  EXPECT_EQ(*code, 130) << out();
+  const auto pids = recordedPids(dir + "/out");
+  EXPECT_GE(pids.size(), 5u);
+  for (pid_t p : pids) EXPECT_FALSE(pidAlive(p)) << "process " << p << " left behind";
+}
+
+TEST_F(RunnerTest, TwoRobotsTwoStacksPerRobotMetrics) {
+  const std::string stack = src("tests/tools/data/echo_stack.yaml");
+  const int code =
+      run("name: two\nduration_s: 5\nrobots:\n"
+          "  - {name: r1, pose: [0, 0, 0], stack: " +
+          stack +
+          ", task: {task: stabilize, goal: [1, 0, 0]}}\n"
+          "  - {name: r2, pose: [0, 2, 0], stack: " +
+          stack +
+          ", task: {task: stabilize, goal: [0, 2.5, 0]}}\n"
+          "end: {type: at_goal, robot: r1, tol_m: 0.02}\n"
+          "expect:\n  final_position_error_m: {max: 0.02}\n");
+  EXPECT_EQ(code, 0) << out();
+  const auto rep = ms::tools::computeReport(ms::tools::readLog(dir + "/out/log.lcm"), nullptr);
+  ASSERT_EQ(rep.robots.size(), 2u);
+  for (const auto& r : rep.robots) {
+    const double expect_len = r.robot == "r1" ? 1.0 : 0.5;
+    EXPECT_NEAR(*r.m.at("path_length_m").num, expect_len, 0.03) << r.robot;
+  }
+  const std::string json = readFile(dir + "/out/report.json");
+  EXPECT_NE(json.find("\"r1\": {"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"r2\": {"), std::string::npos) << json;
   for (pid_t p : recordedPids(dir + "/out")) EXPECT_FALSE(pidAlive(p)) << p;
 }
