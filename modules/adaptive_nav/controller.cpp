@@ -153,9 +153,9 @@ NavOutput Controller::step(int64_t utime, double x, double y, double theta, cons
   // drives straight on. A robot with a body of radius b sweeps a corridor of half-width b;
   // a side hit at lateral offset (origin_radius + d) sin psi < w (w = corridor_half_width,
   // b plus a margin) lies in or near it and would be grazed (or hit) going straight, e.g. a
-  // corner passing by the flank. We then treat it as
-  // an obstacle ahead and turn away from that side at the maximal rate (theta_a = theta -+
-  // pi/2, recomputed every tick like case (f)) until the hit leaves the corridor.
+  // corner passing by the flank. We then treat it as an obstacle ahead and turn away from
+  // that side at the maximal rate (theta_a = theta -+ pi/2, recomputed every tick like
+  // case (f)) until the hit leaves the corridor.
   if (p_.corridor_half_width > 0 && r.dc <= 0) {
     const double lat_l = r.dl > 0 ? (g.origin_radius + r.dl) * std::sin(g.psi) : 1e9;
     const double lat_r = r.dr > 0 ? (g.origin_radius + r.dr) * std::sin(g.psi) : 1e9;
