@@ -6,8 +6,12 @@
 
 #include <cmath>
 #include <lcm/lcm-cpp.hpp>
+#include <map>
+#include <vector>
 
 #include "harness.h"
+#include "motionstack/ball_detection_t.hpp"
+#include "motionstack/ball_state_t.hpp"
 #include "motionstack/sim_status_t.hpp"
 #include "ms/lcm_url.h"
 
@@ -68,6 +72,62 @@ double firstBounceTime(const std::string& log_path) {
   }
   return NAN;
 }
+
+// The estimator against ground truth in the logged run: velocity RMSE while the ball is
+// seen (a detection within the last 0.1 s; behind the post it coasts on the pre-bounce
+// model) and outside 0.3 s after a detected bounce; and the bounce count.
+struct EstimatorCheck {
+  double rmse = NAN;
+  int samples = 0;
+  int bounces = 0;
+};
+EstimatorCheck checkEstimator(const std::string& log_path, const std::string& robot) {
+  EstimatorCheck out;
+  lcm::LogFile log(log_path, "r");
+  if (!log.good()) return out;
+  std::map<int64_t, std::pair<double, double>> truth;  // utime -> ball velocity
+  std::map<int64_t, motionstack::ball_state_t> est;
+  std::map<int64_t, bool> detected;
+  while (const lcm::LogEvent* ev = log.readNextEvent()) {
+    if (ev->channel == "SIM_STATUS") {
+      motionstack::sim_status_t s;
+      if (s.decode(ev->data, 0, ev->datalen) < 0) continue;
+      for (const auto& b : s.bodies)
+        if (b.kind == "ball") truth[s.utime] = {b.vx, b.vy};
+    } else if (ev->channel == robot + ".BALL_STATE") {
+      motionstack::ball_state_t b;
+      if (b.decode(ev->data, 0, ev->datalen) < 0) continue;
+      est[b.utime] = b;
+    } else if (ev->channel == robot + ".BALL_DETECTION") {
+      motionstack::ball_detection_t d;
+      if (d.decode(ev->data, 0, ev->datalen) < 0) continue;
+      detected[d.utime] = d.detected;
+    }
+  }
+  // Ticks where BALL_STATE.bounces increased (the bounce was detected).
+  std::vector<int64_t> bounce_at;
+  int last_bounces = 0;
+  for (const auto& [u, b] : est) {
+    if (b.bounces != last_bounces) bounce_at.push_back(u);
+    last_bounces = b.bounces;
+  }
+  double se = 0;
+  int64_t last_seen = -1;
+  for (const auto& [u, b] : est) {
+    if (detected[u]) last_seen = u;
+    if (last_seen < 0 || u - last_seen > 100000) continue;  // coasting through occlusion
+    auto t = truth.find(u);
+    if (t == truth.end() || !b.valid || u < 500000) continue;  // settle 0.5 s
+    bool near_bounce = false;  // the detection takes 3 samples, recovery 0.3 s
+    for (int64_t ub : bounce_at) near_bounce |= u > ub - 100000 && u < ub + 300000;
+    if (near_bounce) continue;
+    se += std::pow(b.vx - t->second.first, 2) + std::pow(b.vy - t->second.second, 2);
+    ++out.samples;
+  }
+  out.bounces = last_bounces;
+  if (out.samples > 0) out.rmse = std::sqrt(se / out.samples);
+  return out;
+}
 }  // namespace
 
 // Combined PT + IPNG + braking captures within the paper's 6.87 s without a collision, in
@@ -92,4 +152,12 @@ TEST(OmniInterceptScenario, CombinedBeatsPureTracking) {
   EXPECT_GE(tb, 1.0);
   EXPECT_LE(tb, 4.0);
   EXPECT_LT(tb, tc);  // the bounce happens before the capture
+
+  // The estimator in the real run: the bounce is detected, velocity RMSE <= 0.05 m/s.
+  const EstimatorCheck ec = checkEstimator(pt.dir + "/log.lcm", "omni1");
+  std::printf("estimator (pure-tracking run): velocity RMSE %.4f m/s over %d ticks, %d bounces\n",
+              ec.rmse, ec.samples, ec.bounces);
+  EXPECT_GT(ec.samples, 200);
+  EXPECT_LE(ec.rmse, 0.05);
+  EXPECT_GE(ec.bounces, 1);
 }
