@@ -126,6 +126,7 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
 
   const LambdaChoice ch = chooseLambda(r.p, r.v, I, P.lim, P.lambda_nominal, P.lambda_min,
                                        P.lambda_max, P.deadband, t_stop);
+  o.lambda = ch.lambda;  // the PT phases below report the lambda they apply
   o.lambda_lo = ch.lambda_lo;
   o.lambda_feasible = ch.feasible;
   // Eq. (6) is a condition on the initial error of a closed loop with a constant lambda:
