@@ -52,6 +52,7 @@ struct RayHit {
   int ignore_robot;
   bool hits_ball;
   double best;
+  double ox, oy, ux, uy;  // ray origin and direction in the floor plane
 };
 
 bool rayIgnores(const World::GeomInfo* gi, int ignore_robot, bool hits_ball) {
@@ -74,6 +75,16 @@ void rayCallback(void* data, dGeomID ray, dGeomID g) {
   if (g == ray) std::swap(ray, g);
   auto* gi = static_cast<const World::GeomInfo*>(dGeomGetData(g));
   if (rayIgnores(gi, h->ignore_robot, h->hits_ball)) return;
+  // cheap 2-D pre-test: the ray against the circle around the geom's AABB
+  dReal aabb[6];
+  dGeomGetAABB(g, aabb);
+  const double cx = 0.5 * (aabb[0] + aabb[1]), cy = 0.5 * (aabb[2] + aabb[3]);
+  const double r = 0.5 * std::hypot(aabb[1] - aabb[0], aabb[3] - aabb[2]);
+  const double ox = cx - h->ox, oy = cy - h->oy;
+  const double t = ox * h->ux + oy * h->uy;
+  if (t < -r || t > h->best + r) return;
+  const double perp = ox * h->uy - oy * h->ux;
+  if (std::abs(perp) > r) return;
   dContactGeom c[4];
   const int n = dCollide(ray, g, 4, c, sizeof(dContactGeom));
   for (int k = 0; k < n; ++k) h->best = std::min(h->best, static_cast<double>(c[k].depth));
@@ -90,6 +101,8 @@ struct World::Robot {
   Command cmd;  // saturated command being applied
   Command sp;   // omni3: ramped body-velocity setpoint
   double pan_rate_applied = 0;
+  bool blocked = false;    // unicycles: the last step's translation was refused
+  double penetration = 0;  // deepest contact with walls/static obstacles now
   // omni3
   std::array<dBodyID, 3> wheel{};
   std::array<dGeomID, 3> wheel_geom{};
@@ -118,7 +131,25 @@ World::World(const Scenario& sc, uint32_t noise_seed) : sc_(sc) {
   dWorldSetCFM(world_, 1e-6);
   dWorldSetContactSurfaceLayer(world_, 0.0005);
   dWorldSetContactMaxCorrectingVel(world_, 1.0);
-  static_space_ = dSimpleSpaceCreate(nullptr);
+  // Static geoms in a quadtree over the scene's extent (walls, obstacles, robots' starts):
+  // dSpaceCollide2 of one moving geom or ray against it visits only overlapping blocks,
+  // in an order fixed by the insertion order and the positions (reproducible).
+  double lo[2] = {-1, -1}, hi[2] = {1, 1};
+  auto grow = [&](double x, double y, double r) {
+    lo[0] = std::min(lo[0], x - r);
+    lo[1] = std::min(lo[1], y - r);
+    hi[0] = std::max(hi[0], x + r);
+    hi[1] = std::max(hi[1], y + r);
+  };
+  if (sc_.field.present) {
+    grow(sc_.field.x_min, sc_.field.y_min, 1.0);
+    grow(sc_.field.x_max, sc_.field.y_max, 1.0);
+  }
+  for (const auto& o : sc_.obstacles) grow(o.pose[0], o.pose[1], 2.0);
+  for (const auto& r : sc_.robots) grow(r.pose[0], r.pose[1], 2.0);
+  dVector3 centre = {0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), 0, 0};
+  dVector3 extents = {hi[0] - lo[0], hi[1] - lo[1], 10.0, 0};
+  static_space_ = dQuadTreeSpaceCreate(nullptr, centre, extents, 6);
   dSpaceSetCleanup(static_space_, 1);
   contacts_group_ = dJointGroupCreate(0);
   ray_ = dCreateRay(nullptr, 1.0);
@@ -402,7 +433,8 @@ void World::placeKinematic() {
     if (r.spec.model == Model::Omni3) continue;
     dBodySetPosition(r.body, r.x, r.y, kColliderZ);
     setYaw(r.body, r.theta);
-    dBodySetLinearVel(r.body, r.cmd.vx * std::cos(r.theta), r.cmd.vx * std::sin(r.theta), 0);
+    const double v = r.blocked ? 0.0 : r.cmd.vx;
+    dBodySetLinearVel(r.body, v * std::cos(r.theta), v * std::sin(r.theta), 0);
     dBodySetAngularVel(r.body, 0, 0, r.cmd.omega);
   }
 }
@@ -413,6 +445,7 @@ void World::integrateKinematic(double dt) {
     if (r.spec.model == Model::Omni3) continue;
     // Exact unicycle integration over dt at constant (v, w).
     const double v = r.cmd.vx, w = r.cmd.omega;
+    const double x0 = r.x, y0 = r.y;
     if (std::abs(w) > 1e-12) {
       const double th1 = r.theta + w * dt;
       r.x += v / w * (std::sin(th1) - std::sin(r.theta));
@@ -422,12 +455,51 @@ void World::integrateKinematic(double dt) {
       r.x += v * dt * std::cos(r.theta);
       r.y += v * dt * std::sin(r.theta);
     }
+    // A kinematic robot cannot drive into walls or static obstacles: a step that would
+    // press deeper into one keeps the heading but not the translation (the contact is
+    // still reported on SIM_STATUS as a collision).
+    dGeomSetPosition(r.geom, r.x, r.y, kColliderZ);
+    const double depth = staticPenetration(r.geom);
+    // (up to 1 mm of penetration is allowed, so that the touching robot keeps producing
+    // the contact that reports the collision)
+    r.blocked = depth > 0.001 && depth > r.penetration + 1e-12;
+    if (r.blocked) {
+      r.x = x0;
+      r.y = y0;
+      dGeomSetPosition(r.geom, r.x, r.y, kColliderZ);
+    } else {
+      r.penetration = depth;
+    }
     if (r.spec.model == Model::CartPan) {
       const double p1 = std::clamp(r.pan + r.cmd.pan_rate * dt, r.spec.pan_min, r.spec.pan_max);
       r.pan_rate_applied = (p1 - r.pan) / dt;
       r.pan = p1;
     }
   }
+}
+
+namespace {
+struct DepthQuery {
+  double depth = 0;
+};
+void depthCallback(void* data, dGeomID a, dGeomID b) {
+  auto* gb = static_cast<const World::GeomInfo*>(dGeomGetData(b));
+  auto* ga = static_cast<const World::GeomInfo*>(dGeomGetData(a));
+  const World::GeomInfo* other = ga && ga->kind != World::GeomInfo::Robot ? ga : gb;
+  if (!other || (other->kind != World::GeomInfo::Wall && other->kind != World::GeomInfo::Obstacle))
+    return;
+  dContactGeom c[4];
+  const int n = dCollide(a, b, 4, c, sizeof(dContactGeom));
+  for (int k = 0; k < n; ++k)
+    static_cast<DepthQuery*>(data)->depth =
+        std::max(static_cast<DepthQuery*>(data)->depth, static_cast<double>(c[k].depth));
+}
+}  // namespace
+
+double World::staticPenetration(dGeomID g) const {
+  DepthQuery q;
+  dSpaceCollide2(g, reinterpret_cast<dGeomID>(static_space_), &q, &depthCallback);
+  return q.depth;
 }
 
 void World::applyOmniMotors(Robot& r, double dt) {
@@ -482,6 +554,17 @@ void World::step() {
   collide();
   dWorldStep(world_, dt);
   dJointGroupEmpty(contacts_group_);
+  // An exploded body (NaN) would make ODE abort in the next collision ("ODE INTERNAL
+  // ERROR ... aabb"): stop with a clear message instead.
+  for (dGeomID g : moving_) {
+    dBodyID b = dGeomGetBody(g);
+    const dReal* p = dBodyGetPosition(b);
+    const dReal* v = dBodyGetLinearVel(b);
+    if (!ms::allFinite({p[0], p[1], p[2], v[0], v[1], v[2]}))
+      throw std::runtime_error("physics diverged (non-finite state of '" +
+                               static_cast<const GeomInfo*>(dGeomGetData(g))->name +
+                               "') at t = " + std::to_string((t_us_ + step_us_) * 1e-6) + " s");
+  }
   integrateKinematic(dt);
   t_us_ += step_us_;
   placeKinematic();
@@ -631,8 +714,9 @@ Truth World::truth(int i) const {
     t.x = r.x;
     t.y = r.y;
     t.theta = r.theta;
-    t.vx = r.cmd.vx * std::cos(r.theta);
-    t.vy = r.cmd.vx * std::sin(r.theta);
+    const double v = r.blocked ? 0.0 : r.cmd.vx;
+    t.vx = v * std::cos(r.theta);
+    t.vy = v * std::sin(r.theta);
     t.omega = r.cmd.omega;
     t.pan = r.pan;
     t.pan_rate = r.spec.model == Model::CartPan ? r.pan_rate_applied : 0.0;
@@ -668,7 +752,7 @@ double World::castRay(double x, double y, double z, double yaw, double max_range
   const double dx = std::cos(yaw), dy = std::sin(yaw);
   dGeomRaySetLength(ray_, max_range);
   dGeomRaySet(ray_, x, y, z, dx, dy, 0);
-  RayHit h{this, ignore_robot, hits_ball, max_range + 1.0};
+  RayHit h{this, ignore_robot, hits_ball, max_range + 1.0, x, y, dx, dy};
   dSpaceCollide2(ray_, reinterpret_cast<dGeomID>(static_space_), &h, &rayCallback);
   for (dGeomID g : moving_) rayCallback(&h, ray_, g);
   return h.best <= max_range ? h.best : -1.0;
@@ -845,6 +929,13 @@ bool World::camera(int i, motionstack::image_t* rgb, motionstack::image_t* depth
     cy.height = 0.4;
     cy.rgb = cv::Vec3b(60, 60, 60);
     scene.cylinders.push_back(cy);
+  }
+  double bx, by, bvx, bvy, bz;
+  if (ball(&bx, &by, &bvx, &bvy, &bz)) {
+    R::Sphere sp;
+    sp.center = Eigen::Vector3d(bx, by, bz);
+    sp.radius = sc_.ball.radius;
+    scene.spheres.push_back(sp);
   }
   for (const auto& tg : sc_.targets) {
     R::Target t;
