@@ -318,3 +318,21 @@ TEST(OmniScenario, UTrapRunsAreIdentical) {
     ASSERT_EQ(a.s[i].theta, b.s[i].theta) << "tick " << i;
   }
 }
+
+// The same files through the scenario runner (ms-scenario: launcher, logger, sim, expect).
+class OmniRunner : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(OmniRunner, ExpectBlockHolds) {
+  if (!haveSim() || readFile(bin("ms-scenario")).empty()) GTEST_SKIP() << "ms-scenario not built";
+  ProcessGroup g(ms::isolatedUrl());
+  const std::string out = tempDir(std::string("runner_") + GetParam());
+  const pid_t p = g.spawn(
+      bin("ms-scenario"),
+      {src(std::string("sim/scenarios/") + GetParam() + ".yaml"), "--out", out, "--no-plots"});
+  const auto rc = g.wait(p, 240);
+  ASSERT_TRUE(rc.has_value()) << "ms-scenario did not finish";
+  EXPECT_EQ(*rc, 0) << g.logOf(p);
+}
+INSTANTIATE_TEST_SUITE_P(Scenarios, OmniRunner,
+                         ::testing::Values("omni_u_trap", "omni_track_circle",
+                                           "omni_track_lemniscate", "omni_moving_obstacles"));
