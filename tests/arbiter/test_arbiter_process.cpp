@@ -22,6 +22,8 @@ struct Rig {
   Listener l{url};
   pid_t arb = 0;
   Rig() {
+    l.listen("r1.ACTUATION");  // replies may come before waitFor() is called
+    l.listen("r1.ARBITER_STATUS");
     arb = g.spawn(bin("ms-arbiter"), {"--robot", "r1"});
     EXPECT_TRUE(l.waitFor<motionstack::node_status_t>("r1.NODE_STATUS", 10).has_value())
         << g.logOf(arb);

@@ -41,6 +41,7 @@ TEST(Transport, BadInputIsCountedNotFatal) {
   ProcessGroup g(url);
   const pid_t echo = g.spawn(bin("ms-test-echo"), {"--robot", "r1"});
   Listener l(url);
+  l.listen("r1.STATE_ECHO");  // the echo may come before waitFor() is called
 
   motionstack::robot_state_t s{};
   s.utime = 1;

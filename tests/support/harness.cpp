@@ -133,4 +133,22 @@ void ProcessGroup::stopAll() {
 
 Listener::Listener(const std::string& url) : lcm_(url) {}
 
+Listener::~Listener() {
+  for (auto* s : listen_subs_) lcm_.unsubscribe(s);
+}
+
+void Listener::listen(const std::string& channel) {
+  if (buffered_.count(channel)) return;
+  auto* q = &buffered_[channel];
+  auto* s = lcm_.subscribeFunction(
+      channel,
+      +[](const lcm::ReceiveBuffer* rb, const std::string&, std::deque<std::vector<uint8_t>>* q) {
+        const auto* p = static_cast<const uint8_t*>(rb->data);
+        q->emplace_back(p, p + rb->data_size);
+      },
+      q);
+  if (s) s->setQueueCapacity(100000);
+  listen_subs_.push_back(s);
+}
+
 }  // namespace ms::test

@@ -8,6 +8,7 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <deque>
 #include <functional>
 #include <lcm/lcm-cpp.hpp>
 #include <map>
@@ -58,7 +59,14 @@ std::string readFile(const std::string& path);
 class Listener {
  public:
   explicit Listener(const std::string& url);
+  ~Listener();
   lcm::LCM& lcm() { return lcm_; }
+
+  /// Starts buffering `channel` now. Afterwards waitFor()/collect() on it also see the
+  /// messages that arrived before they were called (each message is handed out once), so
+  /// there is no race between publishing a request and waiting for the reply. Without
+  /// listen(), waitFor() only sees messages arriving after it subscribed.
+  void listen(const std::string& channel);
 
   /// Waits until `pred(msg)` holds for a decoded message on `channel`, up to timeout_s.
   template <class T>
@@ -69,13 +77,38 @@ class Listener {
   std::vector<T> collect(const std::string& channel, double duration_s);
 
  private:
+  template <class T>
+  static bool decodeRaw(const std::vector<uint8_t>& raw, T* out) {
+    try {
+      return out->decode(raw.data(), 0, static_cast<int>(raw.size())) >= 0;
+    } catch (...) {
+      return false;
+    }
+  }
+
   lcm::LCM lcm_;
+  std::map<std::string, std::deque<std::vector<uint8_t>>> buffered_;
+  std::vector<lcm::Subscription*> listen_subs_;
 };
 
 template <class T>
 std::optional<T> Listener::waitFor(const std::string& channel, double timeout_s,
                                    std::function<bool(const T&)> pred) {
   std::optional<T> got;
+  auto buf = buffered_.find(channel);
+  if (buf != buffered_.end()) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (true) {
+      while (!buf->second.empty()) {
+        std::vector<uint8_t> raw = std::move(buf->second.front());
+        buf->second.pop_front();
+        T m;
+        if (decodeRaw(raw, &m) && (!pred || pred(m))) return m;
+      }
+      if (std::chrono::steady_clock::now() >= end) return std::nullopt;
+      lcm_.handleTimeout(20);
+    }
+  }
   struct Ctx {
     std::optional<T>* got;
     std::function<bool(const T&)>* pred;
@@ -103,6 +136,17 @@ std::optional<T> Listener::waitFor(const std::string& channel, double timeout_s,
 template <class T>
 std::vector<T> Listener::collect(const std::string& channel, double duration_s) {
   std::vector<T> out;
+  auto buf = buffered_.find(channel);
+  if (buf != buffered_.end()) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(duration_s);
+    while (std::chrono::steady_clock::now() < end) lcm_.handleTimeout(20);
+    for (const auto& raw : buf->second) {
+      T m;
+      if (decodeRaw(raw, &m)) out.push_back(m);
+    }
+    buf->second.clear();
+    return out;
+  }
   auto* s = lcm_.subscribeFunction(
       channel,
       +[](const lcm::ReceiveBuffer* rb, const std::string&, std::vector<T>* o) {

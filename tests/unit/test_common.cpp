@@ -50,8 +50,8 @@ TEST(LcmUrl, EveryUrlCarriesRecvBuf) {
   EXPECT_EQ(defaultUrl(), "udpm://239.255.76.67:7111?ttl=0&recv_buf_size=4194304");
   unsetenv("LCM_DEFAULT_URL");
   EXPECT_EQ(defaultUrl(), udpmUrl(kDefaultGroup, kDefaultPort));
-  EXPECT_GE(isolatedPort(), 20000);
-  EXPECT_LT(isolatedPort(), 60000);
+  EXPECT_GE(isolatedPort(), 10000);
+  EXPECT_LT(isolatedPort(), 32768);  // below the ephemeral port range
 }
 
 TEST(Validate, RejectsNonFiniteAndInconsistent) {

@@ -31,9 +31,11 @@ std::string defaultUrl() {
 }
 
 int isolatedPort() {
-  // Ports 20000..59999 keyed by pid: processes alive at the same time have distinct pids,
-  // so concurrently running tests (ctest -j) never share a port.
-  return 20000 + static_cast<int>(getpid() % 40000);
+  // Ports 10000..31999 keyed by pid: processes alive at the same time have distinct pids,
+  // so concurrently running tests (ctest -j) practically never share a port. The range
+  // stays below Linux's ephemeral ports (32768..60999): an ephemeral UDP socket bound
+  // without SO_REUSEADDR on our port would make LCM's bind fail.
+  return 10000 + static_cast<int>(getpid() % 22000);
 }
 
 std::string isolatedUrl() {
