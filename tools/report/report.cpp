@@ -29,6 +29,27 @@ std::vector<std::string> robotsOf(const LogData& log) {
   return r;
 }
 
+struct PhaseSample {
+  double t;
+  std::string controller;
+  double phase;
+};
+
+// The "phase"/"mode" diagnostic of whichever controller the arbiter had active, per tick.
+std::vector<PhaseSample> activePhases(const ms::tools::RobotLog& rl) {
+  std::vector<PhaseSample> out;
+  for (const auto& a : rl.arbiter) {
+    auto it = rl.cmds.find(a.active);
+    if (a.active.empty() || it == rl.cmds.end()) continue;
+    const auto& c = it->second;
+    auto s = std::lower_bound(c.begin(), c.end(), a.t - 1e-7,
+                              [](const ms::tools::CmdSample& x, double t) { return x.t < t; });
+    if (s == c.end() || std::abs(s->t - a.t) > 1e-6 || !std::isfinite(s->phase)) continue;
+    out.push_back({a.t, a.active, s->phase});
+  }
+  return out;
+}
+
 std::string title(const LogData& log, const ScenarioSpec* spec, const std::string& what) {
   const std::string name = spec ? spec->name : (log.scenario.empty() ? "log" : log.scenario);
   return name + ": " + what;
@@ -139,6 +160,22 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
       p.text(it->x, it->y, a.active.empty() ? "none" : a.active, kSwitch);
       first_switch = false;
     }
+    // Phase / mode changes inside the active controller (e.g. tracking -> IPNG -> braking).
+    const auto ph = activePhases(rl->second);
+    std::vector<const PhaseSample*> changes;
+    for (std::size_t i = 1; i < ph.size(); ++i)
+      if (ph[i].controller == ph[i - 1].controller && ph[i].phase != ph[i - 1].phase)
+        changes.push_back(&ph[i]);
+    for (const auto* c : changes) {
+      auto it = std::lower_bound(b.begin(), b.end(), c->t,
+                                 [](const ms::tools::BodySample& s, double t) { return s.t < t; });
+      if (it == b.end()) continue;
+      p.marker(it->x, it->y, Marker::Diamond, cv::Scalar(160, 40, 160), 5,
+               c == changes.front() ? "phase / mode change" : "");
+      if (changes.size() <= 12)
+        p.text(it->x, it->y, cv::format("%s %g", c->controller.c_str(), c->phase),
+               cv::Scalar(160, 40, 160));
+    }
   }
   p.draw();
   save(img, dir + "/trajectory.png", out);
@@ -180,8 +217,10 @@ void controllers(const LogData& log, const ScenarioSpec* spec, const std::string
   for (const auto& r : robotsOf(log))
     if (log.robots.count(r) && !log.robots.at(r).arbiter.empty()) robots.push_back(r);
   if (robots.empty()) return;
-  const int H = kCtrlRowH * static_cast<int>(robots.size());
-  cv::Mat img(H, kCtrlW, CV_8UC3, cv::Scalar(255, 255, 255));
+  int rows = static_cast<int>(robots.size());
+  for (const auto& r : robots) rows += !activePhases(log.robots.at(r)).empty();
+  cv::Mat img(kCtrlRowH * rows, kCtrlW, CV_8UC3, cv::Scalar(255, 255, 255));
+  int row = 0;
   for (std::size_t i = 0; i < robots.size(); ++i) {
     const auto& arb = log.robots.at(robots[i]).arbiter;
     std::vector<std::string> cats;
@@ -197,7 +236,7 @@ void controllers(const LogData& log, const ScenarioSpec* spec, const std::string
       y.push_back(static_cast<double>(std::find(cats.begin(), cats.end(), n) - cats.begin()));
       if (a.watchdog) tw.push_back(a.t), yw.push_back(y.back());
     }
-    Plot p(img, {0, static_cast<int>(i) * kCtrlRowH, kCtrlW, kCtrlRowH},
+    Plot p(img, {0, row++ * kCtrlRowH, kCtrlW, kCtrlRowH},
            title(log, spec, robots[i] + " active controller (ARBITER_STATUS)"), "sim time (s)", "");
     p.yCategories(cats);
     p.step(t, y, seriesColor(static_cast<int>(i)), 3, "active controller");
@@ -205,6 +244,15 @@ void controllers(const LogData& log, const ScenarioSpec* spec, const std::string
       p.marker(tw[k], yw[k], Marker::Diamond, cv::Scalar(0, 0, 220), 4,
                k == 0 ? "watchdog on" : "");
     p.draw();
+    const auto ph = activePhases(log.robots.at(robots[i]));
+    if (ph.empty()) continue;
+    Plot q(img, {0, row++ * kCtrlRowH, kCtrlW, kCtrlRowH},
+           title(log, spec, robots[i] + " phase / mode of the active controller (CMD diag)"),
+           "sim time (s)", "phase / mode");
+    std::vector<double> pt, pv;
+    for (const auto& x : ph) pt.push_back(x.t), pv.push_back(x.phase);
+    q.step(pt, pv, seriesColor(3), 2, "phase / mode");
+    q.draw();
   }
   save(img, dir + "/controller.png", out);
 }

@@ -17,7 +17,8 @@ struct Figure {
 // Figure sizes (pixels), part of the tool's documented output.
 constexpr int kTrajW = 1000, kTrajH = 1000;
 constexpr int kSeriesW = 1200, kSeriesH = 900;
-constexpr int kCtrlW = 1200, kCtrlRowH = 260;
+constexpr int kCtrlW = 1200, kCtrlRowH = 260;  // a row per robot, and one more for the
+                                               // phase/mode diagnostic when reported
 
 /// Writes trajectory.png, velocities_<robot>.png, controller.png and, for robots with
 /// camera / sonar / blend data, cart_<robot>.png into out_dir. Returns what was written.

@@ -117,9 +117,12 @@ LogData readLog(const std::string& path) {
             {m.utime * 1e-6, m.task, m.has_goal != 0, m.goal_x, m.goal_y, m.goal_theta});
     } else if (topic.rfind("CMD_", 0) == 0) {
       motionstack::controller_cmd_t m;
-      if ((ok = decode(ev, &m)))
-        d.robots[robot].cmds[topic.substr(4)].push_back(
-            {m.ref_utime * 1e-6, m.status, m.vx, m.vy, m.omega, m.pan_rate});
+      if ((ok = decode(ev, &m))) {
+        CmdSample c{m.ref_utime * 1e-6, m.status, m.vx, m.vy, m.omega, m.pan_rate, NAN};
+        for (int i = 0; i < m.n_diag && i < static_cast<int>(m.diag_names.size()); ++i)
+          if (m.diag_names[i] == "phase" || m.diag_names[i] == "mode") c.phase = m.diag_values[i];
+        d.robots[robot].cmds[topic.substr(4)].push_back(c);
+      }
     }
     if (!ok) ++d.undecodable;
   }

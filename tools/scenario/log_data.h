@@ -3,6 +3,7 @@
 // state, features). Undecodable events are counted and skipped.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -58,6 +59,7 @@ struct CmdSample {
   double t = 0;
   int status = 0;
   double vx = 0, vy = 0, omega = 0, pan_rate = 0;
+  double phase = NAN;  // diagnostic "phase" or "mode" when the controller reports one
 };
 
 struct RobotLog {
