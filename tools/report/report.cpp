@@ -109,6 +109,18 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
       first_safe = false;
     }
   }
+  // Visual targets (cart): a bar across the target plane, at its pose.
+  bool first_target = true;
+  for (const auto& n : log.order) {
+    if (log.kind.at(n) != "target" || log.bodies.at(n).empty()) continue;
+    const auto& t = log.bodies.at(n).front();
+    const double h = std::max(0.1, t.radius), c = std::cos(t.theta + M_PI / 2),
+                 sn = std::sin(t.theta + M_PI / 2);
+    p.line({t.x - h * c, t.x + h * c}, {t.y - h * sn, t.y + h * sn}, kBlack, 3,
+           first_target ? "visual target" : "");
+    p.marker(t.x, t.y, Marker::Square, kBlack, 6, "");
+    first_target = false;
+  }
   // Ball path.
   for (const auto& n : log.order) {
     if (log.kind.at(n) != "ball") continue;
