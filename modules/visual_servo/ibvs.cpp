@@ -6,7 +6,7 @@
 namespace ms::cart {
 
 Ibvs::Ibvs(const Geometry& g, const IbvsParams& p) : g_(g), p_(p) {
-  s_star_ = desiredFeatures(p.Z_star, p.square, p.target_dz);
+  s_star_ = p.explicit_s_star ? p.s_star : desiredFeatures(p.Z_star, p.square, p.target_dz);
   const Eigen::Matrix<double, 8, 3> L = lRed(s_star_, Eigen::Vector4d::Constant(p.Z_star));
   // C = L_red^+ = (L^T L)^-1 L^T (L has full column rank 3 at s*).
   C_ = (L.transpose() * L).ldlt().solve(L.transpose());

@@ -20,6 +20,8 @@ struct IbvsParams {
   double fx = 500.0;       // px, only to express the error in pixels
   double done_px = 0.5;    // RMS pixel error below which the task is done
   double v_max = 0.5, omega_max = 1.5, pan_rate_max = 1.5;  // command clamp (scaled)
+  bool explicit_s_star = false;  // use s_star below instead of the desired pose
+  Eigen::Matrix<double, 8, 1> s_star = Eigen::Matrix<double, 8, 1>::Zero();
 };
 
 struct IbvsOutput {

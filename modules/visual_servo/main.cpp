@@ -30,6 +30,12 @@ void loadParams(const std::string& file, ms::cart::Geometry* g, ms::cart::IbvsPa
   p->v_max = P.get<double>("v_max", p->v_max);
   p->omega_max = P.get<double>("omega_max", p->omega_max);
   p->pan_rate_max = P.get<double>("pan_rate_max", p->pan_rate_max);
+  if (P.has("s_star")) {  // explicit desired features (x0, y0, ..., x3, y3), normalized
+    const auto v = P.get<std::vector<double>>("s_star");
+    if (v.size() != 8) P.fail("s_star", "needs 8 numbers (x, y of the 4 points)");
+    p->explicit_s_star = true;
+    for (int i = 0; i < 8; ++i) p->s_star(i) = v[i];
+  }
   if (std::abs(g->Dx) < 1e-6) P.fail("Dx", "must be non-zero (det J_red = Dx)");
   if (!(p->Z_star > 0)) P.fail("Z_star", "must be positive");
 }

@@ -311,3 +311,20 @@ TEST(Ibvs, HiddenPointsUseTheVisibleRowsAndTooFewStops) {
   EXPECT_FALSE(none.ok);
   EXPECT_EQ(none.qdot.norm(), 0.0);
 }
+
+TEST(Ibvs, ExplicitDesiredFeaturesGiveTheSameLaw) {
+  const Geometry g = geom();
+  IbvsParams a;
+  a.Z_star = 1.3;
+  a.target_dz = 0.05;
+  IbvsParams b = a;
+  b.explicit_s_star = true;
+  b.s_star = desiredFeatures(1.3, a.square, 0.05);
+  b.Z_star = 1.3;
+  const Ibvs la(g, a), lb(g, b);
+  Eigen::Matrix<double, 8, 1> s = la.sStar();
+  s(1) += 0.02;
+  s(6) -= 0.03;
+  EXPECT_LT((la.compute(s, 0.3).qdot - lb.compute(s, 0.3).qdot).norm(), 1e-12);
+  EXPECT_LT(la.compute(la.sStar(), 0.3).qdot.norm(), 1e-12) << "zero error, zero command";
+}

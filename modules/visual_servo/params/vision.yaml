@@ -8,5 +8,5 @@ occ_margin_m: 0.15   # m, nearer than the target by this much = occluder
 floor_tol: 0.06
 band_margin_px: 12
 min_occluder_area: 12
-width: 640           # expected image size (0 = any); other sizes are rejected
-height: 480
+width: 0             # expected image size (0 = any); other sizes are rejected
+height: 0
