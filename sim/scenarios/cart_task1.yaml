@@ -16,7 +16,7 @@ robots:
     params: {radius: 0.2, v_max: 0.6, v_min: -0.6, omega_max: 1.5, pan_rate_max: 1.5,
              Dx: 0.1, a: 0.0, b: 0.0, camera_height: 0.5}
     sensors:
-      sonar: {cone_half_angle: 0.1309, rays_per_cone: 7, max_range: 3.0}
+      sonar: {cone_half_angle: 0.1309, rays_per_cone: 7, max_range: 3.0, noise: 0.005}
       camera: {width: 640, height: 480, fx: 500, fy: 500}
     stack: tools/launch/cart.yaml
     task: {task: visual_servo}

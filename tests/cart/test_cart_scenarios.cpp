@@ -86,7 +86,9 @@ void check(const LogSummary& s, bool expect_occlusion_risk) {
   EXPECT_EQ(s.mode, "blend");
   EXPECT_EQ(s.visible, s.features);
   EXPECT_LE(s.last_rms, 1.0);
-  EXPECT_LT(s.max_dmu, 0.3) << "mu_o2a continuous";
+  // Continuous: no jump beyond what the ramps allow at full speed (v_max Ts / (d+ - d-)
+  // = 0.6 * 0.15 / 0.3 = 0.3 per tick), plus a margin for the sonar noise.
+  EXPECT_LT(s.max_dmu, 0.35) << "mu_o2a continuous";
   EXPECT_GT(s.max_mu_coll, 0.3) << "a collision risk was met";
   if (expect_occlusion_risk) {
     EXPECT_GT(s.max_mu_occ, 0.2) << "an occlusion risk was met";
