@@ -9,9 +9,11 @@ ms_add_gtest(test_cart_closed_loop test_cart_closed_loop.cpp
 ms_add_gtest(test_cart_processes test_cart_processes.cpp
              LIBS ms_range_fusion ms_cart ms_render opencv_imgproc LABELS integration)
 add_dependencies(test_cart_processes ms-vision ms-range-fusion ms-visual-servo ms-o2a)
-ms_add_gtest(test_cart_scenarios test_cart_scenarios.cpp LABELS scenario)
-add_dependencies(test_cart_scenarios ms-scenario ms-sim ms-launch ms-logger ms-arbiter ms-vision
-                 ms-range-fusion ms-visual-servo ms-o2a)
+if(TARGET ms-sim AND TARGET ms-scenario AND TARGET ms-arbiter)
+  ms_add_gtest(test_cart_scenarios test_cart_scenarios.cpp LABELS scenario)
+  add_dependencies(test_cart_scenarios ms-scenario ms-sim ms-launch ms-logger ms-arbiter
+                   ms-vision ms-range-fusion ms-visual-servo ms-o2a)
+endif()
 if(MS_BUILD_BENCHMARKS)
   add_executable(bench_cart bench_cart.cpp)
   target_link_libraries(bench_cart PRIVATE ms_vision ms_o2a ms_cart ms_range_fusion ms_render

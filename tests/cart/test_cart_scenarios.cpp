@@ -11,6 +11,7 @@
 #include "motionstack/arbiter_status_t.hpp"
 #include "motionstack/controller_cmd_t.hpp"
 #include "motionstack/image_features_t.hpp"
+#include "motionstack/sim_status_t.hpp"
 #include "ms/lcm_url.h"
 
 using namespace ms::test;
@@ -21,6 +22,7 @@ struct LogSummary {
   int vs = 0, status = 0, features = 0, visible = 0;
   double last_rms = 1e9, max_dmu = 0, max_mu_coll = 0, max_mu_occ = 0;
   std::string mode;
+  std::vector<double> truth;  // cart1 x, y, theta, pan of every SIM_STATUS
 };
 
 template <class T>
@@ -53,6 +55,11 @@ LogSummary summarize(const std::string& path) {
       mu_prev = a.mu_o2a;
       s.max_mu_coll = std::max(s.max_mu_coll, a.mu_coll);
       s.max_mu_occ = std::max(s.max_mu_occ, a.mu_occ);
+    } else if (ev->channel == "SIM_STATUS") {
+      motionstack::sim_status_t st;
+      if (!decode(ev, &st)) continue;
+      for (const auto& b : st.bodies)
+        if (b.name == "cart1") s.truth.insert(s.truth.end(), {b.x, b.y, b.theta, b.pan});
     } else if (ev->channel == "cart1.FEATURES") {
       motionstack::image_features_t f;
       if (!decode(ev, &f)) continue;
@@ -102,4 +109,14 @@ TEST(CartScenarios, Task1) {
 }
 TEST(CartScenarios, Task2) {
   check(runScenario("cart_task2"), false);
+}
+
+// DESIGN section 4: two lock-step runs of the same scenario and seed give identical ground
+// truth (the stack is deterministic whatever the arrival order).
+TEST(CartScenarios, Task1TwoRunsGiveIdenticalGroundTruth) {
+  const LogSummary a = runScenario("cart_task1");
+  const LogSummary b = runScenario("cart_task1");
+  ASSERT_GT(a.truth.size(), 4u * 250);
+  ASSERT_EQ(a.truth.size(), b.truth.size());
+  for (std::size_t i = 0; i < a.truth.size(); ++i) ASSERT_EQ(a.truth[i], b.truth[i]) << i;
 }
