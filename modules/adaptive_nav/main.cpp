@@ -6,7 +6,8 @@
 //          v to zero; FAILED (zeros, reason in info) for a navigate task that has no goal, a
 //          non-finite goal or bad parameters. vx = v, omega = theta_dot.
 // Params (--params FILE, top-level keys): v, r_min, eta (<= 0: v / r_min),
-//          eta_avoid_scale, default_period_s. A navigate task's params v, r_min, eta,
+//          eta_avoid_scale, hold_wall_direction, side_wall_tracking, body_radius,
+//          default_period_s. A navigate task's params v, r_min, eta,
 //          eta_avoid_scale override them.
 #include <cmath>
 #include <cstdio>
@@ -39,16 +40,21 @@ NavParams loadParams(const std::string& file) {
   if (file.empty()) return p;
   const ms::Params y = ms::Params::load(file);
   if (y.isNull()) return p;
-  y.requireOnly({"v", "r_min", "eta", "eta_avoid_scale", "default_period_s"});
+  y.requireOnly({"v", "r_min", "eta", "eta_avoid_scale", "hold_wall_direction",
+                 "side_wall_tracking", "body_radius", "default_period_s"});
   p.v = y.get<double>("v", p.v);
   p.r_min = y.get<double>("r_min", p.r_min);
   p.eta = y.get<double>("eta", p.eta);
   p.eta_avoid_scale = y.get<double>("eta_avoid_scale", p.eta_avoid_scale);
-  if (p.eta_avoid_scale <= 0) y.fail("eta_avoid_scale", "must be > 0");
+  p.hold_wall_direction = y.get<bool>("hold_wall_direction", p.hold_wall_direction);
+  p.side_wall_tracking = y.get<bool>("side_wall_tracking", p.side_wall_tracking);
+  p.body_radius = y.get<double>("body_radius", p.body_radius);
+  if (p.body_radius < 0) y["body_radius"].fail("", "must be >= 0");
+  if (p.eta_avoid_scale <= 0) y["eta_avoid_scale"].fail("", "must be > 0");
   p.default_period_s = y.get<double>("default_period_s", p.default_period_s);
-  if (p.v <= 0) y.fail("v", "must be > 0");
-  if (p.r_min <= 0) y.fail("r_min", "must be > 0");
-  if (p.default_period_s <= 0) y.fail("default_period_s", "must be > 0");
+  if (p.v <= 0) y["v"].fail("", "must be > 0");
+  if (p.r_min <= 0) y["r_min"].fail("", "must be > 0");
+  if (p.default_period_s <= 0) y["default_period_s"].fail("", "must be > 0");
   return p;
 }
 
@@ -118,8 +124,11 @@ int main(int argc, char** argv) {
       task_id = t.task_id;
       return;
     }
-    // A repeated navigate task (same id) must not restart the final mode.
-    if (t.task_id == task_id && task_id >= 0 && status != controller_cmd_t::IDLE) return;
+    // A repeated navigate task (same id, e.g. the sim re-sending its first instant) must not
+    // restart a running or finished one; after FAILED a corrected task may reuse the id.
+    if (t.task_id == task_id && task_id >= 0 &&
+        (status == controller_cmd_t::ACTIVE || status == controller_cmd_t::DONE))
+      return;
     NavParams p;
     const std::string why = checkNavigate(t, base, &p);
     if (!why.empty()) {

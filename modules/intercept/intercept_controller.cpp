@@ -4,10 +4,15 @@
 #include <cmath>
 #include <cstdio>
 
+#include "ms/avoidance.h"
 #include "ms/capture.h"
 #include "ms/geometry.h"
 
 namespace ms::intercept {
+
+namespace {
+constexpr int kBallId = 1000000;  // obstacle id of the ball in the avoidance planner
+}  // namespace
 
 const char* phaseName(Phase p) {
   switch (p) {
@@ -27,42 +32,13 @@ const char* phaseName(Phase p) {
   return "?";
 }
 
-bool avoidCircles(const Vec2& p_r, Vec2* v_cmd, const std::vector<Circle>& obs, double robot_r,
-                  double margin, double lookahead_s, double min_detour_speed) {
-  bool changed = false;
-  for (const auto& o : obs) {
-    const Vec2 d = o.p - p_r;
-    const double dist = d.norm();
-    if (dist < 1e-9) continue;
-    const double d_safe = robot_r + o.r + margin;
-    Vec2 v_rel = *v_cmd - o.v;  // eq. (26): moving obstacles through the relative velocity
-    const double speed = v_rel.norm();
-    if (speed < 1e-9 || v_rel.dot(d) <= 0.0) continue;  // not approaching
-    if (dist - d_safe > speed * lookahead_s) continue;  // out of reach for now
-    const Vec2 dh = d / dist;
-    if (dist <= d_safe) {
-      v_rel -= v_rel.dot(dh) * dh;  // inside the safety circle: no approaching component
-    } else {
-      const double beta = std::asin(std::min(1.0, d_safe / dist));  // eq. (23)
-      // alpha: angle from the obstacle direction to the motion direction
-      const double alpha = wrapAngle(std::atan2(v_rel.y(), v_rel.x()) - std::atan2(d.y(), d.x()));
-      if (std::abs(alpha) >= beta) continue;  // eq. (22): d_min = d_obs sin|alpha| >= d_safe
-      const double gamma = (alpha >= 0.0 ? beta : -beta) - alpha;  // eq. (24): |alpha+gamma|=beta
-      v_rel = rot2(gamma) * v_rel;
-      // A slow detour around a moving obstacle (the ball) would shadow it for ever:
-      // go round it at least at min_detour_speed relative to it.
-      if (v_rel.norm() < min_detour_speed) v_rel *= min_detour_speed / v_rel.norm();
-    }
-    *v_cmd = v_rel + o.v;
-    changed = true;
-  }
-  return changed;
-}
-
 void InterceptController::reset() {
+  avoid_mem_ = avoid::Memory{};
   phase_ = Phase::Hold;
   last_bounces_ = -1;
   captured_ticks_ = lost_ticks_ = 0;
+  lambda_hold_ = 0.0;
+  last_via_ = false;
   invalid_since_ = -1.0;
   have_I_ = false;
 }
@@ -103,9 +79,25 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   invalid_since_ = -1.0;
 
   const ControllerParams& P = prm_;
-  const IPoint I = interceptPoint(b.p, b.v, b.a, P.d_I, r.p - b.p);
+  const IPoint I_ball = interceptPoint(b.p, b.v, b.a, P.d_I, r.p - b.p);
+  // The ball is an obstacle until capture: when it lies on the straight way to I (the
+  // robot is beside or behind it), the reference becomes a via point W on the robot's side
+  // of the ball, 45 deg ahead of it at via_radius, moving with the ball; I again once the
+  // way is clear. (The velocity-level avoidance below stays as the safety net.)
+  IPoint I = I_ball;
+  const double d_ball_safe = P.robot_radius + P.ball_radius + P.ball_safe_margin;
+  bool via = false;
+  if (P.avoid_ball && (r.p - I_ball.p).norm() > P.ready_dist &&
+      pointSegmentDistance(b.p, r.p, I_ball.p) < d_ball_safe + P.via_clearance) {
+    const Vec2 u = I_ball.dir;
+    const double side = cross2(u, r.p - b.p) >= 0.0 ? 1.0 : -1.0;
+    const Vec2 n = side * Vec2(-u.y(), u.x());
+    I.p = b.p + P.via_radius * (n + u).normalized();
+    via = true;
+  }
   const double t_stop = P.ball_decel > 0.0 ? b.v.norm() / P.ball_decel : 1e9;
   o.I = I;
+  o.via = via;
 
   // Events that invalidate the final approach: a bounce/kick or a jump of I.
   const bool bounced = last_bounces_ >= 0 && b.bounces != last_bounces_;
@@ -126,17 +118,31 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
     phase_ = Phase::PtStart;
 
   const Vec2 e = r.p - I.p, ed = r.v - I.v;
+  if (via && (phase_ == Phase::PtFinal || phase_ == Phase::Brake)) phase_ = Phase::PtStart;
   if (phase_ == Phase::Brake && e.norm() > 2.0 * P.ready_dist) phase_ = Phase::PtStart;  // lost
-  const bool at_I = e.norm() < P.at_I_pos_tol && ed.norm() < P.at_I_vel_tol;
+  const bool at_I = !via && e.norm() < P.at_I_pos_tol && ed.norm() < P.at_I_vel_tol;
   if (at_I && (phase_ == Phase::PtStart || phase_ == Phase::Ipng || phase_ == Phase::PtFinal))
     phase_ = Phase::Brake;
 
   const LambdaChoice ch = chooseLambda(r.p, r.v, I, P.lim, P.lambda_nominal, P.lambda_min,
                                        P.lambda_max, P.deadband, t_stop);
-  o.lambda = ch.lambda;
   o.lambda_lo = ch.lambda_lo;
   o.lambda_feasible = ch.feasible;
-  const Vec2 a_pt = pointTracking(r.p, r.v, I, ch.lambda);
+  // Eq. (6) is a condition on the initial error of a closed loop with a constant lambda:
+  // lambda is chosen when a point-tracking phase starts (t_S1, t_S2, after a bounce) and
+  // held while it still gives no overshoot within the limits; re-chosen otherwise.
+  if (via != last_via_ || bounced || jumped) lambda_hold_ = 0.0;
+  last_via_ = via;
+  auto ptCmd = [&]() -> Vec2 {
+    bool keep = lambda_hold_ > 0.0 && noOvershoot(e, ed, lambda_hold_, P.deadband);
+    if (keep) {
+      const Peak pk = predictPeak(e, ed, I, lambda_hold_, t_stop);
+      keep = pk.a <= P.lim.a_max * P.hold_slack && pk.v <= P.lim.v_max * P.hold_slack;
+    }
+    if (!keep) lambda_hold_ = ch.feasible ? ch.lambda : 0.0;
+    o.lambda = keep ? lambda_hold_ : ch.lambda;
+    return pointTracking(r.p, r.v, I, o.lambda);
+  };
   auto ipngCmd = [&] {
     const Vec2 rr = I.p - r.p, rd = I.v - r.v;
     const Vec2 a = ipng(rr, rd, P.N);
@@ -147,13 +153,13 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   Vec2 a = Vec2::Zero();
   switch (phase_) {
     case Phase::PtStart:
-      a = a_pt;
+      a = ptCmd();
       if (!P.pure_tracking && vr > vI + P.speed_margin) {
         const Vec2 a_ip = ipngCmd();
         if (feasibleAfter(r.p, r.v, a_ip, I, dt, t_stop)) {
           phase_ = Phase::Ipng;
           a = a_ip;
-        } else if (ch.feasible) {
+        } else if (ch.feasible && !via) {
           phase_ = Phase::PtFinal;  // already too close for IPNG: finish with PT
         }
       }
@@ -161,19 +167,23 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
     case Phase::Ipng:
       if (vr < vI - P.speed_margin) {  // slower than the ball: PT is better (Section III.E)
         phase_ = Phase::PtStart;
-        a = a_pt;
+        lambda_hold_ = 0.0;
+        a = ptCmd();
       } else {
         const Vec2 a_ip = ipngCmd();
         if (feasibleAfter(r.p, r.v, a_ip, I, dt, t_stop)) {
           a = a_ip;
         } else {
-          phase_ = Phase::PtFinal;  // t_S2: the last instant a no-overshoot lambda exists
-          a = a_pt;
+          // t_S2: the last instant a no-overshoot lambda exists (via: round the ball
+          // first, the final approach aims at I).
+          phase_ = via ? Phase::PtStart : Phase::PtFinal;
+          lambda_hold_ = 0.0;
+          a = ptCmd();
         }
       }
       break;
     case Phase::PtFinal:
-      a = a_pt;
+      a = ptCmd();
       break;
     case Phase::Brake:
     case Phase::Done:
@@ -188,13 +198,52 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   a = clampNorm(a, P.lim.a_max);
   Vec2 v_cmd = clampNorm(r.v + a * P.cmd_lead_s, P.lim.v_max);
 
-  // The ball (and the obstacles) are obstacles until the robot is ready to capture.
-  std::vector<Circle> obs = obstacles;
+  // The ball (and the obstacles) are obstacles until the robot is ready to capture:
+  // seed 000 Section V through ms_avoidance (eqs. 22-26; the ball moves: eq. 26).
+  std::vector<avoid::Obstacle> obs;
+  for (const auto& c : obstacles)
+    obs.push_back({c.p, c.v, avoid::dSafe(P.robot_radius, c.r, P.obstacle_margin),
+                   static_cast<int>(obs.size())});
   const bool ready = phase_ == Phase::Brake || phase_ == Phase::Done || e.norm() < P.ready_dist;
-  if (P.avoid_ball && !ready) obs.push_back({b.p, b.v, P.ball_radius + P.ball_safe_margin});
-  if (!obs.empty())
-    o.avoiding = avoidCircles(r.p, &v_cmd, obs, P.robot_radius, P.obstacle_margin,
-                              P.avoid_lookahead_s, P.min_detour_speed);
+  if (P.avoid_ball && !ready)
+    obs.push_back(
+        {b.p, b.v, avoid::dSafe(P.robot_radius, P.ball_radius, P.ball_safe_margin), kBallId});
+  if (!obs.empty() && v_cmd.norm() > 1e-6) {
+    const avoid::Result res = avoid::plan(r.p, v_cmd, I.p, obs, avoid_cfg_, &avoid_mem_);
+    if (res.status == avoid::Status::Detour) {
+      v_cmd = v_cmd.norm() * res.dir;
+      o.avoiding = true;
+    } else if (res.status == avoid::Status::Unreachable) {
+      // I lies inside an obstacle's circle (the ball is about to hit it): no tangent
+      // exists; do not close in on any obstacle within reach, slide along it instead.
+      for (const auto& ob : obs) {
+        const Vec2 d = ob.c - r.p;
+        const double dn = d.norm();
+        if (dn < 1e-9 || dn > ob.d_safe + P.unreachable_reach) continue;
+        const Vec2 dh = d / dn;
+        const double closing = (v_cmd - ob.v).dot(dh);
+        if (closing > 0.0) v_cmd -= closing * dh;
+      }
+      o.avoiding = true;
+    }
+    o.avoid_status = avoid::statusName(res.status);
+  }
+  // Braking-distance guard (world obstacles): the direction from the planner is followed
+  // with inertia, so the closing speed toward an obstacle is limited to what the robot can
+  // still brake away before touching it: v_close <= sqrt(2 * guard_decel * gap).
+  for (const auto& c : obstacles) {
+    const Vec2 d = c.p - r.p;
+    const double dn = d.norm();
+    if (dn < 1e-9) continue;
+    const Vec2 dh = d / dn;
+    const double gap = std::max(0.0, dn - P.robot_radius - c.r - P.guard_margin);
+    const double closing = (v_cmd - c.v).dot(dh);
+    const double allowed = std::sqrt(2.0 * P.guard_decel * gap);
+    if (closing > allowed) {
+      v_cmd -= (closing - allowed) * dh;
+      o.avoiding = true;
+    }
+  }
   v_cmd = clampNorm(v_cmd, P.lim.v_max);
 
   // Orientation: independent first-order law keeping the robot facing the ball.
@@ -208,10 +257,10 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   o.a = a;
   o.phase = phase_;
   o.status = phase_ == Phase::Done ? Output::Done : Output::Active;
-  std::snprintf(buf, sizeof buf, "%s%s |e|=%.3f m |de|=%.3f m/s lambda=%.2f (lo %.2f, %s)%s",
+  std::snprintf(buf, sizeof buf, "%s%s |e|=%.3f m |de|=%.3f m/s lambda=%.2f (lo %.2f, %s)%s%s",
                 phaseName(phase_), P.pure_tracking ? " (pure tracking)" : "", e.norm(), ed.norm(),
                 ch.lambda, ch.lambda_lo, ch.feasible ? "feasible" : "infeasible",
-                o.avoiding ? " avoiding" : "");
+                o.avoiding ? " avoiding" : "", via ? " via" : "");
   o.info = buf;
   return o;
 }

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "intercept_law.h"
+#include "ms/avoidance.h"
 
 namespace ms::intercept {
 
@@ -22,10 +23,11 @@ struct ControllerParams {
   bool boost = true;               // acceleration boost along the LOS (Section III.C)
   double robot_radius = 0.25;      // m
   double ball_radius = 0.11;       // m
-  double d_I = 0.38;               // m, eq. (4): ball centre to I (touching + 2 cm)
-  double lambda_nominal = 1.0;     // 1/s, nominal pole of eq. (7); <= 0: largest feasible
+  double d_I = 0.40;               // m, eq. (4): ball centre to I (touching + 4 cm)
+  double lambda_nominal = 1.1;     // 1/s, nominal pole of eq. (7); <= 0: largest feasible
   double lambda_min = 0.3;         // 1/s, search interval for lambda (Section III.D)
   double lambda_max = 5.0;         // 1/s (lambda * control period stays well below 1)
+  double hold_slack = 1.1;         // a held lambda may exceed the limits by this factor
   double deadband = 0.02;          // m, eq. (6) ignores components already this close
   double at_I_pos_tol = 0.04;      // m, "at I": |p_r - p_I| (Section III.A)
   double at_I_vel_tol = 0.25;      // m/s, "at I": |v_r - v_I|
@@ -36,9 +38,12 @@ struct ControllerParams {
   bool avoid_ball = true;          // the ball is an obstacle until ready to capture
   double ball_safe_margin = 0.0;   // m added to robot_radius + ball_radius
   double ready_dist = 0.35;        // m, |p_r - p_I| below which the ball is no obstacle
+  double via_radius = 0.6;         // m, ball centre to the via point W round the ball
+  double via_clearance = 0.02;     // m, the way to I is blocked below d_safe + this (< d_I)
   double obstacle_margin = 0.05;   // m added to robot_radius + obstacle radius
-  double avoid_lookahead_s = 1.5;  // s, obstacles farther than |v| * this are ignored
-  double min_detour_speed = 0.0;   // m/s, least speed relative to an obstacle on a detour
+  double guard_decel = 1.5;        // m/s^2, braking-distance guard toward obstacles
+  double guard_margin = 0.05;      // m, gap kept by the guard
+  double unreachable_reach = 0.3;  // m beyond d_safe: no closing in when I is unreachable
   double cmd_lead_s = 0.02;        // s, v_cmd = v_r + a * lead (one control period)
   double invalid_fail_s = 1.0;     // s of invalid ball state before FAILED (else ACTIVE hold)
   int done_ticks = 3;              // consecutive "captured" estimates before DONE
@@ -72,20 +77,14 @@ struct Output {
   Vec2 v_cmd = Vec2::Zero();   // world velocity command (after limits and avoidance)
   Vec2 v_body = Vec2::Zero();  // body-frame velocity command
   double omega = 0.0;
-  IPoint I;
+  IPoint I;  // the reference tracked this tick (I, or the via point round the ball)
+  bool via = false;
   double lambda = 0.0, lambda_lo = 0.0;
   bool lambda_feasible = false;
   bool avoiding = false;
+  std::string avoid_status;  // ms_avoidance result (Clear / Detour / Unreachable)
   std::string info;
 };
-
-/// Velocity-level avoidance of circles (seed 000 eqs. 22-24 and 26 for single circles,
-/// applied in turn): when the relative velocity v - v_o points into the cone of half-angle
-/// beta = asin(d_safe / d_obs) around an obstacle within reach, it is rotated to the nearer
-/// cone edge (detour gamma with |alpha + gamma| = beta), keeping its norm. Inside d_safe
-/// the approaching component is removed. Returns true when the command was changed.
-bool avoidCircles(const Vec2& p_r, Vec2* v_cmd, const std::vector<Circle>& obs, double robot_r,
-                  double margin, double lookahead_s, double min_detour_speed = 0.0);
 
 class InterceptController {
  public:
@@ -102,8 +101,12 @@ class InterceptController {
   bool feasibleAfter(const Vec2& p_r, const Vec2& v_r, const Vec2& a, const IPoint& I, double dt,
                      double t_stop) const;
   ControllerParams prm_;
+  avoid::Config avoid_cfg_;
+  avoid::Memory avoid_mem_;
   Phase phase_ = Phase::Hold;
   int last_bounces_ = -1;
+  double lambda_hold_ = 0.0;  // lambda of the running point-tracking phase (0 = none)
+  bool last_via_ = false;
   int captured_ticks_ = 0;  // consecutive ticks the estimate says "captured"
   int lost_ticks_ = 0;      // consecutive ticks in Done without it
   double invalid_since_ = -1.0;
@@ -124,8 +127,8 @@ struct Field {
 struct TaskSettings {
   bool pure_tracking = false;
   double N = 3.0;
-  double lambda_nominal = 1.0;
-  double d_I = 0.38;
+  double lambda_nominal = 1.1;
+  double d_I = 0.40;
   bool boost = true;
 };
 

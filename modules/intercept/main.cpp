@@ -1,9 +1,10 @@
 // ms-intercept: rolling-ball interception (seed 000 Section III) for an omni3 robot.
-// Inputs: <robot>.STATE (tick), <robot>.BALL_STATE (same tick), <robot>.OBSTACLES
-// (optional, previous tick), <robot>.TASK. Output: <robot>.CMD_INTERCEPT every tick:
-// IDLE (zeros) unless the task is "intercept"; ACTIVE / DONE (ball taken per
-// ms::ballCaptured) / FAILED (task rejected, ball state invalid too long) otherwise, with
-// `info` saying why. Thin adapter around InterceptController (intercept_controller.h).
+// Inputs: <robot>.STATE (tick), <robot>.BALL_STATE (same tick), <robot>.OBSTACLES (same
+// tick; params obstacles_input: required | optional | none), <robot>.TASK. Output:
+// <robot>.CMD_INTERCEPT every tick: IDLE (zeros) unless the task is "intercept"; ACTIVE / DONE
+// (ball taken per ms::ballCaptured) / FAILED (task rejected, ball state invalid too long)
+// otherwise, with `info` saying why. Thin adapter around InterceptController
+// (intercept_controller.h).
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -28,6 +29,10 @@ struct Config {
   mi::ControllerParams ctl;
   mi::Field field;
   double control_period_s = 0.02;
+  // required: OBSTACLES of the same tick is waited for (range_fusion publishes one per
+  // tick; deterministic in lock-step); optional: the previous tick's, if any (arrival
+  // order can matter); none: not subscribed.
+  std::string obstacles_input = "required";
 };
 
 Config loadConfig(const std::string& file) {
@@ -58,13 +63,18 @@ Config loadConfig(const std::string& file) {
                  "ball_safe_margin",
                  "ready_dist",
                  "obstacle_margin",
-                 "avoid_lookahead_s",
-                 "min_detour_speed",
+                 "unreachable_reach",
+                 "guard_decel",
+                 "guard_margin",
+                 "hold_slack",
+                 "via_radius",
+                 "via_clearance",
                  "cmd_lead_s",
                  "invalid_fail_s",
                  "done_ticks",
                  "field",
-                 "control_period_s"});
+                 "control_period_s",
+                 "obstacles_input"});
   auto& p = c.ctl;
   p.lim.v_max = y.get<double>("v_max", p.lim.v_max);
   p.lim.a_max = y.get<double>("a_max", p.lim.a_max);
@@ -89,12 +99,20 @@ Config loadConfig(const std::string& file) {
   p.ball_safe_margin = y.get<double>("ball_safe_margin", p.ball_safe_margin);
   p.ready_dist = y.get<double>("ready_dist", p.ready_dist);
   p.obstacle_margin = y.get<double>("obstacle_margin", p.obstacle_margin);
-  p.avoid_lookahead_s = y.get<double>("avoid_lookahead_s", p.avoid_lookahead_s);
-  p.min_detour_speed = y.get<double>("min_detour_speed", p.min_detour_speed);
+  p.unreachable_reach = y.get<double>("unreachable_reach", p.unreachable_reach);
+  p.guard_decel = y.get<double>("guard_decel", p.guard_decel);
+  p.guard_margin = y.get<double>("guard_margin", p.guard_margin);
+  p.hold_slack = y.get<double>("hold_slack", p.hold_slack);
+  p.via_radius = y.get<double>("via_radius", p.via_radius);
+  p.via_clearance = y.get<double>("via_clearance", p.via_clearance);
   p.cmd_lead_s = y.get<double>("cmd_lead_s", p.cmd_lead_s);
   p.invalid_fail_s = y.get<double>("invalid_fail_s", p.invalid_fail_s);
   p.done_ticks = y.get<int>("done_ticks", p.done_ticks);
   c.control_period_s = y.get<double>("control_period_s", c.control_period_s);
+  c.obstacles_input = y.get<std::string>("obstacles_input", c.obstacles_input);
+  if (c.obstacles_input != "required" && c.obstacles_input != "optional" &&
+      c.obstacles_input != "none")
+    y.fail("obstacles_input", "must be required, optional or none");
   if (y.has("field")) {
     const ms::Params f = y["field"];
     c.field.x_min = f.get<double>("x_min", c.field.x_min);
@@ -141,7 +159,13 @@ int main(int argc, char** argv) {
   std::optional<motionstack::task_t> task;
   std::string task_error;  // why the current intercept task was rejected ("" = accepted)
   int64_t last_utime = -1;
+  int64_t last_state_utime = -1;  // newest STATE seen (for rejected inputs)
+  int64_t bs_reject_utime = -1;   // tick whose BALL_STATE was rejected, and why
+  std::string bs_reject_why;
 
+  std::vector<std::string> required = {"STATE", "BALL_STATE"}, optional;
+  if (cfg.obstacles_input == "required") required.push_back("OBSTACLES");
+  if (cfg.obstacles_input == "optional") optional.push_back("OBSTACLES");
   ms::TickSync sync(
       latest ? ms::TickSync::Mode::Latest : ms::TickSync::Mode::Exact, {"STATE", "BALL_STATE"},
       {"OBSTACLES"},
@@ -179,7 +203,9 @@ int main(int argc, char** argv) {
           b.v = {bs->vx, bs->vy};
           b.a = {bs->ax, bs->ay};
           b.bounces = bs->bounces;
-          if (!bs->valid) b.why = "estimator reports valid=false";
+          if (!bs->valid)
+            b.why = utime == bs_reject_utime ? "BALL_STATE rejected: " + bs_reject_why
+                                             : "estimator reports valid=false";
           std::vector<mi::Circle> obs;
           if (ob)
             for (const auto& o : ob->obstacles) obs.push_back({{o.x, o.y}, {o.vx, o.vy}, o.r});
@@ -236,18 +262,43 @@ int main(int argc, char** argv) {
                     s.pure_tracking ? "pure tracking" : "combined PT + IPNG", s.N, s.lambda_nominal,
                     s.d_I);
       });
+  // A rejected BALL_STATE / OBSTACLES (NaN, corrupt) must not stall the tick: they answer
+  // the latest STATE, so a rejection stands for that tick's message (an invalid ball state:
+  // hold still and say why; no obstacles).
+  const std::string bs_chan = ms::channel(cli.robot, "BALL_STATE");
+  const std::string obs_chan = ms::channel(cli.robot, "OBSTACLES");
+  node.onReject([&](const std::string& chan, const std::string& why) {
+    if (last_state_utime < 0) return;
+    if (chan == bs_chan) {
+      motionstack::ball_state_t none{};
+      none.utime = last_state_utime;
+      none.robot = cli.robot;
+      none.valid = false;
+      bs_reject_utime = last_state_utime;
+      bs_reject_why = why;
+      sync.push("BALL_STATE", last_state_utime, none);
+    } else if (chan == obs_chan && cfg.obstacles_input == "required") {
+      motionstack::obstacle_list_t none{};
+      none.utime = last_state_utime;
+      none.robot = cli.robot;
+      none.n = 0;
+      sync.push("OBSTACLES", last_state_utime, none);
+    }
+  });
   node.subscribe<motionstack::robot_state_t>(
-      ms::channel(cli.robot, "STATE"), [&](const motionstack::robot_state_t& m,
-                                           const std::string&) { sync.push("STATE", m.utime, m); });
+      ms::channel(cli.robot, "STATE"),
+      [&](const motionstack::robot_state_t& m, const std::string&) {
+        last_state_utime = m.utime;
+        sync.push("STATE", m.utime, m);
+      });
   node.subscribe<motionstack::ball_state_t>(
-      ms::channel(cli.robot, "BALL_STATE"),
-      [&](const motionstack::ball_state_t& m, const std::string&) {
+      bs_chan, [&](const motionstack::ball_state_t& m, const std::string&) {
         sync.push("BALL_STATE", m.utime, m);
       });
-  node.subscribe<motionstack::obstacle_list_t>(
-      ms::channel(cli.robot, "OBSTACLES"),
-      [&](const motionstack::obstacle_list_t& m, const std::string&) {
-        sync.push("OBSTACLES", m.utime, m);
-      });
+  if (cfg.obstacles_input != "none")
+    node.subscribe<motionstack::obstacle_list_t>(
+        obs_chan, [&](const motionstack::obstacle_list_t& m, const std::string&) {
+          sync.push("OBSTACLES", m.utime, m);
+        });
   return node.run();
 }

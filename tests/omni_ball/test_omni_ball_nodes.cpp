@@ -30,8 +30,13 @@ struct Rig {
   Listener l{url};
   std::map<std::string, pid_t> pids;
 
+  std::string dir = tempDir("omni_ball_nodes");
   pid_t start(const std::string& exe, std::vector<std::string> extra = {}) {
     std::vector<std::string> args = {"--robot", "r1"};
+    if (exe == "ms-intercept") {  // no range_fusion in these tests
+      std::ofstream(dir + "/intercept.yaml") << "obstacles_input: none\n";
+      args.insert(args.end(), {"--params", dir + "/intercept.yaml"});
+    }
     args.insert(args.end(), extra.begin(), extra.end());
     const pid_t p = g.spawn(bin(exe), args);
     pids[exe] = p;
@@ -132,7 +137,7 @@ struct Rig {
 }  // namespace
 
 // One BALL_STATE per tick, valid after the first detections, velocity of a ball rolling at
-// 1 m/s along x; detections stop -> valid=false after the 0.5 s timeout.
+// 1 m/s along x; detections stop -> valid=false after the 1.5 s timeout.
 TEST(OmniBallNodes, EstimatorPublishesEveryTickAndTimesOut) {
   Rig r;
   r.start("ms-ball-estimator");
@@ -152,17 +157,49 @@ TEST(OmniBallNodes, EstimatorPublishesEveryTickAndTimesOut) {
   EXPECT_NEAR(b->vx, 1.0, 0.1);
   EXPECT_NEAR(b->vy, 0.0, 0.1);
   bool went_invalid = false;
-  for (int k = 0; k < 40 && !went_invalid; ++k, u += T) {
+  for (int k = 0; k < 100 && !went_invalid; ++k, u += T) {
     r.detection(u, false, 0, 0);
     r.state(u);
     b = r.at<motionstack::ball_state_t>("r1.BALL_STATE", u);
     ASSERT_TRUE(b.has_value());
     if (!b->valid) {
       went_invalid = true;
-      EXPECT_GE(k, 24) << "invalid before the 0.5 s timeout";
+      EXPECT_GE(k, 74) << "invalid before the 1.5 s timeout";
     }
   }
   EXPECT_TRUE(went_invalid);
+}
+
+// A NaN detection is rejected (counted, reason in NODE_STATUS) and the tick is still
+// answered (as "not detected"), so the chain never stalls on bad input.
+TEST(OmniBallNodes, EstimatorRejectsNanDetectionWithoutStalling) {
+  Rig r;
+  r.start("ms-ball-estimator");
+  r.waitUp();
+  r.listen<motionstack::ball_state_t>("r1.BALL_STATE");
+  int64_t u = T;
+  for (int k = 0; k < 10; ++k, u += T) {
+    r.detection(u, true, 0.5 * u * 1e-6, 0.0);
+    r.state(u);
+    ASSERT_TRUE(r.at<motionstack::ball_state_t>("r1.BALL_STATE", u).has_value());
+  }
+  r.detection(u, true, std::nan(""), 0.0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // arrives before STATE
+  r.state(u);
+  auto b = r.at<motionstack::ball_state_t>("r1.BALL_STATE", u);
+  ASSERT_TRUE(b.has_value()) << "tick with a rejected detection was not answered";
+  EXPECT_TRUE(b->valid);  // coasting on the model
+  EXPECT_TRUE(std::isfinite(b->x));
+  auto st = r.l.waitFor<motionstack::node_status_t>(
+      "r1.NODE_STATUS", 5, [](const motionstack::node_status_t& s) { return s.rejected >= 1; });
+  ASSERT_TRUE(st.has_value());
+  EXPECT_NE(st->last_reject.find("BALL_DETECTION"), std::string::npos) << st->last_reject;
+  u += T;
+  r.detection(u, true, 0.5 * u * 1e-6, 0.0);
+  r.state(u);
+  b = r.at<motionstack::ball_state_t>("r1.BALL_STATE", u);
+  ASSERT_TRUE(b.has_value());
+  EXPECT_NEAR(b->vx, 0.5, 0.2);
 }
 
 // An invalid ball state makes ms-intercept hold still (zero command) and say why; FAILED
@@ -209,6 +246,37 @@ TEST(OmniBallNodes, InterceptHoldsStillOnInvalidBallState) {
   EXPECT_GT(std::hypot(c->vx, c->vy), 0.0);
 }
 
+// A NaN ball state is rejected at the bus; the tick is still answered: hold still, and
+// say that the ball state was rejected.
+TEST(OmniBallNodes, InterceptAnswersTickWithRejectedBallState) {
+  Rig r;
+  r.start("ms-intercept");
+  r.waitUp();
+  r.listen<controller_cmd_t>("r1.CMD_INTERCEPT");
+  r.task("intercept", 1);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  int64_t u = T;
+  r.ballState(u, true);
+  r.state(u, 0.5, 0.5);
+  auto c = r.at<controller_cmd_t>("r1.CMD_INTERCEPT", u);
+  ASSERT_TRUE(c.has_value());
+  EXPECT_GT(std::hypot(c->vx, c->vy), 0.0);
+  u += T;
+  r.state(u, 0.5, 0.5);  // as in the stack: the estimator answers STATE
+  motionstack::ball_state_t bad{};
+  bad.utime = u;
+  bad.robot = "r1";
+  bad.valid = true;
+  bad.x = std::nan("");
+  r.l.lcm().publish("r1.BALL_STATE", &bad);
+  c = r.at<controller_cmd_t>("r1.CMD_INTERCEPT", u);
+  ASSERT_TRUE(c.has_value()) << "tick with a rejected BALL_STATE was not answered";
+  EXPECT_EQ(c->vx, 0.0);
+  EXPECT_EQ(c->vy, 0.0);
+  EXPECT_NE(c->info.find("BALL_STATE rejected"), std::string::npos) << c->info;
+  EXPECT_TRUE(r.g.alive(r.pids["ms-intercept"]));
+}
+
 // A task with a NaN goal is rejected at the bus (counted, reason in NODE_STATUS); one with
 // an out-of-field goal is rejected by ms-intercept: FAILED with the reason, zero command.
 TEST(OmniBallNodes, InterceptRejectsNanAndOutOfFieldGoal) {
@@ -250,8 +318,7 @@ TEST(OmniBallNodes, InterceptRejectsNanAndOutOfFieldGoal) {
 // ramp_ticks 1), and says so.
 TEST(OmniBallNodes, KilledInterceptMakesArbiterStopRobot) {
   Rig r;
-  const std::string dir = tempDir("omni_ball_arbiter");
-  const std::string prm = dir + "/arbiter.yaml";
+  const std::string prm = r.dir + "/arbiter.yaml";
   std::ofstream(prm) << "watchdog_ticks: 3\nramp_ticks: 1\n";
   r.start("ms-ball-estimator");
   const pid_t ic = r.start("ms-intercept");

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <map>
 
 #include "ms/geometry.h"
 #include "ms/sim/scenario.h"
@@ -180,7 +182,8 @@ TEST(SimSensors, ThreeRaysMatchWallAndCylinder) {
   for (int k = 0; k < 3; ++k) EXPECT_LT(m2.ranges[k], 0) << k;
 }
 
-// Robot colliders produce contacts with cylinders, boxes and walls.
+// Robot colliders produce contacts with cylinders, boxes and walls; a kinematic robot is
+// blocked by them (no driving through), can still turn away, and the contact is reported.
 TEST(SimContacts, DiffDriveTouchesCylinderBoxAndWall) {
   const Scenario sc = parseScenario(
       with("field: {x_min: -2, x_max: 2, y_min: -2, y_max: 2, walls: true}\n"
@@ -195,17 +198,29 @@ TEST(SimContacts, DiffDriveTouchesCylinderBoxAndWall) {
   w.setCommand(0, {1.0, 0, 0, 0});
   w.setCommand(1, {1.0, 0, 0, 0});
   w.setCommand(2, {1.0, 0, 0, 0});
-  w.advanceTo(2000000);
+  w.advanceTo(2500000);
   const auto& cc = w.contactCounts();
   EXPECT_GT(cc.count("cyl|a"), 0u);
   EXPECT_GT(cc.count("box|b"), 0u);
   EXPECT_GT(cc.count("wall_east|c"), 0u);
-  EXPECT_GT(cc.count("wall_east|a"), 0u);
-  EXPECT_GT(cc.count("wall_west|b"), 0u);
-  // and they are reported on the ground truth, robot first
+  // stopped at first touch: cylinder face at 0.8, robot radius 0.15
+  EXPECT_NEAR(w.truth(0).x, 1.0 - 0.2 - 0.15 + 0.001, 1e-3);
+  EXPECT_DOUBLE_EQ(w.truth(0).vx, 0.0);
+  EXPECT_NEAR(w.truth(2).x, 2.0 - 0.15 + 0.001, 1e-3);
+  // the box is yawed by 0.4 rad: b stops somewhere on its east side, not inside it
+  EXPECT_GT(w.truth(1).x, -1.0 + 0.15);
+  // and reported on the ground truth, robot first
   const auto gt = w.groundTruth(0, false, 0, 0);
-  ASSERT_GT(gt.n_contacts, 0);
-  EXPECT_EQ(gt.contacts[0].a.size(), 1u);
+  ASSERT_EQ(gt.n_contacts, 3);
+  for (const auto& c : gt.contacts) EXPECT_EQ(c.a.size(), 1u);
+  // turning away frees the robot: it drives off along the new heading
+  w.setCommand(2, {0.3, 0, 1.0, 0});  // omega limited to v / r_min = 1
+  w.advanceTo(w.timeUs() + 1600000);
+  w.setCommand(2, {1.0, 0, 0, 0});
+  w.advanceTo(w.timeUs() + 1000000);
+  EXPECT_NEAR(w.truth(2).theta, 1.6, 1e-9);  // turned on the spot while blocked
+  EXPECT_LT(w.truth(2).x, 2.0 - 0.15 + 0.001);
+  EXPECT_GT(w.truth(2).y, -1.0 + 0.95);  // then drove ~1 m north
 }
 
 // ---------------------------------------------------------------------------------------
@@ -393,6 +408,27 @@ TEST(SimContacts, OmniAndBallAgainstEverything) {
     EXPECT_GT(cc.count("o1|ball"), 0u);
     EXPECT_GT(cc.count("mover|o3"), 0u);
   }
+  {  // the cart: against a cylinder, a box and another robot
+    const Scenario sc =
+        parseScenario(with(
+            field + "robots:\n"
+                    "  - {name: c1, model: cart_pan, pose: [0, 0, 0]}\n"
+                    "  - {name: c2, model: cart_pan, pose: [0, 1.5, 0]}\n"
+                    "  - {name: o, model: omni3, pose: [1.5, -1.5, 0]}\n"
+                    "  - {name: c3, model: cart_pan, pose: [0, -1.5, 0]}\n"
+                    "obstacles:\n"
+                    "  - {name: cyl, shape: cylinder, pose: [1.0, 0.0], size: [0.2, 0.5]}\n"
+                    "  - {name: box, shape: box, pose: [1.0, 1.5, 0.3], size: [0.3, 0.3, 0.5]}\n"));
+    World w(sc, 1);
+    for (int i : {0, 1, 3}) w.setCommand(i, {0.5, 0, 0, 0});
+    w.advanceTo(3000000);
+    const auto& cc = w.contactCounts();
+    EXPECT_GT(cc.count("cyl|c1"), 0u);
+    EXPECT_GT(cc.count("box|c2"), 0u);
+    EXPECT_GT(cc.count("c3|o") + cc.count("o|c3"), 0u);
+    EXPECT_NEAR(w.truth(0).x, 1.0 - 0.2 - 0.3 + 0.001, 1e-3);  // blocked at the cylinder
+    EXPECT_GT(w.truth(2).x, 1.5 + 0.05);                       // the omni was pushed
+  }
   {  // ball against the walls and the floor
     const Scenario sb = parseScenario(
         with(field + std::string(kOmni) + "ball: {position: [2, 1], velocity: [2.0, 0]}\n"));
@@ -559,4 +595,134 @@ TEST(SimCartPan, PanFollowsRateWithinLimitsAndBaseIsUnicycle) {
   EXPECT_NEAR(y, 2 + 0.1 * std::sin(0.5) + 0.05 * std::sin(0.8) + 0.02 * std::cos(0.8), 1e-12);
   EXPECT_DOUBLE_EQ(z, 0.6);
   EXPECT_NEAR(yaw, 0.8, 1e-12);
+}
+
+// The cart camera through the sim: dots land where the analytic projection of the sim's
+// camera pose puts them; depth matches the analytic depth of a box face.
+TEST(SimCartPan, CameraImageMatchesAnalyticProjectionAndDepth) {
+  if (!haveRenderer()) GTEST_SKIP() << "renderer not built";
+  const Scenario sc = parseScenario(
+      with("robots:\n  - {name: c, model: cart_pan, pose: [0.2, -0.1, 0.1],\n"
+           "     params: {Dx: 0.1, a: 0.03, b: 0.01, camera_height: 0.5, pan0: -0.15}}\n"
+           "obstacles:\n  - {shape: box, pose: [3.0, 1.2, 0.0], size: [0.2, 1.0, 1.0]}\n"
+           "targets:\n  - {pose: [3.0, 0.0, 0.5, 3.14159265], square: 0.3, dot_radius: 0.03}\n"));
+  World w(sc, 1);
+  motionstack::image_t rgb, depth;
+  ASSERT_TRUE(w.camera(0, &rgb, &depth));
+  ASSERT_EQ(rgb.width, 640);
+  ASSERT_EQ(rgb.height, 480);
+  EXPECT_EQ(rgb.pixel_format, motionstack::image_t::RGB8);
+  EXPECT_EQ(depth.pixel_format, motionstack::image_t::DEPTH16_MM);
+  EXPECT_EQ(rgb.stride, 640 * 3);
+  EXPECT_EQ(depth.stride, 640 * 2);
+  EXPECT_EQ(static_cast<int>(rgb.data.size()), rgb.size);
+  EXPECT_DOUBLE_EQ(rgb.cx, 319.5);
+  double cx, cy, cz, yaw;
+  w.cameraPose(0, &cx, &cy, &cz, &yaw);
+  // analytic pinhole projection of the dot centres (camera x right = -left, y down)
+  const double th = 3.14159265;  // target normal; seen from the front, dot 0 is top-left
+  const double lx = -std::sin(th), ly = std::cos(th);  // plate "left" as seen from the front
+  const double corners[4][2] = {{+1, +1}, {-1, +1}, {-1, -1}, {+1, -1}};  // (left, up)
+  const uint8_t colours[4][3] = {{255, 0, 0}, {0, 255, 0}, {0, 0, 255}, {255, 255, 0}};
+  for (int k = 0; k < 4; ++k) {
+    // the front faces +normal, so the viewer's left is -(plate left)
+    const double px = 3.0 - corners[k][0] * 0.15 * lx, py = 0.0 - corners[k][0] * 0.15 * ly;
+    const double pz = 0.5 + corners[k][1] * 0.15;
+    const double dx = px - cx, dy = py - cy, dz = pz - cz;
+    const double zc = dx * std::cos(yaw) + dy * std::sin(yaw);  // along the optical axis
+    const double xc = dx * std::sin(yaw) - dy * std::cos(yaw);  // right
+    const double yc = -dz;                                      // down
+    const double u = 500 * xc / zc + 319.5, v = 500 * yc / zc + 239.5;
+    // centroid of the dot's colour in the image
+    double su = 0, sv = 0, n = 0;
+    for (int row = 0; row < rgb.height; ++row)
+      for (int col = 0; col < rgb.width; ++col) {
+        const uint8_t* p = rgb.data.data() + row * rgb.stride + 3 * col;
+        if (p[0] == colours[k][0] && p[1] == colours[k][1] && p[2] == colours[k][2]) {
+          su += col;
+          sv += row;
+          n += 1;
+        }
+      }
+    ASSERT_GT(n, 20) << "dot " << k;
+    EXPECT_NEAR(su / n, u, 0.5) << "dot " << k;
+    EXPECT_NEAR(sv / n, v, 0.5) << "dot " << k;
+  }
+  // depth of the box face x = 2.9 seen at the pixel where its centre projects
+  const double dx = 2.9 - cx, dy = 1.2 - cy;
+  const double zc = dx * std::cos(yaw) + dy * std::sin(yaw);
+  const double xc = dx * std::sin(yaw) - dy * std::cos(yaw);
+  const int col = static_cast<int>(std::lround(500 * xc / zc + 319.5));
+  const int row = static_cast<int>(std::lround(500 * (0.5 - 0.5) / zc + 239.5)) - 40;
+  ASSERT_GE(col, 0);
+  ASSERT_LT(col, 640);
+  uint16_t mm;
+  std::memcpy(&mm, depth.data.data() + row * depth.stride + 2 * col, 2);
+  // the face is a plane x = 2.9: depth along the axis at pixel u is (2.9 - cx) / (cos yaw +
+  // sin yaw * (u - cx_px) / f) for a level camera
+  const double uu = (col - 319.5) / 500.0;
+  const double dir_x = std::cos(yaw) + uu * std::sin(yaw);
+  EXPECT_NEAR(mm * 1e-3, (2.9 - cx) / dir_x, 1.0e-3);
+}
+
+// Moving obstacles follow their scripted paths; ground truth lists every body.
+TEST(SimWorld, MovingObstaclePathsAndGroundTruth) {
+  const Scenario sc = parseScenario(
+      with("field: {x_min: -5, x_max: 5, y_min: -5, y_max: 5, walls: true}\n"
+           "robots:\n  - {name: o, model: omni3, pose: [0, 0, 0]}\n"
+           "ball: {position: [1, 1]}\n"
+           "obstacles:\n"
+           "  - {name: line, shape: cylinder, pose: [0, 3], size: [0.2, 0.5],\n"
+           "     path: {type: line, points: [[0, 3], [2, 3]], speed: 0.5}}\n"
+           "  - {name: way, shape: box, pose: [-3, -3, 0], size: [0.3, 0.3, 0.5],\n"
+           "     path: {type: waypoints, points: [[-3, -3], [-3, -2], [-2, -2]], speed: 1.0, "
+           "start_s: 1.0}}\n"
+           "  - {name: loop, shape: cylinder, pose: [3, -3], size: [0.2, 0.5],\n"
+           "     path: {type: loop, points: [[3, -3], [4, -3], [4, -2]], speed: 1.0}}\n"
+           "targets:\n  - {pose: [4, 0, 0.5, 3.14159]}\n"));
+  World w(sc, 1);
+  auto pose = [&](int k, double* x, double* y, double* vx, double* vy) {
+    w.obstaclePose(k, x, y, vx, vy);
+  };
+  double x, y, vx, vy;
+  w.advanceTo(2000000);
+  pose(0, &x, &y, &vx, &vy);
+  EXPECT_NEAR(x, 1.0, 1e-9);
+  EXPECT_NEAR(vx, 0.5, 1e-9);
+  pose(1, &x, &y, &vx, &vy);  // started at 1 s: 1 m along, at the corner
+  EXPECT_NEAR(x, -3.0, 1e-9);
+  EXPECT_NEAR(y, -2.0, 1e-9);
+  pose(2, &x, &y, &vx, &vy);  // 2 m along: at (4, -2)
+  EXPECT_NEAR(x, 4.0, 1e-9);
+  EXPECT_NEAR(y, -2.0, 1e-9);
+  w.advanceTo(6000000);
+  pose(0, &x, &y, &vx, &vy);  // line: stopped at the end
+  EXPECT_NEAR(x, 2.0, 1e-9);
+  EXPECT_DOUBLE_EQ(vx, 0.0);
+  pose(1, &x, &y, &vx, &vy);
+  EXPECT_NEAR(x, -2.0, 1e-9);
+  EXPECT_DOUBLE_EQ(vy, 0.0);
+  // loop length 2 + sqrt 2; after 6 m the second lap is 2.586 m along: 0.586 m down the
+  // closing diagonal from (4, -2) toward (3, -3)
+  pose(2, &x, &y, &vx, &vy);
+  const double q = (6.0 - 2 - std::sqrt(2.0) - 2.0) / std::sqrt(2.0);
+  EXPECT_NEAR(x, 4.0 - q, 1e-9);
+  EXPECT_NEAR(y, -2.0 - q, 1e-9);
+  EXPECT_NEAR(vx, -1.0 / std::sqrt(2.0), 1e-9);
+  // the geom moves with the path: a ray from above sees it there
+  EXPECT_NEAR(w.castRay(4.0 - q, 0.0, 0.2, -ms::kPi / 2, 4.0, -1, false), 2.0 + q - 0.2, 1e-3);
+  const auto gt = w.groundTruth(7, false, 3, 4);
+  EXPECT_EQ(gt.tick, 7);
+  EXPECT_EQ(gt.missed_deadlines, 3);
+  EXPECT_EQ(gt.rejected_actuation, 4);
+  EXPECT_DOUBLE_EQ(gt.sim_time, 6.0);
+  std::map<std::string, int> kinds;
+  for (const auto& b : gt.bodies) ++kinds[b.kind];
+  EXPECT_EQ(kinds["robot"], 1);
+  EXPECT_EQ(kinds["ball"], 1);
+  EXPECT_EQ(kinds["obstacle"], 3);
+  EXPECT_EQ(kinds["wall"], 4);
+  EXPECT_EQ(kinds["target"], 1);
+  EXPECT_EQ(gt.bodies[0].name, "o");
+  EXPECT_DOUBLE_EQ(gt.bodies[0].radius, 0.25);
 }
