@@ -54,8 +54,8 @@ Eigen::Matrix<double, 3, 2> pinv(const Eigen::Matrix<double, 2, 3>& W) {
 O2aOutput O2a::compute(const O2aInput& in) const {
   O2aOutput out;
   out.h_ob = hOb(in.obstacle, p_, &out.g);
-  // Path following (seed 3.2): omega steers (delta, alpha) while v stays non-zero; by
-  // default the criterion is minimised through omega only, v being the progress term.
+  // Path following (seed 3.2): with gradient_v = false the criterion is minimised through
+  // omega only, v being the progress term (the default keeps the full gradient, eq. 8).
   if (!p_.gradient_v) out.g(0) = 0.0;
   // Gradient of the sliding variable z (g = z grad z) for the discrete-time step bound.
   const double z = std::sqrt(2.0 * out.h_ob);
