@@ -78,7 +78,10 @@ int main(int argc, char** argv) {
       next_flush = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
     }
   }
-  while (lcm.handleTimeout(0) > 0) {
+  // Drain: LCM's receive thread may still be pulling a backlog from the socket (the stop
+  // request can come while the logger lags under load), so wait until the bus has been
+  // quiet for 200 ms, not just until LCM's queue is momentarily empty.
+  while (lcm.handleTimeout(200) > 0) {
   }
   std::fflush(log.getFilePtr());
   std::fprintf(stderr, "ms-logger: %ld messages, %ld bytes\n", ctx.n, ctx.bytes);
