@@ -1,8 +1,8 @@
 # Seed 000 Section II point tracking (eq. 3): a circle of radius 1 m about the origin,
 # one lap in 8 s (0.79 m/s, 0.62 m/s^2 centripetal), heading held at 0 (independent
 # orientation control). The robot starts at rest on the reference's start point.
-# Steady-state RMS tracking error <= 0.02 m (after 3 s) is checked by
-# tests/omni_nav/test_omni_scenarios.cpp from ground truth (no runner metric exists for it).
+# Steady-state RMS tracking error <= 0.02 m: tracking_rms_m (ground truth vs the posture
+# controller's ref_x / ref_y, ticks after metrics.tracking_settle_s).
 name: omni_track_circle
 duration_s: 19
 seed: 1
@@ -21,6 +21,8 @@ robots:
     task: {task: track, goal: [0.0, 0.0, 0.0],
            params: {traj: 0, radius: 1.0, period: 8.0, phase: 0.0}}
 end: {type: duration}
+metrics: {tracking_settle_s: 5.0}
 expect:
   collisions: {max: 0}
   missed_deadlines: {max: 0}
+  tracking_rms_m: {max: 0.02}

@@ -1,7 +1,8 @@
 # Seed 000 Section II point tracking (eq. 3): a lemniscate of Gerono, half-width 1.5 m,
 # x = 1.5 sin(wt), y = 0.75 sin(2wt), one lap in 16 s (peak 0.83 m/s), heading along the
 # path (theta_mode 1: critically damped second-order orientation tracking). Steady-state
-# RMS tracking error <= 0.02 m (after 3 s) is checked by tests/omni_nav/test_omni_scenarios.cpp.
+# RMS tracking error <= 0.02 m: tracking_rms_m (ticks after metrics.tracking_settle_s; also
+# checked by tests/omni_nav/test_omni_scenarios.cpp).
 name: omni_track_lemniscate
 duration_s: 19
 seed: 1
@@ -20,6 +21,8 @@ robots:
     task: {task: track, goal: [0.0, 0.0, 0.0],
            params: {traj: 1, radius: 1.5, period: 16.0, phase: 0.0, theta_mode: 1}}
 end: {type: duration}
+metrics: {tracking_settle_s: 5.0}
 expect:
   collisions: {max: 0}
   missed_deadlines: {max: 0}
+  tracking_rms_m: {max: 0.02}

@@ -3,8 +3,8 @@
 # at the origin; it must leave the U backwards, go around an arm and stabilize at the
 # origin (paper: final error ~0.012 m).
 # shortest_path_m with the cylinders inflated by the robot radius (0.25 + 0.2 = 0.45 m, the
-# collision-free minimum) is 5.50 m (visibility graph); path_length_m max 6.05 = 1.10 x that
-# (the expect schema has no ratio; the runner reports shortest_path_m beside it).
+# collision-free minimum) is 5.50 m (visibility graph); path_length_ratio = path_length_m /
+# shortest_path_m <= 1.10.
 name: omni_u_trap
 duration_s: 20
 seed: 1
@@ -38,5 +38,5 @@ metrics: {safety_radius_m: 0.25}  # obstacle shapes inflated by the robot radius
 expect:
   collisions: {max: 0}
   final_position_error_m: {max: 0.02}
-  path_length_m: {max: 6.05}
+  path_length_ratio: {max: 1.10}
   missed_deadlines: {max: 0}

@@ -1,6 +1,10 @@
 ms_add_gtest(test_launch test_launch.cpp LIBS ms_launch LABELS integration)
 add_dependencies(test_launch ms-launch)
 ms_add_gtest(test_metrics test_metrics.cpp LIBS ms_scenario_lib LABELS unit)
+if(TARGET ms_sim)  # the simulator's scenario loader, to check it accepts the metrics keys
+  target_link_libraries(test_metrics PRIVATE ms_sim)
+  target_compile_definitions(test_metrics PRIVATE MS_HAVE_SIM_LIB=1)
+endif()
 
 add_executable(ms-test-fakesim fake_sim.cpp)
 target_link_libraries(ms-test-fakesim PRIVATE ms_scenario_lib)

@@ -8,8 +8,12 @@
 
 #include "harness.h"
 #include "metrics.h"
+#include "motionstack/controller_cmd_t.hpp"
 #include "scenario_file.h"
 #include "synth_log.h"
+#ifdef MS_HAVE_SIM_LIB
+#include "ms/sim/scenario.h"
+#endif
 
 using namespace ms::tools;
 using synth::Scene;
@@ -177,6 +181,11 @@ TEST(Metrics, SyntheticLogMatchesIndependentValues) {
   EXPECT_NEAR(val("shortest_path_m"), *sp, 1e-12);
   EXPECT_GT(*sp, 4.0);
   EXPECT_LT(*sp, e.path + 0.5);
+  EXPECT_NEAR(val("path_length_ratio"), e.path / *sp, 1e-12);
+  // The synthetic path grazes the cylinder, inside its 0.4 m inflation: shorter than the
+  // collision-free minimum.
+  EXPECT_LT(val("path_length_ratio"), 1.0);
+  EXPECT_FALSE(rep.metrics.count("tracking_rms_m")) << "no CMD_POSTURE in this log";
   EXPECT_EQ(*rep.metrics.at("outcome").str, "success");
 
   // expect: collisions fails and is named; the others hold.
@@ -204,6 +213,180 @@ TEST(Metrics, WithoutScenarioUsesLogGoalAndBoundingCircles) {
   EXPECT_EQ(*rep.metrics.at("outcome").str, "completed");
   EXPECT_TRUE(rep.metrics.at("shortest_path_m").num);
   EXPECT_TRUE(rep.checks.empty());
+}
+
+namespace {
+
+// A robot on a circle (r = 1 m, 20 ms ticks, 10 s) and the posture controller's reference
+// 1..7 mm away along x, varying by tick so that the RMS differs from any single value. Some
+// commands must not count: IDLE / DONE status, missing ref_y, before the settling time, a
+// ref_utime matching no tick.
+struct TrackScene {
+  static constexpr double dt = 0.02;
+  static constexpr int ticks = 501;
+  static double px(int k) { return std::cos(0.5 * k * dt); }
+  static double py(int k) { return std::sin(0.5 * k * dt); }
+  static double off(int k) { return 0.001 * (1 + k % 7); }  // m, along x
+  static int8_t status(int k) {
+    if (k % 11 == 0) return motionstack::controller_cmd_t::IDLE;
+    if (k % 13 == 0) return motionstack::controller_cmd_t::DONE;
+    return motionstack::controller_cmd_t::ACTIVE;
+  }
+  static bool has_ref(int k) { return k % 17 != 0; }
+};
+
+void writeTrackLog(const std::string& path) {
+  synth::Writer w(path);
+  const int64_t wall0 = 1700000000000000LL;
+  for (int k = 0; k < TrackScene::ticks; ++k) {
+    const double t = k * TrackScene::dt;
+    const int64_t utime = std::llround(t * 1e6);
+    motionstack::sim_status_t s{};
+    s.utime = utime;
+    s.tick = k;
+    s.sim_time = t;
+    s.scenario = "track";
+    s.bodies.push_back(
+        synth::body("omni1", "robot", TrackScene::px(k), TrackScene::py(k), 0, 0, 0, 0.25));
+    s.n_bodies = 1;
+    w.write("SIM_STATUS", s, wall0 + k * 20000);
+    motionstack::controller_cmd_t c{};
+    c.utime = utime;
+    c.ref_utime = utime;
+    c.robot = "omni1";
+    c.status = TrackScene::status(k);
+    c.diag_names = {"err", "ref_x"};
+    c.diag_values = {0.0, TrackScene::px(k) + TrackScene::off(k)};
+    if (TrackScene::has_ref(k)) {
+      c.diag_names.push_back("ref_y");
+      c.diag_values.push_back(TrackScene::py(k));
+    }
+    c.n_diag = static_cast<int32_t>(c.diag_names.size());
+    w.write("omni1.CMD_POSTURE", c, wall0 + k * 20000 + 100);
+    // A stray command for an instant without ground truth, hugely off: must be ignored.
+    c.ref_utime = utime + 7;
+    c.status = motionstack::controller_cmd_t::ACTIVE;
+    c.diag_names = {"ref_x", "ref_y"};
+    c.diag_values = {100.0, 100.0};
+    c.n_diag = 2;
+    w.write("omni1.CMD_POSTURE", c, wall0 + k * 20000 + 200);
+  }
+}
+
+double expectedTrackRms(double settle_s) {
+  double sum = 0;
+  int n = 0;
+  for (int k = 0; k < TrackScene::ticks; ++k) {
+    if (k * TrackScene::dt < settle_s) continue;
+    if (TrackScene::status(k) != motionstack::controller_cmd_t::ACTIVE) continue;
+    if (!TrackScene::has_ref(k)) continue;
+    sum += TrackScene::off(k) * TrackScene::off(k);
+    ++n;
+  }
+  return n ? std::sqrt(sum / n) : NAN;
+}
+
+const char* kTrackYaml = R"(name: track
+duration_s: 10
+robots:
+  - name: omni1
+    pose: [1, 0, 0]
+    stack: tools/launch/omni.yaml
+    task: {task: track, goal: [1.0, 0.0, 0.0]}
+end: {type: duration}
+)";
+
+}  // namespace
+
+TEST(Metrics, TrackingRmsFromPostureReferenceAfterSettling) {
+  const std::string dir = ms::test::tempDir("metrics_track");
+  writeTrackLog(dir + "/log.lcm");
+  const auto log = readLog(dir + "/log.lcm");
+  EXPECT_EQ(log.undecodable, 0);
+  // Default settling time 5 s (no metrics: block).
+  std::ofstream(dir + "/a.yaml") << kTrackYaml;
+  const auto a = loadScenario(dir + "/a.yaml");
+  EXPECT_EQ(a.tracking_settle_s, 5.0);
+  auto rep = computeReport(log, &a);
+  const double e5 = expectedTrackRms(5.0);
+  ASSERT_TRUE(std::isfinite(e5));
+  ASSERT_TRUE(rep.metrics.count("tracking_rms_m"));
+  EXPECT_NEAR(*rep.metrics.at("tracking_rms_m").num, e5, 1e-12);
+  ASSERT_EQ(rep.robots.size(), 1u);
+  EXPECT_NEAR(*rep.robots[0].m.at("tracking_rms_m").num, e5, 1e-12);
+  // The goal is the start: shortest_path_m = 0, so path_length_ratio is null.
+  EXPECT_NEAR(*rep.metrics.at("shortest_path_m").num, 0.0, 1e-12);
+  EXPECT_FALSE(rep.metrics.count("path_length_ratio"));
+  EXPECT_NE(reportJson(rep).find("\"path_length_ratio\": null"), std::string::npos);
+
+  // metrics.tracking_settle_s from the scenario changes the window.
+  std::ofstream(dir + "/b.yaml") << kTrackYaml << "metrics: {tracking_settle_s: 1.5}\n"
+                                 << "expect: {tracking_rms_m: {max: 0.002}}\n";
+  const auto b = loadScenario(dir + "/b.yaml");
+  EXPECT_EQ(b.tracking_settle_s, 1.5);
+  rep = computeReport(log, &b);
+  const double e15 = expectedTrackRms(1.5);
+  EXPECT_NEAR(*rep.metrics.at("tracking_rms_m").num, e15, 1e-12);
+  EXPECT_NE(e15, e5);
+  ASSERT_EQ(rep.checks.size(), 1u);
+  EXPECT_FALSE(rep.checks[0].pass) << "RMS of 1..7 mm exceeds 2 mm";
+  EXPECT_GT(e15, 0.002);
+
+  // Settling past the end: no tick counts, the metric is null.
+  std::ofstream(dir + "/c.yaml") << kTrackYaml << "metrics: {tracking_settle_s: 60}\n";
+  rep = computeReport(log, nullptr);  // default 5 s without a scenario
+  EXPECT_NEAR(*rep.metrics.at("tracking_rms_m").num, e5, 1e-12);
+  const auto c = loadScenario(dir + "/c.yaml");
+  rep = computeReport(log, &c);
+  EXPECT_FALSE(rep.metrics.count("tracking_rms_m"));
+  EXPECT_NE(reportJson(rep).find("\"tracking_rms_m\": null"), std::string::npos);
+
+  std::ofstream(dir + "/d.yaml") << kTrackYaml << "metrics: {tracking_settle_s: -1}\n";
+  EXPECT_THROW(loadScenario(dir + "/d.yaml"), std::runtime_error);
+}
+
+TEST(Metrics, TrackingRmsDirect) {
+  std::vector<BodySample> truth(3);
+  std::vector<CmdSample> cmds(3);
+  for (int k = 0; k < 3; ++k) {
+    truth[k].t = k;
+    truth[k].utime = k * 1000000;
+    truth[k].x = k;
+    cmds[k].ref_utime = k * 1000000;
+    cmds[k].status = motionstack::controller_cmd_t::ACTIVE;
+    cmds[k].ref_x = k + 0.03;
+    cmds[k].ref_y = k == 2 ? 0.04 : 0.0;
+  }
+  // Ticks 1 and 2 (t >= 1): errors 0.03 and 0.05.
+  auto r = trackingRms(truth, cmds, 1.0);
+  ASSERT_TRUE(r);
+  EXPECT_NEAR(*r, std::sqrt((0.03 * 0.03 + 0.05 * 0.05) / 2), 1e-12);
+  cmds[1].ref_x = NAN;
+  cmds[2].status = motionstack::controller_cmd_t::FAILED;
+  EXPECT_FALSE(trackingRms(truth, cmds, 1.0));
+  EXPECT_FALSE(trackingRms(truth, {}, 0.0));
+}
+
+TEST(ScenarioFile, MetricsTrackingSettleKeyInShippedScenarios) {
+  for (const char* f : {"omni_track_circle", "omni_track_lemniscate"}) {
+    const auto s = loadScenario(std::string(MS_SOURCE_DIR) + "/sim/scenarios/" + f + ".yaml");
+    EXPECT_EQ(s.tracking_settle_s, 5.0) << f;
+    bool has = false;
+    for (const auto& [k, c] : s.expect) has = has || k == "tracking_rms_m";
+    EXPECT_TRUE(has) << f;
+  }
+  const auto u = loadScenario(std::string(MS_SOURCE_DIR) + "/sim/scenarios/omni_u_trap.yaml");
+  bool ratio = false;
+  for (const auto& [k, c] : u.expect)
+    if (k == "path_length_ratio") ratio = c.max && *c.max == 1.10;
+  EXPECT_TRUE(ratio);
+#ifdef MS_HAVE_SIM_LIB
+  // The simulator's loader (strict about unknown keys) accepts the same files.
+  for (const char* f : {"omni_track_circle", "omni_track_lemniscate", "omni_u_trap"})
+    EXPECT_NO_THROW(
+        ms::sim::loadScenario(std::string(MS_SOURCE_DIR) + "/sim/scenarios/" + f + ".yaml"))
+        << f;
+#endif
 }
 
 TEST(ScenarioFile, BrokenFilesGiveClearErrors) {

@@ -10,6 +10,7 @@
 #include "motionstack/image_features_t.hpp"
 #include "motionstack/sim_status_t.hpp"
 #include "motionstack/task_t.hpp"
+#include "ms/validate.h"
 
 namespace ms::tools {
 
@@ -61,6 +62,7 @@ LogData readLog(const std::string& path) {
         d.kind[b.name] = b.kind;
         BodySample s;
         s.t = m.sim_time;
+        s.utime = m.utime;
         s.x = b.x;
         s.y = b.y;
         s.theta = b.theta;
@@ -121,6 +123,9 @@ LogData readLog(const std::string& path) {
         CmdSample c{m.ref_utime * 1e-6, m.status, m.vx, m.vy, m.omega, m.pan_rate, NAN};
         for (int i = 0; i < m.n_diag && i < static_cast<int>(m.diag_names.size()); ++i)
           if (m.diag_names[i] == "phase" || m.diag_names[i] == "mode") c.phase = m.diag_values[i];
+        c.ref_utime = m.ref_utime;
+        c.ref_x = ms::cmdDiag(m, "ref_x", NAN);
+        c.ref_y = ms::cmdDiag(m, "ref_y", NAN);
         d.robots[robot].cmds[topic.substr(4)].push_back(c);
       }
     }

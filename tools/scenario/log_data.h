@@ -12,7 +12,8 @@
 namespace ms::tools {
 
 struct BodySample {
-  double t = 0;  // sim time, s
+  double t = 0;       // sim time, s
+  int64_t utime = 0;  // SIM_STATUS utime, us (the tick's STATE utime)
   double x = 0, y = 0, theta = 0, vx = 0, vy = 0, omega = 0, pan = 0, radius = 0;
 };
 
@@ -59,7 +60,9 @@ struct CmdSample {
   double t = 0;
   int status = 0;
   double vx = 0, vy = 0, omega = 0, pan_rate = 0;
-  double phase = NAN;  // diagnostic "phase" or "mode" when the controller reports one
+  double phase = NAN;               // diagnostic "phase" or "mode" when the controller reports one
+  int64_t ref_utime = 0;            // the STATE utime the command answers, us
+  double ref_x = NAN, ref_y = NAN;  // diagnostics "ref_x" / "ref_y" (world frame) when given
 };
 
 struct RobotLog {

@@ -7,6 +7,7 @@
 #include <set>
 #include <sstream>
 
+#include "motionstack/controller_cmd_t.hpp"
 #include "ms/capture.h"
 #include "ms/geometry.h"
 
@@ -157,6 +158,24 @@ double pathLength(const std::vector<BodySample>& s) {
   return L;
 }
 
+std::optional<double> trackingRms(const std::vector<BodySample>& truth,
+                                  const std::vector<CmdSample>& cmds, double settle_s) {
+  std::map<int64_t, const BodySample*> at;
+  for (const auto& b : truth) at[b.utime] = &b;
+  std::map<int64_t, double> err2;  // one per tick (a repeated command replaces the earlier)
+  for (const auto& c : cmds) {
+    if (c.status != motionstack::controller_cmd_t::ACTIVE) continue;
+    if (!std::isfinite(c.ref_x) || !std::isfinite(c.ref_y)) continue;
+    auto it = at.find(c.ref_utime);
+    if (it == at.end() || it->second->t < settle_s) continue;
+    err2[c.ref_utime] = std::pow(it->second->x - c.ref_x, 2) + std::pow(it->second->y - c.ref_y, 2);
+  }
+  if (err2.empty()) return std::nullopt;
+  double sum = 0;
+  for (const auto& [u, e] : err2) sum += e;
+  return std::sqrt(sum / err2.size());
+}
+
 namespace {
 
 MetricValue num(double v) {
@@ -267,6 +286,17 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
       if (auto sp =
               shortestPath(Vec2(truth.front().x, truth.front().y), Vec2(gx, gy), statics, inflate))
         rm.m["shortest_path_m"] = num(*sp);
+    }
+    {
+      auto sp = rm.m.find("shortest_path_m");
+      if (sp != rm.m.end() && sp->second.num && *sp->second.num > 0)
+        rm.m["path_length_ratio"] = num(pathLength(truth) / *sp->second.num);
+    }
+    if (rl != log.robots.end()) {
+      auto pc = rl->second.cmds.find("POSTURE");
+      if (pc != rl->second.cmds.end())
+        if (auto rms = trackingRms(truth, pc->second, spec ? spec->tracking_settle_s : 5.0))
+          rm.m["tracking_rms_m"] = num(*rms);
     }
 
     // Clearance and collisions, tick by tick, against obstacles and other robots.

@@ -16,6 +16,7 @@ const std::vector<std::string>& metricNames() {
                                              "min_clearance_m",
                                              "path_length_m",
                                              "shortest_path_m",
+                                             "path_length_ratio",
                                              "final_position_error_m",
                                              "final_heading_error_rad",
                                              "time_to_goal_s",
@@ -23,6 +24,7 @@ const std::vector<std::string>& metricNames() {
                                              "ball_lost",
                                              "min_d_occ_px",
                                              "target_visible_fraction",
+                                             "tracking_rms_m",
                                              "missed_deadlines"};
   return n;
 }
@@ -120,7 +122,12 @@ ScenarioSpec loadScenario(const std::string& file) {
       }
     }
     if (s.end_robot.empty()) s.end_robot = s.robots.front().name;
-    if (p.has("metrics")) s.safety_radius_m = p["metrics"].get<double>("safety_radius_m", -1);
+    if (p.has("metrics")) {
+      const Params m = p["metrics"];
+      s.safety_radius_m = m.get<double>("safety_radius_m", -1);
+      s.tracking_settle_s = m.get<double>("tracking_settle_s", s.tracking_settle_s);
+      if (!(s.tracking_settle_s >= 0)) m.fail("tracking_settle_s", "must be >= 0");
+    }
     if (p.has("expect")) {
       const Params ex = p["expect"];
       if (!ex.isMap()) ex.fail("", "expect must be a map METRIC: {min: .., max: ..}");

@@ -44,7 +44,8 @@ struct ScenarioSpec {
   double end_tol_m = 0.05;
   bool end_has_goal = false;  // end.goal (else the robot's latest task goal)
   double end_gx = 0, end_gy = 0, end_gtheta = 0;
-  double safety_radius_m = -1;  // metrics.safety_radius_m (-1 = not given)
+  double safety_radius_m = -1;     // metrics.safety_radius_m (-1 = not given)
+  double tracking_settle_s = 5.0;  // metrics.tracking_settle_s: tracking_rms_m ignores t < this
   std::vector<std::pair<std::string, Criterion>> expect;  // in file order
 };
 
