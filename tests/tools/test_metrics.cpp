@@ -9,6 +9,7 @@
 #include "harness.h"
 #include "metrics.h"
 #include "motionstack/controller_cmd_t.hpp"
+#include "motionstack/task_t.hpp"
 #include "scenario_file.h"
 #include "synth_log.h"
 #ifdef MS_HAVE_SIM_LIB
@@ -220,7 +221,7 @@ namespace {
 // A robot on a circle (r = 1 m, 20 ms ticks, 10 s) and the posture controller's reference
 // 1..7 mm away along x, varying by tick so that the RMS differs from any single value. Some
 // commands must not count: IDLE / DONE status, missing ref_y, before the settling time, a
-// ref_utime matching no tick.
+// ref_utime matching no tick, after the task switches from track to stabilize at 8 s.
 struct TrackScene {
   static constexpr double dt = 0.02;
   static constexpr int ticks = 501;
@@ -233,13 +234,23 @@ struct TrackScene {
     return motionstack::controller_cmd_t::ACTIVE;
   }
   static bool has_ref(int k) { return k % 17 != 0; }
+  static constexpr double stabilize_at = 8.0;
 };
 
 void writeTrackLog(const std::string& path) {
   synth::Writer w(path);
   const int64_t wall0 = 1700000000000000LL;
+  motionstack::task_t task{};
+  task.robot = "omni1";
+  task.task = "track";
+  w.write("omni1.TASK", task, wall0);
   for (int k = 0; k < TrackScene::ticks; ++k) {
     const double t = k * TrackScene::dt;
+    if (std::abs(t - TrackScene::stabilize_at) < 1e-9) {
+      task.utime = std::llround(t * 1e6);
+      task.task = "stabilize";
+      w.write("omni1.TASK", task, wall0 + k * 20000);
+    }
     const int64_t utime = std::llround(t * 1e6);
     motionstack::sim_status_t s{};
     s.utime = utime;
@@ -278,6 +289,7 @@ double expectedTrackRms(double settle_s) {
   int n = 0;
   for (int k = 0; k < TrackScene::ticks; ++k) {
     if (k * TrackScene::dt < settle_s) continue;
+    if (k * TrackScene::dt >= TrackScene::stabilize_at - 1e-9) continue;
     if (TrackScene::status(k) != motionstack::controller_cmd_t::ACTIVE) continue;
     if (!TrackScene::has_ref(k)) continue;
     sum += TrackScene::off(k) * TrackScene::off(k);
@@ -358,13 +370,19 @@ TEST(Metrics, TrackingRmsDirect) {
     cmds[k].ref_y = k == 2 ? 0.04 : 0.0;
   }
   // Ticks 1 and 2 (t >= 1): errors 0.03 and 0.05.
-  auto r = trackingRms(truth, cmds, 1.0);
+  std::vector<TaskSample> tasks(1);
+  tasks[0].task = "track";
+  auto r = trackingRms(truth, cmds, tasks, 1.0);
   ASSERT_TRUE(r);
   EXPECT_NEAR(*r, std::sqrt((0.03 * 0.03 + 0.05 * 0.05) / 2), 1e-12);
+  tasks[0].task = "stabilize";  // the reference is then the goal: not tracking
+  EXPECT_FALSE(trackingRms(truth, cmds, tasks, 1.0));
+  EXPECT_FALSE(trackingRms(truth, cmds, {}, 1.0));
+  tasks[0].task = "track";
   cmds[1].ref_x = NAN;
   cmds[2].status = motionstack::controller_cmd_t::FAILED;
-  EXPECT_FALSE(trackingRms(truth, cmds, 1.0));
-  EXPECT_FALSE(trackingRms(truth, {}, 0.0));
+  EXPECT_FALSE(trackingRms(truth, cmds, tasks, 1.0));
+  EXPECT_FALSE(trackingRms(truth, {}, tasks, 0.0));
 }
 
 TEST(ScenarioFile, MetricsTrackingSettleKeyInShippedScenarios) {

@@ -159,7 +159,14 @@ double pathLength(const std::vector<BodySample>& s) {
 }
 
 std::optional<double> trackingRms(const std::vector<BodySample>& truth,
-                                  const std::vector<CmdSample>& cmds, double settle_s) {
+                                  const std::vector<CmdSample>& cmds,
+                                  const std::vector<TaskSample>& tasks, double settle_s) {
+  auto tracking = [&](double t) {
+    const TaskSample* last = nullptr;
+    for (const auto& k : tasks)
+      if (k.t <= t + 1e-9 && (!last || k.t >= last->t)) last = &k;
+    return last && last->task == "track";
+  };
   std::map<int64_t, const BodySample*> at;
   for (const auto& b : truth) at[b.utime] = &b;
   std::map<int64_t, double> err2;  // one per tick (a repeated command replaces the earlier)
@@ -167,7 +174,7 @@ std::optional<double> trackingRms(const std::vector<BodySample>& truth,
     if (c.status != motionstack::controller_cmd_t::ACTIVE) continue;
     if (!std::isfinite(c.ref_x) || !std::isfinite(c.ref_y)) continue;
     auto it = at.find(c.ref_utime);
-    if (it == at.end() || it->second->t < settle_s) continue;
+    if (it == at.end() || it->second->t < settle_s || !tracking(it->second->t)) continue;
     err2[c.ref_utime] = std::pow(it->second->x - c.ref_x, 2) + std::pow(it->second->y - c.ref_y, 2);
   }
   if (err2.empty()) return std::nullopt;
@@ -295,7 +302,8 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
     if (rl != log.robots.end()) {
       auto pc = rl->second.cmds.find("POSTURE");
       if (pc != rl->second.cmds.end())
-        if (auto rms = trackingRms(truth, pc->second, spec ? spec->tracking_settle_s : 5.0))
+        if (auto rms = trackingRms(truth, pc->second, rl->second.tasks,
+                                   spec ? spec->tracking_settle_s : 5.0))
           rm.m["tracking_rms_m"] = num(*rms);
     }
 

@@ -60,9 +60,12 @@ double pathLength(const std::vector<BodySample>& s);
 /// Steady-state tracking error: RMS over the ticks with t >= settle_s of the distance
 /// between the ground-truth position (`truth`, SIM_STATUS) and the reference the controller
 /// reported for that tick (`cmds`: ref_x / ref_y diagnostics, matched by ref_utime ==
-/// SIM_STATUS utime), counting only commands with status ACTIVE. nullopt when no tick counts.
+/// SIM_STATUS utime), counting only commands with status ACTIVE while the robot's latest
+/// TASK (`tasks`, by time) is `track` (in a stabilize task the "reference" is the goal).
+/// nullopt when no tick counts.
 std::optional<double> trackingRms(const std::vector<BodySample>& truth,
-                                  const std::vector<CmdSample>& cmds, double settle_s);
+                                  const std::vector<CmdSample>& cmds,
+                                  const std::vector<TaskSample>& tasks, double settle_s);
 
 /// One metric value: a number, a string (outcome) or absent (not applicable).
 struct MetricValue {
