@@ -23,6 +23,7 @@
 #include "ms/cli.h"
 #include "ms/geometry.h"
 #include "ms/log.h"
+#include "ms/module.h"
 #include "ms/node.h"
 #include "ms/params.h"
 #include "ms/tick_sync.h"
@@ -67,17 +68,11 @@ int main(int argc, char** argv) {
   ms::setLogName("ms-adaptive-nav");
   ms::installStopHandlers();
   NavParams base;
-  try {
-    base = loadParams(cli.params);
-  } catch (const ms::ParamError& e) {
-    std::fprintf(stderr, "ms-adaptive-nav: %s\n", e.what());
-    return 2;
-  }
+  if (!ms::loadModuleParams("ms-adaptive-nav", [&] { base = loadParams(cli.params); })) return 2;
 
   ms::Node node(cli.lcm_url, "ms-adaptive-nav");
-  if (!node.good()) return 1;
   const std::string& robot = cli.robot;
-  node.enableStatus(ms::channel(robot, "NODE_STATUS"));
+  if (!ms::startModuleNode(node, robot)) return 1;
   const std::string ch_state = ms::channel(robot, "STATE");
   const std::string ch_ranges = ms::channel(robot, "RANGES3_FUSED");
   const std::string ch_task = ms::channel(robot, "TASK");

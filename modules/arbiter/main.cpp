@@ -4,6 +4,7 @@
 #include "arbiter_core.h"
 #include "motionstack/robot_state_t.hpp"
 #include "ms/cli.h"
+#include "ms/module.h"
 #include "ms/node.h"
 
 int main(int argc, char** argv) {
@@ -17,12 +18,11 @@ int main(int argc, char** argv) {
   ms::installStopHandlers();
 
   ms::arbiter::Config cfg;
-  try {
-    if (!cli.params.empty()) cfg = ms::arbiter::Config::fromParams(ms::Params::load(cli.params));
-  } catch (const ms::ParamError& e) {
-    std::fprintf(stderr, "ms-arbiter: %s\n", e.what());
+  if (!ms::loadModuleParams("ms-arbiter", [&] {
+        if (!cli.params.empty())
+          cfg = ms::arbiter::Config::fromParams(ms::Params::load(cli.params));
+      }))
     return 2;
-  }
   if (mode_override == "select")
     cfg.mode = ms::arbiter::Config::Mode::Select;
   else if (mode_override == "blend")
@@ -33,9 +33,8 @@ int main(int argc, char** argv) {
   }
 
   ms::Node node(cli.lcm_url, "ms-arbiter");
-  if (!node.good()) return 1;
   const std::string& R = cli.robot;
-  node.enableStatus(ms::channel(R, "NODE_STATUS"));
+  if (!ms::startModuleNode(node, R)) return 1;
   ms::arbiter::Arbiter arb(cfg);
   arb.setRobot(R);
 

@@ -10,6 +10,7 @@
 #include "motionstack/robot_state_t.hpp"
 #include "ms/cli.h"
 #include "ms/log.h"
+#include "ms/module.h"
 #include "ms/node.h"
 #include "ms/params.h"
 #include "ms/tick_sync.h"
@@ -54,16 +55,10 @@ int main(int argc, char** argv) {
   ms::installStopHandlers();
 
   ms::ball::FilterParams prm;
-  try {
-    prm = loadParams(cli.params);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "ms-ball-estimator: %s\n", e.what());
-    return 2;
-  }
+  if (!ms::loadModuleParams("ms-ball-estimator", [&] { prm = loadParams(cli.params); })) return 2;
 
   ms::Node node(cli.lcm_url, "ms-ball-estimator");
-  if (!node.good()) return 1;
-  node.enableStatus(ms::channel(cli.robot, "NODE_STATUS"));
+  if (!ms::startModuleNode(node, cli.robot)) return 1;
   const std::string out_chan = ms::channel(cli.robot, "BALL_STATE");
   ms::ball::BallFilter filter(prm);
   int64_t last_det_utime = -1;  // latest mode: never fuse the same detection twice

@@ -17,6 +17,7 @@
 #include "motionstack/task_t.hpp"
 #include "ms/cli.h"
 #include "ms/log.h"
+#include "ms/module.h"
 #include "ms/node.h"
 #include "ms/params.h"
 #include "ms/tick_sync.h"
@@ -142,16 +143,10 @@ int main(int argc, char** argv) {
   ms::installStopHandlers();
 
   Config cfg;
-  try {
-    cfg = loadConfig(cli.params);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "ms-intercept: %s\n", e.what());
-    return 2;
-  }
+  if (!ms::loadModuleParams("ms-intercept", [&] { cfg = loadConfig(cli.params); })) return 2;
 
   ms::Node node(cli.lcm_url, "ms-intercept");
-  if (!node.good()) return 1;
-  node.enableStatus(ms::channel(cli.robot, "NODE_STATUS"));
+  if (!ms::startModuleNode(node, cli.robot)) return 1;
   const std::string cmd_chan = ms::channel(cli.robot, "CMD_INTERCEPT");
   const std::string task_chan = ms::channel(cli.robot, "TASK");
 

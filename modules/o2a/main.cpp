@@ -5,6 +5,7 @@
 
 #include "motionstack/controller_cmd_t.hpp"
 #include "ms/cli.h"
+#include "ms/module.h"
 #include "ms/node.h"
 #include "ms/params.h"
 #include "ms/tick_sync.h"
@@ -51,15 +52,9 @@ int main(int argc, char** argv) {
   ms::installStopHandlers();
   ms::cart::Geometry geom;
   ms::cart::O2aParams prm;
-  try {
-    loadParams(cli.params, &geom, &prm);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "ms-o2a: %s\n", e.what());
-    return 2;
-  }
+  if (!ms::loadModuleParams("ms-o2a", [&] { loadParams(cli.params, &geom, &prm); })) return 2;
   ms::Node node(cli.lcm_url, "ms-o2a");
-  if (!node.good()) return 1;
-  node.enableStatus(ms::channel(cli.robot, "NODE_STATUS"));
+  if (!ms::startModuleNode(node, cli.robot)) return 1;
   const std::string robot = cli.robot;
   const std::string out_ch = ms::channel(robot, "CMD_O2A");
   const ms::cart::O2a law(geom, prm);

@@ -7,6 +7,7 @@
 
 #include "ms/cli.h"
 #include "ms/log.h"
+#include "ms/module.h"
 #include "ms/node.h"
 #include "ms/posture/controller.h"
 #include "ms/tick_sync.h"
@@ -25,23 +26,20 @@ int main(int argc, char** argv) {
 
   mp::Config cfg;
   std::string obstacles_input = "required";
-  try {
-    if (!cli.params.empty()) {
-      const ms::Params p = ms::Params::load(cli.params);
-      cfg = mp::Config::fromParams(p);
-      obstacles_input = p.get<std::string>("obstacles_input", obstacles_input);
-      if (obstacles_input != "required" && obstacles_input != "none")
-        p.fail("obstacles_input", "must be required or none");
-    }
-  } catch (const ms::ParamError& e) {
-    std::fprintf(stderr, "ms-posture: %s\n", e.what());
+  if (!ms::loadModuleParams("ms-posture", [&] {
+        if (!cli.params.empty()) {
+          const ms::Params p = ms::Params::load(cli.params);
+          cfg = mp::Config::fromParams(p);
+          obstacles_input = p.get<std::string>("obstacles_input", obstacles_input);
+          if (obstacles_input != "required" && obstacles_input != "none")
+            p.fail("obstacles_input", "must be required or none");
+        }
+      }))
     return 2;
-  }
   const bool use_obstacles = obstacles_input == "required";
 
   ms::Node node(cli.lcm_url, "ms-posture");
-  if (!node.good()) return 1;
-  node.enableStatus(ms::channel(cli.robot, "NODE_STATUS"));
+  if (!ms::startModuleNode(node, cli.robot)) return 1;
   const std::string ch_state = ms::channel(cli.robot, "STATE");
   const std::string ch_obs = ms::channel(cli.robot, "OBSTACLES");
   const std::string ch_task = ms::channel(cli.robot, "TASK");

@@ -4,6 +4,7 @@
 
 #include "modes.h"
 #include "ms/log.h"
+#include "ms/module.h"
 #include "ms/node.h"
 #include "ms/params.h"
 #include "ms/tick_sync.h"
@@ -77,15 +78,9 @@ OmniConfig omniConfig(const std::string& file) {
 
 int runOmni(const Args& a) {
   OmniConfig cfg;
-  try {
-    cfg = omniConfig(a.params);
-  } catch (const ParamError& e) {
-    std::fprintf(stderr, "ms-range-fusion: %s\n", e.what());
-    return 2;
-  }
+  if (!ms::loadModuleParams("ms-range-fusion", [&] { cfg = omniConfig(a.params); })) return 2;
   Node node(a.lcm_url, "ms-range-fusion");
-  if (!node.good()) return 1;
-  node.enableStatus(channel(a.robot, "NODE_STATUS"));
+  if (!ms::startModuleNode(node, a.robot)) return 1;
   const std::string ch_out = channel(a.robot, "OBSTACLES");
   OmniTracker tracker(cfg);
   TickSync sync(TickSync::Mode::Exact, {"scan", "state"}, {},

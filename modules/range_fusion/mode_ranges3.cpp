@@ -12,6 +12,7 @@
 #include "motionstack/range_scan_t.hpp"
 #include "motionstack/robot_state_t.hpp"
 #include "ms/log.h"
+#include "ms/module.h"
 #include "ms/node.h"
 #include "ms/params.h"
 #include "ms/tick_sync.h"
@@ -43,15 +44,10 @@ Ranges3Params loadRanges3Params(const std::string& file) {
 
 int runRanges3(const Args& a) {
   Ranges3Params params;
-  try {
-    params = loadRanges3Params(a.params);
-  } catch (const ParamError& e) {
-    std::fprintf(stderr, "ms-range-fusion: %s\n", e.what());
+  if (!ms::loadModuleParams("ms-range-fusion", [&] { params = loadRanges3Params(a.params); }))
     return 2;
-  }
   Node node(a.lcm_url, "ms-range-fusion");
-  if (!node.good()) return 1;
-  node.enableStatus(channel(a.robot, "NODE_STATUS"));
+  if (!ms::startModuleNode(node, a.robot)) return 1;
   const std::string ch_state = channel(a.robot, "STATE");
   const std::string ch_in = channel(a.robot, "RANGES3");
   const std::string ch_out = channel(a.robot, "RANGES3_FUSED");

@@ -5,6 +5,7 @@
 
 #include "modes.h"
 #include "motionstack/closest_obstacle_t.hpp"
+#include "ms/module.h"
 #include "ms/node.h"
 #include "ms/params.h"
 #include "ms/tick_sync.h"
@@ -14,24 +15,21 @@ namespace ms::range_fusion {
 
 int runSonar(const Args& a) {
   SonarParams prm;
-  try {
-    if (!a.params.empty()) {
-      const Params P = Params::load(a.params);
-      prm.history = P.get<int>("history", prm.history);
-      prm.gate_m = P.get<double>("gate_m", prm.gate_m);
-      prm.cluster_dr = P.get<double>("cluster_dr", prm.cluster_dr);
-      prm.search_deg = P.get<double>("search_deg", prm.search_deg);
-      prm.curved_gain = P.get<double>("curved_gain", prm.curved_gain);
-      prm.range_sigma = P.get<double>("range_sigma", prm.range_sigma);
-      if (prm.history < 1) P.fail("history", "must be >= 1");
-    }
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "ms-range-fusion: %s\n", e.what());
+  if (!ms::loadModuleParams("ms-range-fusion", [&] {
+        if (!a.params.empty()) {
+          const Params P = Params::load(a.params);
+          prm.history = P.get<int>("history", prm.history);
+          prm.gate_m = P.get<double>("gate_m", prm.gate_m);
+          prm.cluster_dr = P.get<double>("cluster_dr", prm.cluster_dr);
+          prm.search_deg = P.get<double>("search_deg", prm.search_deg);
+          prm.curved_gain = P.get<double>("curved_gain", prm.curved_gain);
+          prm.range_sigma = P.get<double>("range_sigma", prm.range_sigma);
+          if (prm.history < 1) P.fail("history", "must be >= 1");
+        }
+      }))
     return 2;
-  }
   Node node(a.lcm_url, "ms-range-fusion");
-  if (!node.good()) return 1;
-  node.enableStatus(channel(a.robot, "NODE_STATUS"));
+  if (!ms::startModuleNode(node, a.robot)) return 1;
   const std::string out_ch = channel(a.robot, "CLOSEST_OBSTACLE");
   const std::string robot = a.robot;
   SonarFusion fusion(prm);

@@ -7,6 +7,7 @@
 #include "motionstack/image_features_t.hpp"
 #include "motionstack/image_t.hpp"
 #include "ms/cli.h"
+#include "ms/module.h"
 #include "ms/node.h"
 #include "ms/params.h"
 #include "ms/tick_sync.h"
@@ -71,15 +72,9 @@ int main(int argc, char** argv) {
   ms::setLogName("ms-vision");
   ms::installStopHandlers();
   Cfg cfg;
-  try {
-    cfg = loadParams(cli.params);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "ms-vision: %s\n", e.what());
-    return 2;
-  }
+  if (!ms::loadModuleParams("ms-vision", [&] { cfg = loadParams(cli.params); })) return 2;
   ms::Node node(cli.lcm_url, "ms-vision");
-  if (!node.good()) return 1;
-  node.enableStatus(ms::channel(cli.robot, "NODE_STATUS"));
+  if (!ms::startModuleNode(node, cli.robot)) return 1;
   const std::string robot = cli.robot;
   const std::string out_ch = ms::channel(robot, "FEATURES");
   const std::string img_ch = ms::channel(robot, "IMAGE"), dep_ch = ms::channel(robot, "DEPTH");

@@ -6,6 +6,7 @@
 #include "ibvs.h"
 #include "motionstack/controller_cmd_t.hpp"
 #include "ms/cli.h"
+#include "ms/module.h"
 #include "ms/node.h"
 #include "ms/params.h"
 #include "ms/tick_sync.h"
@@ -49,15 +50,10 @@ int main(int argc, char** argv) {
   ms::installStopHandlers();
   ms::cart::Geometry geom;
   ms::cart::IbvsParams base;
-  try {
-    loadParams(cli.params, &geom, &base);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "ms-visual-servo: %s\n", e.what());
+  if (!ms::loadModuleParams("ms-visual-servo", [&] { loadParams(cli.params, &geom, &base); }))
     return 2;
-  }
   ms::Node node(cli.lcm_url, "ms-visual-servo");
-  if (!node.good()) return 1;
-  node.enableStatus(ms::channel(cli.robot, "NODE_STATUS"));
+  if (!ms::startModuleNode(node, cli.robot)) return 1;
   const std::string robot = cli.robot;
   const std::string out_ch = ms::channel(robot, "CMD_VISUAL_SERVO");
 
