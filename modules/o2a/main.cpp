@@ -3,6 +3,7 @@
 // tick: IDLE unless the task is visual_servo (the arbiter blends it with VISUAL_SERVO).
 #include <cmath>
 
+#include "cart_params.h"
 #include "motionstack/controller_cmd_t.hpp"
 #include "ms/cli.h"
 #include "ms/module.h"
@@ -18,10 +19,7 @@ namespace {
 void loadParams(const std::string& file, ms::cart::Geometry* g, ms::cart::O2aParams* p) {
   if (file.empty()) return;
   const ms::Params P = ms::Params::load(file);
-  g->Dx = P.get<double>("Dx", g->Dx);
-  g->a = P.get<double>("a", g->a);
-  g->b = P.get<double>("b", g->b);
-  g->camera_height = P.get<double>("camera_height", g->camera_height);
+  ms::cart::loadGeometry(P, g);
   p->lambda = P.get<double>("lambda", p->lambda);
   p->beta = P.get<double>("beta", p->beta);
   p->k = P.get<double>("k", p->k);
@@ -37,7 +35,6 @@ void loadParams(const std::string& file, ms::cart::Geometry* g, ms::cart::O2aPar
   p->v_max = P.get<double>("v_max", p->v_max);
   p->omega_max = P.get<double>("omega_max", p->omega_max);
   p->pan_rate_max = P.get<double>("pan_rate_max", p->pan_rate_max);
-  if (std::abs(g->Dx) < 1e-6) P.fail("Dx", "must be non-zero (det J_red = Dx)");
   if (!(p->image_width > 0)) P.fail("image_width", "must be positive");
 }
 

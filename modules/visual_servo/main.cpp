@@ -3,6 +3,7 @@
 // DONE while the RMS image error is below done_px (the small command keeps refining).
 #include <memory>
 
+#include "cart_params.h"
 #include "ibvs.h"
 #include "motionstack/controller_cmd_t.hpp"
 #include "ms/cli.h"
@@ -18,10 +19,7 @@ namespace {
 void loadParams(const std::string& file, ms::cart::Geometry* g, ms::cart::IbvsParams* p) {
   if (file.empty()) return;
   const ms::Params P = ms::Params::load(file);
-  g->Dx = P.get<double>("Dx", g->Dx);
-  g->a = P.get<double>("a", g->a);
-  g->b = P.get<double>("b", g->b);
-  g->camera_height = P.get<double>("camera_height", g->camera_height);
+  ms::cart::loadGeometry(P, g);
   p->lambda = P.get<double>("lambda", p->lambda);
   p->Z_star = P.get<double>("Z_star", p->Z_star);
   p->square = P.get<double>("square", p->square);
@@ -37,7 +35,6 @@ void loadParams(const std::string& file, ms::cart::Geometry* g, ms::cart::IbvsPa
     p->explicit_s_star = true;
     for (int i = 0; i < 8; ++i) p->s_star(i) = v[i];
   }
-  if (std::abs(g->Dx) < 1e-6) P.fail("Dx", "must be non-zero (det J_red = Dx)");
   if (!(p->Z_star > 0)) P.fail("Z_star", "must be positive");
 }
 
