@@ -11,7 +11,8 @@ add_custom_command(
   OUTPUT ${MS_LCM_HEADERS}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${MS_LCM_OUT}
   COMMAND ${LCM_GEN} --cpp --cpp-std c++11 --cpp-hpath ${MS_LCM_OUT} ${MS_LCM_FILES}
-  DEPENDS ${MS_LCM_FILES}
+  COMMAND ${CMAKE_COMMAND} -DDIR=${MS_LCM_OUT}/motionstack -P ${CMAKE_CURRENT_SOURCE_DIR}/harden_decode.cmake
+  DEPENDS ${MS_LCM_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/harden_decode.cmake
   COMMENT "lcm-gen: C++ headers for motionstack message types"
   VERBATIM)
 add_custom_target(ms_lcmtypes_gen DEPENDS ${MS_LCM_HEADERS})

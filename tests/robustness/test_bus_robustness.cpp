@@ -736,7 +736,7 @@ TEST(RobustBus, O2a) {
        answeredBy<mt::controller_cmd_t>(true)});
 }
 
-// ---- Known crash: array count 2^28 on a double array ----
+// ---- Array count 2^28 on a double array (a crash this test found, now guarded) ----
 //
 // Debian's LCM (lcm_coretypes.h, __double_decode_array) computes
 // `int total_size = sizeof(double) * elements`, which overflows to a negative int for
@@ -745,9 +745,9 @@ TEST(RobustBus, O2a) {
 // help). Every message type whose first variable-length array after the count is double[]
 // is affected: range_scan_t (SCAN, RANGES3, RANGES3_FUSED, SONAR) and image_features_t
 // (FEATURES). task_t / controller_cmd_t are not (their string array comes first and fails
-// cleanly), nor image_t (byte data). The fix belongs in ms::Node / the decode path (e.g.
-// checking counts against data_size before decode()), not in these modules; until it lands
-// these cases are DISABLED_ and document the crash.
+// cleanly), nor image_t (byte data). Fixed in the decode path for every type:
+// lcmtypes/harden_decode.cmake makes each generated decoder reject a count larger than the
+// bytes left before it resizes anything.
 
 template <class T>
 void runCountOverflow(const std::string& exe, const std::vector<std::string>& extra,
@@ -786,38 +786,31 @@ std::function<mt::image_features_t(int)> featCount(const std::string& r) {
   return [r](int k) { return features(r, kBadUtime, k); };
 }
 
-// DISABLED_: crashes with SIGSEGV (see above); enable once the decode path checks counts.
-TEST(RobustBusCountOverflow, DISABLED_RangeFusionOmni) {
+TEST(RobustBusCountOverflow, RangeFusionOmni) {
   runCountOverflow<mt::range_scan_t>("ms-range-fusion", {"--mode", "omni"}, "omni1", "SCAN",
                                      scanCount("omni1"));
 }
-// DISABLED_: crashes with SIGSEGV (see above).
-TEST(RobustBusCountOverflow, DISABLED_RangeFusionRanges3) {
+TEST(RobustBusCountOverflow, RangeFusionRanges3) {
   runCountOverflow<mt::range_scan_t>("ms-range-fusion", {"--mode", "ranges3"}, "dd1", "RANGES3",
                                      scanCount("dd1"));
 }
-// DISABLED_: crashes with SIGSEGV (see above).
-TEST(RobustBusCountOverflow, DISABLED_RangeFusionSonar) {
+TEST(RobustBusCountOverflow, RangeFusionSonar) {
   runCountOverflow<mt::range_scan_t>("ms-range-fusion", {"--mode", "sonar"}, "cart1", "SONAR",
                                      scanCount("cart1"));
 }
-// DISABLED_: crashes with SIGSEGV (see above).
-TEST(RobustBusCountOverflow, DISABLED_AdaptiveNav) {
+TEST(RobustBusCountOverflow, AdaptiveNav) {
   runCountOverflow<mt::range_scan_t>("ms-adaptive-nav", {}, "dd1", "RANGES3_FUSED",
                                      scanCount("dd1"));
 }
-// DISABLED_: crashes with SIGSEGV (see above).
-TEST(RobustBusCountOverflow, DISABLED_ArbiterBlend) {
+TEST(RobustBusCountOverflow, ArbiterBlend) {
   runCountOverflow<mt::image_features_t>("ms-arbiter", {"--mode", "blend"}, "cart1", "FEATURES",
                                          featCount("cart1"));
 }
-// DISABLED_: crashes with SIGSEGV (see above).
-TEST(RobustBusCountOverflow, DISABLED_VisualServo) {
+TEST(RobustBusCountOverflow, VisualServo) {
   runCountOverflow<mt::image_features_t>("ms-visual-servo", {}, "cart1", "FEATURES",
                                          featCount("cart1"));
 }
-// DISABLED_: crashes with SIGSEGV (see above).
-TEST(RobustBusCountOverflow, DISABLED_O2a) {
+TEST(RobustBusCountOverflow, O2a) {
   runCountOverflow<mt::image_features_t>("ms-o2a", {}, "cart1", "FEATURES", featCount("cart1"));
 }
 // Not affected (task_t's string array is decoded first and fails cleanly): must pass.

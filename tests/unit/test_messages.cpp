@@ -189,3 +189,33 @@ TEST(Messages, TruncatedDecodeFailsAndCorruptLengthIsCaught) {
   image_t out;
   EXPECT_LT(out.decode(buf.data(), 0, static_cast<int>(buf.size()) - 5), 0);
 }
+
+// A corrupt array count must fail decode() cleanly: no huge allocation, no overread (Debian's
+// __double_decode_array overflows `int total_size` for counts of 2^28..2^29 and reads past
+// the buffer; lcmtypes/harden_decode.cmake guards every generated decoder).
+TEST(Messages, CorruptArrayCountsAreRejectedWithoutAllocating) {
+  range_scan_t r{};
+  r.robot = "r";
+  r.n = 2;
+  r.angles = {0, 1};
+  r.ranges = {1, 2};
+  std::vector<uint8_t> buf(r.getEncodedSize());
+  r.encode(buf.data(), 0, static_cast<int>(buf.size()));
+  const std::size_t n_at = 8 + 8 + 4 + 2;  // hash, utime, robot length + "r\0"
+  for (uint32_t bad : {1u << 28, (1u << 28) + 7, 0x7fffffffu, 0x80000000u, 0xffffffffu, 3u}) {
+    auto c = buf;
+    c[n_at] = bad >> 24;
+    c[n_at + 1] = (bad >> 16) & 0xff;
+    c[n_at + 2] = (bad >> 8) & 0xff;
+    c[n_at + 3] = bad & 0xff;
+    range_scan_t out;
+    int rc = 0;
+    try {
+      rc = out.decode(c.data(), 0, static_cast<int>(c.size()));
+    } catch (...) {
+      rc = -1;
+    }
+    EXPECT_LT(rc, 0) << "count " << bad;
+    EXPECT_LE(out.angles.capacity(), c.size()) << "count " << bad;
+  }
+}
