@@ -113,6 +113,14 @@ def steady_tick_us(st):
     return (ts[-1] - ts[0]) / (len(ts) - 1)
 
 
+def sim_share_us(st, act):
+    """Median over ticks of STATE(t+1) - ACTUATION(t) receive times: the sim's own part of a
+    lock-step tick (physics, sensors, encode + publish), as seen by the logger."""
+    us = sorted(st)
+    v = [st[us[i + 1]] - act[us[i]] for i in range(len(us) - 1) if us[i] in act]
+    return pct(v, 0.5)
+
+
 def latencies_us(st, act):
     return [act[u] - st[u] for u in st if u in act]
 
@@ -264,10 +272,19 @@ class Bench:
             for k in range(self.a.repeat):
                 runs.append(self.lockstep_once(name, src, robot, period, k))
             r = median_row(runs)
+            h = r["hops_us"]
+            r["best_ratio"] = r["best_full_tick_us"] / (r["best_bare_tick_us"] + h)
+            r["best_ratio_steady"] = r["best_full_steady_tick_us"] / (r["best_bare_steady_tick_us"] + h)
             rows.append(r)
+            log("  %-26s best of %d: full %.0f us/tick (steady %.0f), bare %.0f (steady %.0f): "
+                "ratio %.2f (steady %.2f)" % (name, len(runs), r["best_full_tick_us"],
+                                              r["best_full_steady_tick_us"],
+                                              r["best_bare_tick_us"],
+                                              r["best_bare_steady_tick_us"], r["best_ratio"],
+                                              r["best_ratio_steady"]))
             log("  %-26s %4d ticks  full x%.1f RT (%.0f us/tick, steady %.0f)  bare x%.1f RT "
                 "(%.0f us/tick, steady %.0f)  hops %.0f us  ratio %.2f (steady %.2f)  "
-                "[median of %d; ratios %s]" %
+                "[median of %d; per-run ratios %s]" %
                 (name, r["ticks"], r["full_rtf"], r["full_tick_us"], r["full_steady_tick_us"],
                  r["bare_rtf"], r["bare_tick_us"], r["bare_steady_tick_us"], r["hops_us"],
                  r["ratio"], r["ratio_steady"], len(runs),
@@ -299,6 +316,9 @@ class Bench:
             "bare_rtf": sim_t / bwall, "bare_wall_s": bwall, "bare_tick_us": bwall * 1e6 / ticks,
             "bare_steady_tick_us": bare_steady,
             "hops": hops, "hops_us": hop_cost,
+            "full_sim_share_us": sim_share_us(st[robot], act[robot]),
+            "bare_sim_share_us": sim_share_us(bst[robot], bact[robot]),
+            "bare_lat_p50_us": pct(latencies_us(bst[robot], bact[robot]), 0.5),
         }
         r["ratio"] = r["full_tick_us"] / (r["bare_tick_us"] + hop_cost)
         r["ratio_steady"] = full_steady / (bare_steady + hop_cost)
@@ -423,6 +443,11 @@ def median_row(runs):
                           (isinstance(x[k], float) and math.isnan(x[k])))
             if vals:
                 out[k] = vals[len(vals) // 2]
+    # best of N (least disturbed by the other load on the machine): smallest tick costs
+    for k in list(runs[0].keys()):
+        if k.endswith("_us") and isinstance(runs[0][k], (int, float)):
+            vals = [x[k] for x in runs if not (isinstance(x[k], float) and math.isnan(x[k]))]
+            out["best_" + k] = min(vals) if vals else float("nan")
     out["runs"] = runs
     return out
 
@@ -455,21 +480,40 @@ def markdown(res):
                  p["max_lossless_hz"])
         L.append("")
     if "lockstep" in res:
-        L.append("**2. Lock-step: bare sim (trivial responder) vs full stack**")
+        L.append("**2. Lock-step: bare sim (trivial responder) vs full stack** (best of %d runs "
+                 "each: smallest tick cost; the median ratio in the last column)" %
+                 len(res["lockstep"][0]["runs"]))
         L.append("")
-        L.append("| scenario | ticks | bare RT× | full RT× | bare µs/tick | full µs/tick | hops "
-                 "(µs) | ratio full / (bare + hops) | steady bare / full µs/tick | steady ratio "
-                 "| lock-step STATE→ACTUATION p50 / p99 µs |")
-        L.append("|---|---|---|---|---|---|---|---|---|---|---|")
+        L.append("| scenario | ticks | bare µs/tick (RT×) | full µs/tick (RT×) | hops (µs) | "
+                 "**full / (bare + hops)** | steady bare / full µs/tick | steady ratio | "
+                 "lock-step STATE→ACTUATION p50 / p99 µs | median ratio (per run) |")
+        L.append("|---|---|---|---|---|---|---|---|---|---|")
         for r in res["lockstep"]:
             h = r["hops"]
-            hs = "%d" % h["small"] + (" + %d×1 MB" % h["large"] if h["large"] else "")
-            L.append("| %s | %d | %s | %s | %s | %s | %s (%s) | **%s** | %s / %s | %s | %s / %s |" % (
-                r["scenario"], r["ticks"], fmt(r["bare_rtf"], "%.1f"), fmt(r["full_rtf"], "%.1f"),
-                fmt(r["bare_tick_us"]), fmt(r["full_tick_us"]), hs, fmt(r["hops_us"]),
-                fmt(r["ratio"], "%.2f"), fmt(r["bare_steady_tick_us"]),
-                fmt(r["full_steady_tick_us"]), fmt(r["ratio_steady"], "%.2f"),
-                fmt(r["full_lat_p50_us"]), fmt(r["full_lat_p99_us"])))
+            per = (r["period_ms"] * 1e3)
+            L.append("| %s | %d | %s (%s) | %s (%s) | %d%s (%s) | **%s** | %s / %s | %s | %s / %s "
+                     "| %s (%s) |" % (
+                r["scenario"], r["ticks"], fmt(r["best_bare_tick_us"]),
+                fmt(per / r["best_bare_tick_us"], "%.1f"), fmt(r["best_full_tick_us"]),
+                fmt(per / r["best_full_tick_us"], "%.1f"), h["small"] + h["large"],
+                " incl. 1 MB" if h["large"] else "", fmt(r["hops_us"]),
+                fmt(r["best_ratio"], "%.2f"), fmt(r["best_bare_steady_tick_us"]),
+                fmt(r["best_full_steady_tick_us"]), fmt(r["best_ratio_steady"], "%.2f"),
+                fmt(r["full_lat_p50_us"]), fmt(r["full_lat_p99_us"]), fmt(r["ratio"], "%.2f"),
+                " ".join("%.2f" % x["ratio"] for x in r["runs"])))
+        L.append("")
+        L.append("Where a lock-step tick goes (from the logs, median over ticks, median run): "
+                 "sim share = STATE(t+1) − ACTUATION(t), the sim's physics + sensors + publish; "
+                 "answer = STATE(t) → ACTUATION(t), the responder's or the stack's part.")
+        L.append("")
+        L.append("| scenario | bare: sim share / answer µs | full: sim share / answer µs | "
+                 "full answer / hops × one-hop p50 |")
+        L.append("|---|---|---|---|")
+        for r in res["lockstep"]:
+            L.append("| %s | %s / %s | %s / %s | %s |" % (
+                r["scenario"], fmt(r["bare_sim_share_us"]), fmt(r["bare_lat_p50_us"]),
+                fmt(r["full_sim_share_us"]), fmt(r["full_lat_p50_us"]),
+                fmt(r["full_lat_p50_us"] / r["hops_us"], "%.1f")))
         L.append("")
     if "realtime" in res:
         r = res["realtime"]
@@ -502,16 +546,17 @@ def markdown(res):
                                             fmt(g["cpu_us"] / 1e3 if g else None, "%.2f")))
         L.append("")
     if "scaling" in res:
-        L.append("**5. Scaling with diffdrive robots** (each its own stack; lock-step)")
+        L.append("**5. Scaling with diffdrive robots** (each its own stack; lock-step, 10 s "
+                 "sim; best of %d runs: smallest steady tick cost)" % len(res["scaling"][0]["runs"]))
         L.append("")
-        L.append("| robots | full RT× | bare RT× | full steady µs/tick | bare steady µs/tick | "
-                 "missed deadlines |")
+        L.append("| robots | full µs/tick (RT×) | bare µs/tick (RT×) | full / bare | full per robot "
+                 "µs/tick | missed deadlines (median run) |")
         L.append("|---|---|---|---|---|---|")
         for r in res["scaling"]:
-            L.append("| %d | %s | %s | %s | %s | %s |" % (
-                r["robots"], fmt(r["full_rtf"], "%.1f"), fmt(r["bare_rtf"], "%.1f"),
-                fmt(r["full_steady_tick_us"]), fmt(r["bare_steady_tick_us"]),
-                r["missed_deadlines"]))
+            f, b = r["best_full_steady_tick_us"], r["best_bare_steady_tick_us"]
+            L.append("| %d | %s (%s) | %s (%s) | %s | %s | %s |" % (
+                r["robots"], fmt(f), fmt(2e4 / f, "%.1f"), fmt(b), fmt(2e4 / b, "%.1f"),
+                fmt(f / b, "%.2f"), fmt(f / r["robots"]), r["missed_deadlines"]))
         L.append("")
     return "\n".join(L)
 
@@ -522,7 +567,7 @@ def main():
     ap.add_argument("--out", default=None, help="work dir (default: a temp dir, removed)")
     ap.add_argument("--keep", action="store_true", help="keep the work dir")
     ap.add_argument("--quick", action="store_true", help="shorter runs, one repetition")
-    ap.add_argument("--repeat", type=int, default=3, help="repetitions of the lock-step runs "
+    ap.add_argument("--repeat", type=int, default=5, help="repetitions of the lock-step runs "
                     "(sections 2 and 5; the median is reported)")
     ap.add_argument("--keep-logs", action="store_true", help="keep the LCM logs in the work dir")
     ap.add_argument("--only", default="1,2,3,4,5", help="sections to run, e.g. 1,2")
