@@ -35,14 +35,14 @@ HOPS = {
     # arbiter, ACTUATION -> sim. (range_fusion: STATE+SCAN -> OBSTACLES -> intercept runs in
     # parallel, also 2 hops deep; posture is IDLE, the select-mode arbiter waits only for
     # the active controller.)
-    "omni_intercept": {"small": 4, "large": 0},
+    "omni_intercept": {"small": 4, "large": 0, "procs": 5},
     # STATE+RANGES3 -> range_fusion, RANGES3_FUSED -> adaptive_nav, CMD_ADAPTIVE_NAV ->
     # arbiter, ACTUATION -> sim.
-    "diffdrive_six_obstacles_1": {"small": 4, "large": 0},
+    "diffdrive_six_obstacles_1": {"small": 4, "large": 0, "procs": 3},
     # IMAGE+DEPTH (0.9 + 0.6 MB) -> vision, FEATURES -> visual_servo / o2a (o2a also
     # CLOSEST_OBSTACLE from range_fusion sonar, parallel), CMD_VISUAL_SERVO + CMD_O2A ->
     # arbiter (blend), ACTUATION -> sim: 3 small hops + 1 image hop (counted at the 1 MB p50).
-    "cart_task1": {"small": 3, "large": 1},
+    "cart_task1": {"small": 3, "large": 1, "procs": 5},
 }
 
 LCM_SYNC = 0xEDA1DA01
@@ -224,9 +224,15 @@ class Bench:
         return rep, os.path.join(d, "log.lcm")
 
     # ---- bare sim with the trivial responder (as sim/bench/bench_sim does) ----------------------
-    def bare(self, yaml_path, robots, tag):
+    def bare(self, yaml_path, robots, tag, idle=0):
+        """idle > 0: that many extra processes on the URL subscribed to nothing the sim
+        sends (ms-lcm-ping pong, which listens to PING only): with udpm every socket on the
+        group receives every datagram, so this isolates the cost of the stack's mere
+        presence on the bus from its computation."""
         d = os.path.join(self.out, tag)
         os.makedirs(d, exist_ok=True)
+        idlers = [self.procs.start([self.exe("ms-lcm-ping"), "pong", "--lcm-url", self.url],
+                                   os.path.join(d, "idle%d.log" % i)) for i in range(idle)]
         logfile = os.path.join(d, "log.lcm")
         if os.path.exists(logfile):
             os.remove(logfile)
@@ -242,6 +248,8 @@ class Bench:
         time.sleep(0.3)
         self.procs.stop(resp)
         self.procs.stop(logger)
+        for p in idlers:
+            self.procs.stop(p)
         if rc != 0:
             raise RuntimeError("bare ms-sim exited %d (see %s/ms-sim.log)" % (rc, d))
         return wall, logfile
@@ -305,6 +313,11 @@ class Bench:
         bst, bact = tick_times(blog, [robot])
         bare_steady = steady_tick_us(bst[robot])
         hops = HOPS[name]
+        # the same bare run with as many idle LCM processes as the stack has (its modules,
+        # ms-launch, ms-scenario)
+        n_idle = hops["procs"] + 2
+        iwall, ilog = self.bare(by, [robot], "bare_idle_%s_%d" % (name, k), idle=n_idle)
+        ist, iact = tick_times(ilog, [robot])
         hop_cost = hops["small"] * self.hop_us("small") + hops["large"] * self.hop_us("large")
         r = {
             "scenario": name, "robot": robot, "period_ms": period * 1e3, "ticks": ticks,
@@ -319,12 +332,15 @@ class Bench:
             "full_sim_share_us": sim_share_us(st[robot], act[robot]),
             "bare_sim_share_us": sim_share_us(bst[robot], bact[robot]),
             "bare_lat_p50_us": pct(latencies_us(bst[robot], bact[robot]), 0.5),
+            "n_idle": n_idle, "idle_tick_us": iwall * 1e6 / ticks,
+            "idle_steady_tick_us": steady_tick_us(ist[robot]),
+            "idle_sim_share_us": sim_share_us(ist[robot], iact[robot]),
         }
         r["ratio"] = r["full_tick_us"] / (r["bare_tick_us"] + hop_cost)
         r["ratio_steady"] = full_steady / (bare_steady + hop_cost)
         if not self.a.keep_logs:
-            os.remove(flog)
-            os.remove(blog)
+            for f in (flog, blog, ilog):
+                os.remove(f)
         return r
 
     # ---- 3. real-time latency -------------------------------------------------------------------
@@ -506,12 +522,14 @@ def markdown(res):
                  "sim share = STATE(t+1) − ACTUATION(t), the sim's physics + sensors + publish; "
                  "answer = STATE(t) → ACTUATION(t), the responder's or the stack's part.")
         L.append("")
-        L.append("| scenario | bare: sim share / answer µs | full: sim share / answer µs | "
-                 "full answer / hops × one-hop p50 |")
-        L.append("|---|---|---|---|")
+        L.append("| scenario | bare: sim share / answer µs | bare + N idle LCM processes: "
+                 "sim share µs, steady µs/tick (best) | full: sim share / answer µs | "
+                 "full answer / (hops × one-hop p50) |")
+        L.append("|---|---|---|---|---|")
         for r in res["lockstep"]:
-            L.append("| %s | %s / %s | %s / %s | %s |" % (
+            L.append("| %s | %s / %s | N=%d: %s, %s | %s / %s | %s |" % (
                 r["scenario"], fmt(r["bare_sim_share_us"]), fmt(r["bare_lat_p50_us"]),
+                r["n_idle"], fmt(r["idle_sim_share_us"]), fmt(r["best_idle_steady_tick_us"]),
                 fmt(r["full_sim_share_us"]), fmt(r["full_lat_p50_us"]),
                 fmt(r["full_lat_p50_us"] / r["hops_us"], "%.1f")))
         L.append("")
@@ -567,7 +585,7 @@ def main():
     ap.add_argument("--out", default=None, help="work dir (default: a temp dir, removed)")
     ap.add_argument("--keep", action="store_true", help="keep the work dir")
     ap.add_argument("--quick", action="store_true", help="shorter runs, one repetition")
-    ap.add_argument("--repeat", type=int, default=5, help="repetitions of the lock-step runs "
+    ap.add_argument("--repeat", type=int, default=3, help="repetitions of the lock-step runs "
                     "(sections 2 and 5; the median is reported)")
     ap.add_argument("--keep-logs", action="store_true", help="keep the LCM logs in the work dir")
     ap.add_argument("--only", default="1,2,3,4,5", help="sections to run, e.g. 1,2")
