@@ -367,7 +367,7 @@ class Bench:
         log("\n== 4. per-module compute (Google Benchmark executables, CPU time)")
         d = os.path.join(self.out, "gbench")
         os.makedirs(d, exist_ok=True)
-        mt = "0.05" if self.a.quick else "0.2"
+        mt = "0.03" if self.a.quick else "0.1"
         rows = []
         for exe, extra in [("bench_omni_ball", []), ("bench_omni_nav", []),
                            ("ms-bench-diffdrive", ["--no-scenarios"]), ("bench_cart", []),
@@ -379,20 +379,28 @@ class Bench:
                 continue
             js = os.path.join(d, exe + ".json")
             rc, _ = self.run([path] + extra + ["--benchmark_min_time=" + mt,
+                                               "--benchmark_repetitions=3",
                                                "--benchmark_out=" + js,
                                                "--benchmark_out_format=json"],
                              os.path.join(d, exe + ".log"), check=False)
             if rc != 0 or not os.path.exists(js):
                 log("  %s failed (exit %d, see %s)" % (exe, rc, d))
                 continue
+            best = {}  # per benchmark the repetition with the least CPU time
             for b in json.load(open(js))["benchmarks"]:
                 if b.get("run_type", "iteration") != "iteration":
                     continue
                 unit = b.get("time_unit", "ns")
                 scale = {"ns": 1e-3, "us": 1.0, "ms": 1e3, "s": 1e6}[unit]
-                rows.append({"exe": exe, "name": b["name"], "label": b.get("label", ""),
-                             "cpu_us": b["cpu_time"] * scale,
-                             "real_us": b["real_time"] * scale})
+                name = b.get("run_name", b["name"])
+                row = {"exe": exe, "name": name, "label": b.get("label", ""),
+                       "cpu_us": b["cpu_time"] * scale, "real_us": b["real_time"] * scale,
+                       "iterations": b.get("iterations")}
+                if name not in best:
+                    rows.append(row)
+                    best[name] = row
+                elif row["cpu_us"] < best[name]["cpu_us"]:
+                    best[name].update(row)
         for r in rows:
             log("  %-20s %-40s %12.2f us CPU  %12.2f us wall" %
                 (r["exe"], r["name"], r["cpu_us"], r["real_us"]))
@@ -543,7 +551,8 @@ def markdown(res):
                      fmt(r["max_us"]), fmt(r["hops_us"]), fmt(r["ratio_p50"], "%.2f")))
         L.append("")
     if "modules" in res:
-        L.append("**4. Per-module compute** (Google Benchmark; CPU time per call)")
+        L.append("**4. Per-module compute** (Google Benchmark, 3 repetitions, the one with the "
+                 "least CPU time; CPU and wall time per call)")
         L.append("")
         L.append("| executable | benchmark | label | CPU µs | wall µs |")
         L.append("|---|---|---|---|---|")
@@ -585,7 +594,7 @@ def main():
     ap.add_argument("--out", default=None, help="work dir (default: a temp dir, removed)")
     ap.add_argument("--keep", action="store_true", help="keep the work dir")
     ap.add_argument("--quick", action="store_true", help="shorter runs, one repetition")
-    ap.add_argument("--repeat", type=int, default=3, help="repetitions of the lock-step runs "
+    ap.add_argument("--repeat", type=int, default=5, help="repetitions of the lock-step runs "
                     "(sections 2 and 5; the median is reported)")
     ap.add_argument("--keep-logs", action="store_true", help="keep the LCM logs in the work dir")
     ap.add_argument("--only", default="1,2,3,4,5", help="sections to run, e.g. 1,2")
