@@ -247,9 +247,9 @@ class Bench:
                             os.path.join(d, "ms-sim.log"), check=False)
         time.sleep(0.3)
         self.procs.stop(resp)
-        self.procs.stop(logger)
         for p in idlers:
             self.procs.stop(p)
+        self.procs.stop(logger)  # last: it drains the bus before exiting
         if rc != 0:
             raise RuntimeError("bare ms-sim exited %d (see %s/ms-sim.log)" % (rc, d))
         return wall, logfile
