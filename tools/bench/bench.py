@@ -298,6 +298,16 @@ class Bench:
                  r["ratio"], r["ratio_steady"], len(runs),
                  " ".join("%.2f" % x["ratio"] for x in runs)))
         self.res["lockstep"] = rows
+        # cross-check: sim/bench's own tool (smoke scenarios, start-up excluded by difference)
+        try:
+            lf = os.path.join(self.out, "bench_sim.log")
+            self.run([self.exe("bench_sim")], lf, check=False)
+            text = open(lf).read()
+            i = text.find("== lock-step")
+            self.res["bench_sim"] = text[i:].strip() if i >= 0 else text.strip()
+            log("  bench_sim (cross-check):\n    " + self.res["bench_sim"].replace("\n", "\n    "))
+        except RuntimeError as e:
+            log("  bench_sim skipped: %s" % e)
 
     def lockstep_once(self, name, src, robot, period, k):
         rep, flog = self.scenario(src, "full_%s_%d" % (name, k))
@@ -526,6 +536,14 @@ def markdown(res):
                 fmt(r["full_lat_p50_us"]), fmt(r["full_lat_p99_us"]), fmt(r["ratio"], "%.2f"),
                 " ".join("%.2f" % x["ratio"] for x in r["runs"])))
         L.append("")
+        if "bench_sim" in res:
+            L.append("Cross-check, `build/bin/bench_sim` (sim/bench: smoke scenarios, 30 s minus "
+                     "1 s runs so start-up is excluded; its own output):")
+            L.append("")
+            L.append("```")
+            L.append(res["bench_sim"])
+            L.append("```")
+            L.append("")
         L.append("Where a lock-step tick goes (from the logs, median over ticks, median run): "
                  "sim share = STATE(t+1) − ACTUATION(t), the sim's physics + sensors + publish; "
                  "answer = STATE(t) → ACTUATION(t), the responder's or the stack's part.")
