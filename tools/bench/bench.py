@@ -617,6 +617,8 @@ def main():
     ap.add_argument("--keep-logs", action="store_true", help="keep the LCM logs in the work dir")
     ap.add_argument("--only", default="1,2,3,4,5", help="sections to run, e.g. 1,2")
     ap.add_argument("--markdown", default=None, help="also write the tables to this file")
+    ap.add_argument("--update-readme", action="store_true",
+                    help="replace the results block of tools/bench/README.md with this run's")
     a = ap.parse_args()
     if a.quick:
         a.repeat = 1
@@ -654,6 +656,14 @@ def main():
     json.dump(b.res, open(os.path.join(a.out, "results.json"), "w"), indent=1)
     if a.markdown:
         open(a.markdown, "w").write(md + "\n")
+    if a.update_readme and rc == 0:
+        p = os.path.join(HERE, "README.md")
+        text = open(p).read()
+        begin, end = "<!-- results:begin -->", "<!-- results:end -->"
+        i, j = text.find(begin), text.find(end)
+        if i >= 0 and j > i:
+            open(p, "w").write(text[:i + len(begin)] + "\n" + md + "\n" + text[j:])
+            log("results written to %s" % p)
     if tmp and not a.keep:
         shutil.rmtree(a.out, ignore_errors=True)
     else:
