@@ -76,11 +76,12 @@ class CartStack {
     }
     n_nodes_ = all ? 4 : 1;
     auto& lc = l_.lcm();
-    lc.subscribeFunction(kRobot + ".CMD_VISUAL_SERVO", &CartStack::onCmd, &in_.vs);
-    lc.subscribeFunction(kRobot + ".CMD_O2A", &CartStack::onCmd, &in_.o2a);
-    lc.subscribeFunction(kRobot + ".FEATURES", &CartStack::onFeat, &in_);
-    lc.subscribeFunction(kRobot + ".CLOSEST_OBSTACLE", &CartStack::onObs, &in_);
-    lc.subscribeFunction(kRobot + ".NODE_STATUS", &CartStack::onStatus, &in_);
+    ms::test::bigQueue(
+        lc.subscribeFunction(kRobot + ".CMD_VISUAL_SERVO", &CartStack::onCmd, &in_.vs));
+    ms::test::bigQueue(lc.subscribeFunction(kRobot + ".CMD_O2A", &CartStack::onCmd, &in_.o2a));
+    ms::test::bigQueue(lc.subscribeFunction(kRobot + ".FEATURES", &CartStack::onFeat, &in_));
+    ms::test::bigQueue(lc.subscribeFunction(kRobot + ".CLOSEST_OBSTACLE", &CartStack::onObs, &in_));
+    ms::test::bigQueue(lc.subscribeFunction(kRobot + ".NODE_STATUS", &CartStack::onStatus, &in_));
   }
   bool waitUp(double timeout_s) {
     return spinUntil(timeout_s, [&] { return static_cast<int>(in_.nodes.size()) >= n_nodes_; });

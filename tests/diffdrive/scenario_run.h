@@ -89,7 +89,7 @@ inline bool runScenarioOnce(const std::string& url, const std::string& scenario,
     std::string robot;
     std::set<std::string> nodes;
   } ctx{&res, robot, {}};
-  auto* s1 = l.lcm().subscribeFunction(
+  auto* s1 = ms::test::bigQueue(l.lcm().subscribeFunction(
       "SIM_STATUS",
       +[](const lcm::ReceiveBuffer* rb, const std::string&, Ctx* c) {
         motionstack::sim_status_t m;
@@ -121,8 +121,8 @@ inline bool runScenarioOnce(const std::string& url, const std::string& scenario,
         }
         if (m.done) c->r->finished = true;
       },
-      &ctx);
-  auto* s2 = l.lcm().subscribeFunction(
+      &ctx));
+  auto* s2 = ms::test::bigQueue(l.lcm().subscribeFunction(
       robot + ".CMD_ADAPTIVE_NAV",
       +[](const lcm::ReceiveBuffer* rb, const std::string&, Ctx* c) {
         motionstack::controller_cmd_t m;
@@ -146,8 +146,8 @@ inline bool runScenarioOnce(const std::string& url, const std::string& scenario,
         if (mode == 0)
           c->r->nav_E.emplace_back(ms::cmdDiag(m, "rho", NAN), ms::cmdDiag(m, "E", NAN));
       },
-      &ctx);
-  auto* s3 = l.lcm().subscribeFunction(
+      &ctx));
+  auto* s3 = ms::test::bigQueue(l.lcm().subscribeFunction(
       robot + ".NODE_STATUS",
       +[](const lcm::ReceiveBuffer* rb, const std::string&, Ctx* c) {
         motionstack::node_status_t m;
@@ -158,7 +158,7 @@ inline bool runScenarioOnce(const std::string& url, const std::string& scenario,
         }
         c->nodes.insert(m.node);
       },
-      &ctx);
+      &ctx));
 
   // LCM's default queue of 30 messages per subscription drops messages whenever this test
   // process falls behind the lock-step loop (it does under ctest -j): keep everything.
@@ -198,7 +198,8 @@ inline bool runScenarioOnce(const std::string& url, const std::string& scenario,
   }
   const auto code = g.wait(sim, 10);
   res.sim_exit = code ? *code : -1;
-  for (int i = 0; i < 10; ++i) l.lcm().handleTimeout(10);
+  while (l.lcm().handleTimeout(200) > 0) {  // drain: one message per call
+  }
   l.lcm().unsubscribe(s1);
   l.lcm().unsubscribe(s2);
   l.lcm().unsubscribe(s3);

@@ -65,7 +65,7 @@ template <class T>
 class Collector {
  public:
   Collector(Listener& l, const std::string& channel) : l_(l) {
-    sub_ = l.lcm().subscribeFunction(
+    sub_ = ms::test::bigQueue(l.lcm().subscribeFunction(
         channel,
         +[](const lcm::ReceiveBuffer* rb, const std::string&, std::vector<T>* o) {
           T m;
@@ -76,7 +76,7 @@ class Collector {
           }
           o->push_back(m);
         },
-        &got_);
+        &got_));
   }
   ~Collector() { l_.lcm().unsubscribe(sub_); }
   /// The first message with utime (or ref_utime for commands) == u, waiting up to 5 s.

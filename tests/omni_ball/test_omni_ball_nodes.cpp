@@ -102,7 +102,7 @@ struct Rig {
     if (!slot) {
       auto* st = new Store<M>();
       slot = std::shared_ptr<void>(st, [](void* p) { delete static_cast<Store<M>*>(p); });
-      l.lcm().subscribeFunction(
+      ms::test::bigQueue(l.lcm().subscribeFunction(
           chan,
           +[](const lcm::ReceiveBuffer* rb, const std::string&, Store<M>* s) {
             M m;
@@ -113,7 +113,7 @@ struct Rig {
             }
             s->by_utime[m.utime] = m;
           },
-          st);
+          st));
     }
     return *static_cast<Store<M>*>(slot.get());
   }

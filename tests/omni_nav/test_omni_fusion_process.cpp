@@ -27,14 +27,14 @@ struct Rig {
   std::map<int64_t, mt::obstacle_list_t> out;  // collected from the start (LCM drops
                                                // messages nobody is subscribed to)
   Rig() {
-    l.lcm().subscribeFunction(
+    ms::test::bigQueue(l.lcm().subscribeFunction(
         "r1.OBSTACLES",
         +[](const lcm::ReceiveBuffer* rb, const std::string&,
             std::map<int64_t, mt::obstacle_list_t>* m) {
           mt::obstacle_list_t o;
           if (o.decode(rb->data, 0, rb->data_size) >= 0) (*m)[o.utime] = o;
         },
-        &out);
+        &out));
     pid = g.spawn(bin("ms-range-fusion"), {"--robot", "r1", "--mode", "omni"});
     EXPECT_TRUE(l.waitFor<mt::node_status_t>("r1.NODE_STATUS", 10).has_value()) << g.logOf(pid);
   }

@@ -109,10 +109,10 @@ SimRun runScenario(const std::string& scenario, const std::string& posture_param
   ProcessGroup g(url);
   Listener l(url);
   Collect col{&run, "omni1"};
-  l.lcm().subscribeFunction("SIM_STATUS", &onStatus, &col);
-  l.lcm().subscribeFunction("omni1.CMD_POSTURE", &onCmd, &col);
+  ms::test::bigQueue(l.lcm().subscribeFunction("SIM_STATUS", &onStatus, &col));
+  ms::test::bigQueue(l.lcm().subscribeFunction("omni1.CMD_POSTURE", &onCmd, &col));
   if (getenv("OMNI_TRACE"))
-    l.lcm().subscribeFunction(
+    ms::test::bigQueue(l.lcm().subscribeFunction(
         "omni1.OBSTACLES",
         +[](const lcm::ReceiveBuffer* rb, const std::string&, void*) {
           mt::obstacle_list_t m;
@@ -125,15 +125,15 @@ SimRun runScenario(const std::string& scenario, const std::string& posture_param
             std::printf(" [%d %.2f %.2f r%.2f v%.2f,%.2f]", o.id, o.x, o.y, o.r, o.vx, o.vy);
           std::printf("\n");
         },
-        (void*)nullptr);
+        (void*)nullptr));
   std::set<std::string> nodes;
-  auto* ns = l.lcm().subscribeFunction(
+  auto* ns = ms::test::bigQueue(l.lcm().subscribeFunction(
       "omni1.NODE_STATUS",
       +[](const lcm::ReceiveBuffer* rb, const std::string&, std::set<std::string>* n) {
         mt::node_status_t m;
         if (m.decode(rb->data, 0, rb->data_size) >= 0) n->insert(m.node);
       },
-      &nodes);
+      &nodes));
   std::vector<pid_t> stack = {
       g.spawn(bin("ms-range-fusion"), {"--robot", "omni1", "--mode", "omni"}),
       g.spawn(bin("ms-posture"),
@@ -155,7 +155,8 @@ SimRun runScenario(const std::string& scenario, const std::string& posture_param
     l.lcm().handleTimeout(50);
     if (!g.alive(sim)) break;
   }
-  for (int i = 0; i < 10; ++i) l.lcm().handleTimeout(20);
+  while (l.lcm().handleTimeout(200) > 0) {  // drain: one message per call
+  }
   if (auto rc = g.wait(sim, 1.0)) run.sim_exit = *rc;
   for (pid_t p : stack) {
     EXPECT_TRUE(g.alive(p)) << "a stack process died: " << g.logOf(p);

@@ -29,7 +29,7 @@ struct Rig {
   // commands are collected from the start rather than waited for after each publish.
   std::map<int64_t, mt::controller_cmd_t> cmds;
   explicit Rig(bool with_obstacles) {
-    l.lcm().subscribeFunction(
+    ms::test::bigQueue(l.lcm().subscribeFunction(
         "r1.CMD_POSTURE",
         +[](const lcm::ReceiveBuffer* rb, const std::string&,
             std::map<int64_t, mt::controller_cmd_t>* m) {
@@ -41,7 +41,7 @@ struct Rig {
           }
           (*m)[c.ref_utime] = c;
         },
-        &cmds);
+        &cmds));
     std::vector<std::string> args = {"--robot", "r1"};
     if (!with_obstacles) {
       const std::string f = tempDir("posture") + "/posture.yaml";

@@ -34,13 +34,13 @@ struct Msg {
 class Recorder {
  public:
   explicit Recorder(const std::string& url) : lcm_(url) {
-    auto* sub = lcm_.subscribeFunction(
+    auto* sub = ms::test::bigQueue(lcm_.subscribeFunction(
         ".*",
         +[](const lcm::ReceiveBuffer* rb, const std::string& ch, std::vector<Msg>* o) {
           const auto* p = static_cast<const uint8_t*>(rb->data);
           o->push_back({ch, std::vector<uint8_t>(p, p + rb->data_size)});
         },
-        &out_);
+        &out_));
     sub->setQueueCapacity(1 << 20);  // LCM's default (30) drops the sim's bursts
   }
   std::vector<Msg> until(ProcessGroup& g, pid_t sim, double timeout_s, int* exit_code) {
@@ -113,7 +113,7 @@ bool decodesAs(const Msg& m, const std::string& type) {
 }
 
 std::string scen(const std::string& name) {
-  return src("sim/scenarios/" + name);
+  return name[0] == '/' ? name : src("sim/scenarios/" + name);
 }
 
 }  // namespace
@@ -266,7 +266,17 @@ TEST(SimLockstep, OmniInterfaceMatchesReadme) {
 TEST(SimLockstep, CartInterfaceMatchesReadme) {
   std::vector<std::string> absent;
   if (!ms::sim::haveRenderer()) absent = {"cart1.IMAGE", "cart1.DEPTH"};
-  checkInterface("sim_smoke_cart.yaml", "cart1", "cart_pan", 21, 150000, absent);
+  // The same scene with a 160x120 camera: this test's recorder is not part of the lock-step,
+  // and under ctest -j load it can lag; 640x480 colour + depth (1.5 MB per instant) then
+  // overflows its 4 MiB kernel receive buffer within three instants. The interface (one
+  // IMAGE and DEPTH per instant) does not depend on the resolution.
+  std::string text = readFile(src("sim/scenarios/sim_smoke_cart.yaml"));
+  const std::string big = "width: 640, height: 480", small = "width: 160, height: 120";
+  ASSERT_NE(text.find(big), std::string::npos);
+  text.replace(text.find(big), big.size(), small);
+  const std::string file = ms::test::tempDir("cart-iface") + "/sim_smoke_cart_small.yaml";
+  std::ofstream(file) << text;
+  checkInterface(file, "cart1", "cart_pan", 21, 150000, absent);
 }
 
 // Nobody answers: the sim does not hang, holds zero, counts every missed deadline.

@@ -52,6 +52,13 @@ class ProcessGroup {
   std::map<pid_t, int> exited_;
 };
 
+/// Raises a subscription's queue to 100000 messages: LCM's default of 30 drops messages
+/// silently whenever the test process lags (a lock-step sim outruns it easily).
+inline lcm::Subscription* bigQueue(lcm::Subscription* s) {
+  if (s) s->setQueueCapacity(100000);
+  return s;
+}
+
 /// Reads a whole text file ("" if missing).
 std::string readFile(const std::string& path);
 

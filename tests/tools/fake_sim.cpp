@@ -40,13 +40,15 @@ int main(int argc, char** argv) {
   std::map<std::string, int64_t> echoed;
   for (const auto& r : s.robots)
     lcm.subscribeFunction(
-        ms::channel(r.name, "STATE_ECHO"),
-        +[](const lcm::ReceiveBuffer* rb, const std::string& ch,
-            std::map<std::string, int64_t>* e) {
-          motionstack::robot_state_t m;
-          if (m.decode(rb->data, 0, rb->data_size) >= 0) (*e)[ch.substr(0, ch.find('.'))] = m.utime;
-        },
-        &echoed);
+           ms::channel(r.name, "STATE_ECHO"),
+           +[](const lcm::ReceiveBuffer* rb, const std::string& ch,
+               std::map<std::string, int64_t>* e) {
+             motionstack::robot_state_t m;
+             if (m.decode(rb->data, 0, rb->data_size) >= 0)
+               (*e)[ch.substr(0, ch.find('.'))] = m.utime;
+           },
+           &echoed)
+        ->setQueueCapacity(100000);
   struct R {
     double x, y, th;
   };

@@ -32,13 +32,13 @@ std::string recordRun(const std::string& dir, int n) {
   ls.lcm().publish("bot.TASK", &task);
   // A standing subscription: the answer may arrive before a per-call one would exist.
   std::set<int64_t> answered;
-  ls.lcm().subscribeFunction(
+  ms::test::bigQueue(ls.lcm().subscribeFunction(
       "bot.CMD_LOWPASS",
       +[](const lcm::ReceiveBuffer* rb, const std::string&, std::set<int64_t>* a) {
         motionstack::controller_cmd_t c;
         if (c.decode(rb->data, 0, rb->data_size) >= 0) a->insert(c.ref_utime);
       },
-      &answered);
+      &answered));
   for (int k = 0; k < n; ++k) {
     motionstack::robot_state_t s{};
     s.utime = 20000LL * k;
@@ -110,16 +110,17 @@ TEST(Replay, PlainLcmLogplayerRepublishesTheLog) {
   ProcessGroup pg(ms::isolatedUrl());
   Listener ls(pg.url());
   int states = 0, cmds = 0;
-  ls.lcm().subscribeFunction(
-      "bot.STATE", +[](const lcm::ReceiveBuffer*, const std::string&, int* n) { ++*n; }, &states);
-  ls.lcm().subscribeFunction(
+  ms::test::bigQueue(ls.lcm().subscribeFunction(
+      "bot.STATE", +[](const lcm::ReceiveBuffer*, const std::string&, int* n) { ++*n; }, &states));
+  ms::test::bigQueue(ls.lcm().subscribeFunction(
       "bot.CMD_LOWPASS", +[](const lcm::ReceiveBuffer*, const std::string&, int* n) { ++*n; },
-      &cmds);
+      &cmds));
   const pid_t p =
       pg.spawn("/usr/bin/lcm-logplayer", {"-l", pg.url(), "-s", "4", log}, dir + "/lp.out");
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   while (pg.alive(p) && std::chrono::steady_clock::now() < end) ls.lcm().handleTimeout(20);
-  for (int i = 0; i < 10; ++i) ls.lcm().handleTimeout(20);
+  while (ls.lcm().handleTimeout(200) > 0) {  // drain: one message per call
+  }
   EXPECT_EQ(states, 20);
   EXPECT_EQ(cmds, 20);
 }
