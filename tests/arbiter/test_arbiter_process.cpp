@@ -83,7 +83,12 @@ TEST(ArbiterProcess, ControllerKilledMidRunStopsRobotWithinThreePeriods) {
   // the latest; the sim itself applies zero on every missed deadline before that.
   ASSERT_GE(answered_zero_at, 0) << r.g.logOf(r.arb);
   EXPECT_LE(answered_zero_at, 6);
-  auto st = r.l.waitFor<motionstack::arbiter_status_t>("r1.ARBITER_STATUS", 2);
+  // The arbiter says why it stopped the robot.
+  auto st = r.l.waitFor<motionstack::arbiter_status_t>(
+      "r1.ARBITER_STATUS", 2, [](const motionstack::arbiter_status_t& m) { return m.watchdog; });
+  ASSERT_TRUE(st.has_value()) << "no ARBITER_STATUS with watchdog=true";
+  EXPECT_NE(st->reason.find("watchdog"), std::string::npos) << st->reason;
+  EXPECT_EQ(st->active, "POSTURE");
   EXPECT_TRUE(r.g.alive(r.arb));
 }
 

@@ -54,7 +54,6 @@ void TickSync::pushAny(const std::string& name, int64_t utime, std::any msg) {
   if (mode_ == Mode::Latest) {
     latest_[name] = {utime, std::move(msg)};
     if (name != trigger_) return;
-    std::map<std::string, std::any> req;
     Inputs in;
     for (const auto& r : required_) {
       auto it = latest_.find(r);
