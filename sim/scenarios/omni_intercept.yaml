@@ -28,7 +28,12 @@ ball: {position: [-3.0, -2.0], velocity: [0.7, 0.7], decel_per_axis: 0.025}
 obstacles:
   # A post the ball (r = 0.11) strikes off-centre about 2 s into the run.
   - {name: bouncer, shape: cylinder, pose: [-1.24, -0.61], size: [0.3, 0.5]}
-end: {type: ball_captured, robot: omni1}
+# Issue 12: the run ends when the robot has braked to a full stop with the ball held at its
+# front face (ground truth: within 2 cm of R_f = 0.37 m, 20 deg, relative speed <= 0.1 m/s),
+# so intercept_total_s is the paper's eq. 8 t_PT + t_IPNG + t_B.
+end: {type: ball_held, robot: omni1}
 expect:
   intercept_time_s: {max: 6.87}
   collisions: {max: 0}
+  intercept_total_s: {max: 6.87}       # eq. 8, paper: combined 6.87 s
+  outcome: {equals: success}

@@ -53,6 +53,17 @@ bool Mission::done(const World& w, int64_t t) {
         ms::ballCaptured({tr.x, tr.y}, {tr.vx, tr.vy}, sc_.robots[end_robot_].radius, {bx, by},
                          {bvx, bvy}, sc_.ball.radius))
       done = true;
+  } else if (sc_.end.type == "ball_held") {
+    // Issue 12: the interception is over when the robot has stopped with the ball held at
+    // its front face (ms::ballHeldAtFront: within 2 cm of R_f, 20 deg, relative speed
+    // <= 0.1 m/s), ground truth.
+    const auto& rs = sc_.robots[end_robot_];
+    const double R_f = rs.radius + rs.customParam("front_protrusion", 0.0) + sc_.ball.radius;
+    const auto tr = w.truth(end_robot_);
+    double bx, by, bvx, bvy;
+    if (w.ball(&bx, &by, &bvx, &bvy) && std::hypot(tr.vx, tr.vy) <= ms::kStoppedMps &&
+        ms::ballHeldAtFront({tr.x, tr.y}, {tr.vx, tr.vy}, tr.theta, R_f, {bx, by}, {bvx, bvy}))
+      done = true;
   }
   return done;
 }

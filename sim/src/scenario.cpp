@@ -433,9 +433,10 @@ Scenario scenarioFrom(const Params& p) {
     const Params e = p["end"];
     e.requireOnly({"type", "robot", "tol_m", "settle_s", "goal"});
     s.end.type = e.get<std::string>("type");
-    if (s.end.type != "at_goal" && s.end.type != "ball_captured" && s.end.type != "duration")
-      e["type"].fail("",
-                     "unknown end type '" + s.end.type + "' (at_goal, ball_captured, duration)");
+    if (s.end.type != "at_goal" && s.end.type != "ball_captured" && s.end.type != "ball_held" &&
+        s.end.type != "duration")
+      e["type"].fail("", "unknown end type '" + s.end.type +
+                             "' (at_goal, ball_captured, ball_held, duration)");
     s.end.robot = e.get<std::string>("robot", s.robots.front().name);
     if (s.robotIndex(s.end.robot) < 0) e["robot"].fail("", "no robot named '" + s.end.robot + "'");
     s.end.tol_m = e.get<double>("tol_m", s.end.tol_m);
@@ -448,10 +449,13 @@ Scenario scenarioFrom(const Params& p) {
       s.end.goal[0] = g[0];
       s.end.goal[1] = g[1];
     }
-    if (s.end.type == "ball_captured" && !s.ball.present)
-      e["type"].fail("", "ball_captured needs a ball");
-    if (s.end.type == "ball_captured" && !s.robots[s.robotIndex(s.end.robot)].info->can_capture)
-      e["robot"].fail("", "ball_captured needs a robot whose model can capture (omni3)");
+    const bool ball_end = s.end.type == "ball_captured" || s.end.type == "ball_held";
+    if (ball_end && !s.ball.present) e["type"].fail("", s.end.type + " needs a ball");
+    if (ball_end && !s.robots[s.robotIndex(s.end.robot)].info->can_capture)
+      e["robot"].fail("", s.end.type + " needs a robot whose model can capture (omni3)");
+    if (s.end.type == "ball_held" &&
+        s.robots[s.robotIndex(s.end.robot)].customParam("front_width", 0.0) <= 0.0)
+      e["robot"].fail("", "ball_held needs a robot with a front face (front_width > 0)");
   }
   return s;
 }

@@ -5,9 +5,9 @@
 #include <cmath>
 #include <random>
 
+#include "ms/geometry.h"
 #include "ms/intercept/intercept_controller.h"
 #include "ms/intercept/intercept_law.h"
-#include "ms/geometry.h"
 
 using namespace ms::intercept;
 
@@ -221,7 +221,7 @@ TEST(InterceptController, BallBetweenRobotAndIGoesRoundIt) {
   BallIn b;
   b.valid = true;
   b.p = {0, 0};
-  b.v = {0.5, 0};  // I at (0.4, 0): straight through the ball
+  b.v = {0.5, 0};  // I at (d_I, 0) = (0.37, 0): straight through the ball
   const Output o = c.step(0, 0.02, r, b, {});
   EXPECT_TRUE(o.via);
   EXPECT_GT(o.I.p.y(), 0.3);  // on the robot's (left) side
@@ -236,7 +236,81 @@ TEST(InterceptController, BallBetweenRobotAndIGoesRoundIt) {
     return c2.step(0, 0.02, r2, b, {});
   }();
   EXPECT_FALSE(o2.via);
-  EXPECT_NEAR((o2.I.p - Vec2(0.4, 0)).norm(), 0.0, 1e-9);
+  // I is where the ball meets the front face: R_f = 0.37 ahead of the ball (issue 12).
+  EXPECT_DOUBLE_EQ(c.params().d_I, 0.37);
+  EXPECT_NEAR((o2.I.p - Vec2(0.37, 0)).norm(), 0.0, 1e-9);
+}
+
+namespace {
+// The robot moving with the ball along +x, the ball at its front face (robot ahead of it,
+// heading toward it: theta = pi), as at I (Fig. 1).
+struct AtI {
+  RobotIn r;
+  BallIn b;
+  AtI(double v, double gap) {
+    b.valid = true;
+    b.p = {0, 0};
+    b.v = {v, 0};
+    r.p = {0.37 + gap, 0};
+    r.v = {v, 0};
+    r.theta = M_PI;
+  }
+};
+}  // namespace
+
+// Issue 12: reaching I (with the ball's velocity) starts braking with constant deceleration
+// against the robot's motion; the interception is DONE only once the robot is at rest with
+// the ball at its front face, not at first touch.
+TEST(InterceptController, BrakesAtIAndIsDoneOnlyAtRestWithTheBallAtTheFace) {
+  InterceptController c;
+  AtI s(0.8, 0.0);
+  Output o = c.step(0, 0.02, s.r, s.b, {});
+  EXPECT_EQ(o.phase, Phase::Brake);
+  EXPECT_EQ(o.status, Output::Active);  // touching, but still moving: not done
+  EXPECT_NEAR(o.a.norm(), c.params().brake_decel, 1e-9);
+  EXPECT_LT(o.a.x(), 0.0);  // decelerates the motion along +x
+  // Several ticks still moving: never DONE.
+  for (int k = 1; k < 10; ++k) EXPECT_NE(c.step(0.02 * k, 0.02, s.r, s.b, {}).status, Output::Done);
+  // At rest, the ball resting on the face: DONE after done_ticks.
+  AtI rest(0.0, 0.0);
+  Output last;
+  for (int k = 0; k < c.params().done_ticks; ++k)
+    last = c.step(0.2 + 0.02 * k, 0.02, rest.r, rest.b, {});
+  EXPECT_EQ(last.status, Output::Done) << last.info;
+  EXPECT_EQ(last.phase, Phase::Done);
+}
+
+// At rest in brake but the ball is not at the face (it rolled off or bounced away): the
+// interception starts again instead of reporting DONE.
+TEST(InterceptController, StoppedWithoutTheBallAtTheFaceApproachesAgain) {
+  InterceptController c;
+  AtI s(0.8, 0.0);
+  ASSERT_EQ(c.step(0, 0.02, s.r, s.b, {}).phase, Phase::Brake);
+  RobotIn r = s.r;
+  r.v = {0, 0};
+  BallIn b = s.b;
+  b.p = {-0.5, 0};  // 0.87 m from the robot centre
+  b.v = {0, 0};
+  const Output o = c.step(0.02, 0.02, r, b, {});
+  EXPECT_NE(o.status, Output::Done);
+  EXPECT_TRUE(o.phase == Phase::PtStart || o.phase == Phase::PtFinal || o.phase == Phase::Ipng)
+      << phaseName(o.phase);
+}
+
+// The loose old capture (centres within 0.41 m, relative speed <= 0.5 m/s) is no longer
+// DONE: the ball beside the robot, both slow, before I is reached.
+TEST(InterceptController, BallBesideTheRobotIsNotDone) {
+  InterceptController c;
+  RobotIn r;
+  r.p = {0, 0.38};
+  r.theta = 0.0;  // the ball is at its right side (-90 deg), not at the face
+  BallIn b;
+  b.valid = true;
+  b.p = {0, 0};
+  b.v = {0.2, 0};
+  Output o;
+  for (int k = 0; k < 10; ++k) o = c.step(0.02 * k, 0.02, r, b, {});
+  EXPECT_NE(o.status, Output::Done) << o.info;
 }
 
 // Braking-distance guard: heading at 2 m/s straight at a post 0.3 m away (gap), the closing

@@ -5,6 +5,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <filesystem>
 #include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <vector>
@@ -12,6 +13,7 @@
 #include "harness.h"
 #include "motionstack/ball_detection_t.hpp"
 #include "motionstack/ball_state_t.hpp"
+#include "motionstack/controller_cmd_t.hpp"
 #include "motionstack/sim_status_t.hpp"
 #include "ms/lcm_url.h"
 
@@ -22,6 +24,17 @@ struct ScenarioRun {
   int exit_code = -1;
   YAML::Node metrics;
   std::string dir, log;
+  ScenarioRun() = default;
+  ScenarioRun(const ScenarioRun&) = delete;
+  ScenarioRun(ScenarioRun&& o) noexcept
+      : exit_code(o.exit_code), metrics(o.metrics), dir(std::move(o.dir)), log(std::move(o.log)) {
+    o.dir.clear();
+  }
+  // The run's log and report: nothing is left behind in the temp dir.
+  ~ScenarioRun() {
+    std::error_code ec;
+    if (!dir.empty() && dir != "/tmp") std::filesystem::remove_all(dir, ec);
+  }
 };
 
 ScenarioRun runScenario(const std::string& name) {
@@ -130,21 +143,38 @@ EstimatorCheck checkEstimator(const std::string& log_path, const std::string& ro
 }
 }  // namespace
 
-// Combined PT + IPNG + braking captures within the paper's 6.87 s without a collision, in
-// at most 0.70 of the pure point-tracking time (paper 6.87 / 10.3 = 0.667); the ball
+// Seed 000 eq. 8 (issue 12): the whole Fig. 1 sequence, PT -> IPNG -> PT -> I (the ball at
+// the front face) -> braking to a full stop with the ball held there; both runs end
+// (end ball_held) with the robot at rest and the ball within 2 cm of the face, relative
+// speed <= 0.1 m/s (ground truth). Combined t_total within the paper's 6.87 s without a
+// collision, at most 0.70 of pure point tracking's (paper 6.87 / 10.3 = 0.667); the ball
 // bounces off the post between 1 s and 4 s.
 TEST(OmniInterceptScenario, CombinedBeatsPureTracking) {
   const ScenarioRun comb = runScenario("omni_intercept");
   ASSERT_EQ(comb.exit_code, 0) << comb.log;
   const ScenarioRun pt = runScenario("omni_intercept_pt");
   ASSERT_EQ(pt.exit_code, 0) << pt.log;
-  const double tc = metric(comb, "intercept_time_s"), tp = metric(pt, "intercept_time_s");
-  std::printf("omni_intercept %.2f s, omni_intercept_pt %.2f s, ratio %.3f, rtf %.1f\n", tc, tp,
-              tc / tp, metric(comb, "realtime_factor"));
+  const double tc = metric(comb, "intercept_total_s"), tp = metric(pt, "intercept_total_s");
+  std::printf(
+      "omni_intercept t_total %.2f s (PT %.2f + IPNG %.2f + brake %.2f), "
+      "omni_intercept_pt %.2f s, ratio %.3f, rtf %.1f\n",
+      tc, metric(comb, "t_pt_s"), metric(comb, "t_ipng_s"), metric(comb, "t_brake_s"), tp, tc / tp,
+      metric(comb, "realtime_factor"));
   ASSERT_TRUE(std::isfinite(tc));
   ASSERT_TRUE(std::isfinite(tp));
   EXPECT_LE(tc, 6.87);
   EXPECT_LE(tc / tp, 0.70);
+  EXPECT_GT(metric(comb, "t_ipng_s"), 0.5);
+  EXPECT_EQ(metric(pt, "t_ipng_s"), 0.0);
+  EXPECT_NEAR(metric(comb, "t_pt_s") + metric(comb, "t_ipng_s") + metric(comb, "t_brake_s"), tc,
+              1e-6);
+  for (const ScenarioRun* r : {&comb, &pt}) {
+    EXPECT_EQ(r->metrics["outcome"].as<std::string>(), "success");
+    // The run ended at rest with the ball held at the face (ground truth), after braking.
+    EXPECT_GT(metric(*r, "front_capture_time_s"), 0.0);
+    EXPECT_LE(metric(*r, "front_capture_time_s"), metric(*r, "sim_time_s"));
+    EXPECT_NEAR(metric(*r, "sim_time_s"), metric(*r, "intercept_total_s"), 0.1);
+  }
   EXPECT_EQ(metric(comb, "collisions"), 0.0);
   EXPECT_EQ(metric(pt, "collisions"), 0.0);
   EXPECT_EQ(metric(comb, "missed_deadlines"), 0.0);
@@ -160,4 +190,42 @@ TEST(OmniInterceptScenario, CombinedBeatsPureTracking) {
   EXPECT_GT(ec.samples, 200);
   EXPECT_LE(ec.rmse, 0.05);
   EXPECT_GE(ec.bounces, 1);
+}
+
+// Lock-step runs are bit-identical (issue 12: CMD_INTERCEPT used to differ from ~1.2 s on
+// with byte-identical inputs under load): two runs of omni_intercept, every body's
+// ground-truth pose and velocity per SIM_STATUS compared bit for bit, and every
+// CMD_INTERCEPT.
+TEST(OmniInterceptScenario, BitIdenticalTwice) {
+  const ScenarioRun a = runScenario("omni_intercept");
+  ASSERT_EQ(a.exit_code, 0) << a.log;
+  const ScenarioRun b = runScenario("omni_intercept");
+  ASSERT_EQ(b.exit_code, 0) << b.log;
+  auto read = [](const std::string& path, std::vector<double>* truth, std::vector<double>* cmds) {
+    lcm::LogFile log(path, "r");
+    ASSERT_TRUE(log.good()) << path;
+    while (const lcm::LogEvent* ev = log.readNextEvent()) {
+      if (ev->channel == "SIM_STATUS") {
+        motionstack::sim_status_t s;
+        if (s.decode(ev->data, 0, ev->datalen) < 0) continue;
+        truth->push_back(static_cast<double>(s.utime));
+        for (const auto& bd : s.bodies)
+          truth->insert(truth->end(), {bd.x, bd.y, bd.theta, bd.vx, bd.vy});
+      } else if (ev->channel == "omni1.CMD_INTERCEPT") {
+        motionstack::controller_cmd_t c;
+        if (c.decode(ev->data, 0, ev->datalen) < 0) continue;
+        cmds->insert(cmds->end(), {static_cast<double>(c.ref_utime), c.vx, c.vy, c.omega});
+      }
+    }
+  };
+  std::vector<double> ta, tb, ca, cb;
+  read(a.dir + "/log.lcm", &ta, &ca);
+  read(b.dir + "/log.lcm", &tb, &cb);
+  ASSERT_GT(ta.size(), 1000u);
+  ASSERT_EQ(ta.size(), tb.size());
+  for (std::size_t i = 0; i < ta.size(); ++i)
+    ASSERT_EQ(ta[i], tb[i]) << "ground truth, value " << i;
+  ASSERT_EQ(ca.size(), cb.size());
+  for (std::size_t i = 0; i < ca.size(); ++i)
+    ASSERT_EQ(ca[i], cb[i]) << "CMD_INTERCEPT, value " << i;
 }

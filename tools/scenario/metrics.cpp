@@ -261,9 +261,20 @@ std::optional<InterceptSplit> interceptSplit(const std::vector<CmdSample>& cmds,
   if (a.empty()) return std::nullopt;
   InterceptSplit s;
   double t_brake = -1;
+  // The braking that ends the interception is the last entry into brake/done (an earlier
+  // brake that was given up, e.g. the ball bounced off the face, counts as point tracking).
+  auto braking = [&](std::size_t k) {
+    const int ph = static_cast<int>(std::lround(a[k]->phase));
+    return ph == 4 || ph == 5;
+  };
+  std::size_t k_b = a.size();
+  for (std::size_t k = a.size(); k-- > 0;) {
+    if (!braking(k)) break;
+    k_b = k;
+  }
   for (std::size_t k = 0; k < a.size(); ++k) {
     const int ph = static_cast<int>(std::lround(a[k]->phase));
-    if (ph == 4 || ph == 5) {
+    if (k == k_b) {
       t_brake = a[k]->t;
       break;
     }
@@ -478,7 +489,8 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
       if (rl != log.robots.end()) {
         auto ic = rl->second.cmds.find("INTERCEPT");
         if (ic != rl->second.cmds.end() && !truth.empty() && !bs.empty())
-          if (auto fc = frontCaptureTime(truth, bs, truth.front().radius + bs.front().radius))
+          if (auto fc = frontCaptureTime(
+                  truth, bs, truth.front().radius + kOmni3FrontProtrusionM + bs.front().radius))
             rm.m["front_capture_time_s"] = num(*fc);
         if (ic != rl->second.cmds.end())
           if (auto sp = interceptSplit(ic->second, truth)) {
@@ -494,7 +506,8 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
         std::vector<Shape2> statics;
         for (const auto& t : tracks)
           if (!t.moving) statics.push_back(shapeAt(t, log.bodies.at(t.name).front()));
-        const double R_f = truth.front().radius + bs.front().radius;
+        // R_f: the ball resting on the omni3 front face (ms/capture.h).
+        const double R_f = truth.front().radius + kOmni3FrontProtrusionM + bs.front().radius;
         if (auto dm = dribbleMetrics(truth, bs, rl->second.tasks, statics, R_f,
                                      2.0 * (R_f + truth.front().radius))) {
           rm.m["possession_fraction"] = num(dm->possession_fraction);
@@ -543,6 +556,10 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
     outcome = e.num && *e.num <= tol ? "success" : "timeout";
   } else if (end == "ball_captured") {
     outcome = r.metrics["intercept_time_s"].num ? "success" : "timeout";
+  } else if (end == "ball_held") {
+    outcome = r.metrics["intercept_total_s"].num && r.metrics["front_capture_time_s"].num
+                  ? "success"
+                  : "timeout";
   }
   r.metrics["outcome"] = str(outcome);
   if (spec) evaluateExpect(*spec, &r);

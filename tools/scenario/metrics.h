@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "log_data.h"
+#include "ms/capture.h"
 #include "scenario_file.h"
 
 namespace ms::tools {
@@ -70,14 +71,14 @@ std::optional<double> trackingRms(const std::vector<BodySample>& truth,
 /// Dribbling (issue 12, seed 000 Section IV). The robot has the ball at a tick when the
 /// ball centre is within kPossessionTolM of R_f from the robot centre (the ball within 2 cm
 /// of the front) and within kPossessionAngleRad of the robot's x axis.
-constexpr double kPossessionTolM = 0.02;
-constexpr double kPossessionAngleRad = 20.0 * 3.14159265358979323846 / 180.0;
+constexpr double kPossessionTolM = ms::kFrontTolM;
+constexpr double kPossessionAngleRad = ms::kFrontAngleRad;
 constexpr double kBallLostS = 0.5;  // a loss longer than this counts in ball_lost
 bool hasBall(const BodySample& robot, const BodySample& ball, double R_f);
 
 /// Issue 12's tightened capture: the first tick with the ball at the front (hasBall) and a
 /// ball-robot relative speed <= kFrontCaptureRelMps (ground truth). nullopt if never.
-constexpr double kFrontCaptureRelMps = 0.1;
+constexpr double kFrontCaptureRelMps = ms::kFrontRelSpeedMps;
 std::optional<double> frontCaptureTime(const std::vector<BodySample>& robot,
                                        const std::vector<BodySample>& ball, double R_f);
 
@@ -101,10 +102,11 @@ std::optional<DribbleMetrics> dribbleMetrics(const std::vector<BodySample>& robo
 /// Interception time split as seed 000 eq. 8, t_total = t_PT + t_IPNG + t_B, from the
 /// interception controller's reported phase (CMD_INTERCEPT diagnostic `phase`: 0 hold,
 /// 1 PT, 2 IPNG, 3 final PT, 4 brake, 5 done) and ground truth: t_PT and t_IPNG are the
-/// times spent in those phases before braking starts (first phase 4 or 5); t_B runs from
+/// times spent in those phases before the final braking starts (the last entry into phase
+/// 4 or 5; an earlier, abandoned brake counts as PT); t_B runs from
 /// there until the robot has stopped (ground-truth speed <= kStoppedMps). nullopt without
 /// interception commands; t_brake / total absent while the robot never stops.
-constexpr double kStoppedMps = 0.02;
+constexpr double kStoppedMps = ms::kStoppedMps;
 struct InterceptSplit {
   double t_pt_s = 0, t_ipng_s = 0;
   std::optional<double> t_brake_s, intercept_total_s;

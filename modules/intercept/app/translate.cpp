@@ -96,10 +96,11 @@ void InterceptAdapter::tick(int64_t utime, const motionstack::robot_state_t& st,
                             const motionstack::ball_state_t* ball,
                             const motionstack::obstacle_list_t* obstacles,
                             motionstack::controller_cmd_t* cmd) {
-  double dt = cfg_.control_period_s;
-  if (last_utime_ > 0 && utime > last_utime_ && utime - last_utime_ < 1000000)
-    dt = (utime - last_utime_) * 1e-6;
-  last_utime_ = utime;
+  // The law's period is the configured control period, not the gap to the previous
+  // fired tick: which ticks fire (one given up when an input came late, under load)
+  // depends on arrival, and the gap fed the look-ahead of the IPNG -> PT switch, the jump
+  // test and the brake step — the run-to-run differences of omni_intercept (issue 12).
+  const double dt = cfg_.control_period_s;
   if (!have_task_ || task_ != "intercept") {
     ctl_.reset();
     cmd->info = have_task_ ? "idle: task is '" + task_ + "'" : "idle: no task";

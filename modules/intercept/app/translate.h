@@ -68,7 +68,6 @@ class InterceptAdapter {
   bool have_task_ = false;
   std::string task_;
   std::string task_error_;  // why the current intercept task was refused ("" = accepted)
-  int64_t last_utime_ = -1;
 };
 
 }  // namespace ms::intercept

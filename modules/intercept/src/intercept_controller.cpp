@@ -87,8 +87,11 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   IPoint I = I_ball;
   const double d_ball_safe = P.robot_radius + P.ball_radius + P.ball_safe_margin;
   bool via = false;
+  // (I itself is d_I from the ball: the test stays below d_I, else a robot coming in from
+  // the side toward an I at the face would always be "blocked".)
+  const double blocked_below = std::min(d_ball_safe + P.via_clearance, P.d_I - 0.005);
   if (P.avoid_ball && (r.p - I_ball.p).norm() > P.ready_dist &&
-      pointSegmentDistance(b.p, r.p, I_ball.p) < d_ball_safe + P.via_clearance) {
+      pointSegmentDistance(b.p, r.p, I_ball.p) < blocked_below) {
     const Vec2 u = I_ball.dir;
     const double side = cross2(u, r.p - b.p) >= 0.0 ? 1.0 : -1.0;
     const Vec2 n = side * Vec2(-u.y(), u.x());
@@ -122,13 +125,22 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   have_I_ = true;
 
   if (phase_ == Phase::Hold) phase_ = Phase::PtStart;
-  // DONE per ms::ballCaptured on the estimate, held for a few ticks (the estimate is
-  // noisy); a ball that gets away again reopens the interception.
-  const bool captured = ms::ballCaptured(r.p, r.v, P.robot_radius, b.p, b.v, P.ball_radius);
-  captured_ticks_ = captured ? captured_ticks_ + 1 : 0;
-  lost_ticks_ = (phase_ == Phase::Done && !captured) ? lost_ticks_ + 1 : 0;
-  if (phase_ != Phase::Done && captured_ticks_ >= P.done_ticks) phase_ = Phase::Done;
+  // DONE (issue 12, eq. 8 ends with the robot at rest): braking has stopped the robot and
+  // the ball is at its front face, on the estimate, for a few ticks (the estimate is
+  // noisy). A ball that gets away again reopens the interception.
+  const bool at_front = ms::ballAtFront(r.p, r.theta, P.d_I, b.p, P.front_tol, P.front_angle) &&
+                        (b.v - r.v).norm() <= P.front_rel_speed;
+  const bool stopped = r.v.norm() <= P.stop_speed;
+  const bool held = at_front && stopped;
+  captured_ticks_ =
+      (held && (phase_ == Phase::Brake || phase_ == Phase::Done)) ? captured_ticks_ + 1 : 0;
+  const bool near_front =
+      ms::ballAtFront(r.p, r.theta, P.d_I, b.p, P.front_tol + 0.05, P.front_angle + 0.2);
+  lost_ticks_ = (phase_ == Phase::Done && !near_front) ? lost_ticks_ + 1 : 0;
+  if (phase_ == Phase::Brake && captured_ticks_ >= P.done_ticks) phase_ = Phase::Done;
   if (phase_ == Phase::Done && lost_ticks_ > 2 * P.done_ticks) phase_ = Phase::PtStart;
+  // At rest without the ball at the face (it bounced off or was never met): approach again.
+  if (phase_ == Phase::Brake && stopped && !near_front) phase_ = Phase::PtStart;
   if ((bounced || jumped) && (phase_ == Phase::PtFinal || phase_ == Phase::Brake))
     phase_ = Phase::PtStart;
 

@@ -17,14 +17,17 @@ enum class Phase { Hold = 0, PtStart = 1, Ipng = 2, PtFinal = 3, Brake = 4, Done
 const char* phaseName(Phase p);
 
 struct ControllerParams {
-  Limits lim;                     // robot limits (omni3: <= 2.0 m/s, <= 2.5 m/s^2)
-  double omega_max = 4.0;         // rad/s
-  double k_theta = 4.0;           // 1/s, first-order orientation law (face the ball)
-  double N = 3.0;                 // navigation constant, eq. (5), N > 2
-  bool boost = true;              // acceleration boost along the LOS (Section III.C)
-  double robot_radius = 0.25;     // m
-  double ball_radius = 0.11;      // m
-  double d_I = 0.40;              // m, eq. (4): ball centre to I (touching + 4 cm)
+  Limits lim;                  // robot limits (omni3: <= 2.0 m/s, <= 2.5 m/s^2)
+  double omega_max = 4.0;      // rad/s
+  double k_theta = 4.0;        // 1/s, first-order orientation law (face the ball)
+  double N = 3.0;              // navigation constant, eq. (5), N > 2
+  bool boost = true;           // acceleration boost along the LOS (Section III.C)
+  double robot_radius = 0.25;  // m
+  double ball_radius = 0.11;   // m
+  // m, eq. (4): ball centre to I. Issue 12: I is where the ball meets the front face, the
+  // robot centre R_f = 0.37 m (face x_f 0.26 + ball 0.11) ahead of the ball along its
+  // velocity, heading toward the ball (the face aimed at it). Was 0.40 (sphere + 4 cm).
+  double d_I = 0.37;
   double lambda_nominal = 1.1;    // 1/s, nominal pole of eq. (7); <= 0: largest feasible
   double lambda_min = 0.3;        // 1/s, search interval for lambda (Section III.D)
   double lambda_max = 5.0;        // 1/s (lambda * control period stays well below 1)
@@ -56,9 +59,18 @@ struct ControllerParams {
   bool walls = true;
   double wall_x_min = -6.0, wall_x_max = 6.0, wall_y_min = -4.0, wall_y_max = 4.0;  // m
   double wall_margin = 0.05;    // m, gap to a wall kept by I and by the guard
-  double cmd_lead_s = 0.02;        // s, v_cmd = v_r + a * lead (one control period)
-  double invalid_fail_s = 1.0;     // s of invalid ball state before FAILED (else ACTIVE hold)
-  int done_ticks = 3;              // consecutive "captured" estimates before DONE
+  double cmd_lead_s = 0.02;     // s, v_cmd = v_r + a * lead (one control period)
+  double invalid_fail_s = 1.0;  // s of invalid ball state before FAILED (else ACTIVE hold)
+  int done_ticks = 3;           // consecutive "held" estimates before DONE
+  // DONE (issue 12): braking has brought the robot to rest (|v_r| <= stop_speed, estimate)
+  // with the ball at the front face: |p_b - p_r| within front_tol of d_I, within
+  // front_angle of the heading, relative speed <= front_rel_speed. The runner checks the
+  // same on ground truth with 2 cm / 20 deg / 0.1 m/s (ms/capture.h); the estimate is
+  // noisier (1 cm detections), hence the wider defaults.
+  double stop_speed = 0.03;       // m/s
+  double front_tol = 0.03;        // m
+  double front_angle = 0.35;      // rad
+  double front_rel_speed = 0.15;  // m/s
 
   template <class A>
   void visit(A& a) {
@@ -101,6 +113,10 @@ struct ControllerParams {
     a("cmd_lead_s", cmd_lead_s, "s");
     a("invalid_fail_s", invalid_fail_s, "s");
     a("done_ticks", done_ticks, "");
+    a("stop_speed", stop_speed, "DONE: robot at rest below this speed, m/s");
+    a("front_tol", front_tol, "DONE: ball within this of d_I from the robot centre, m");
+    a("front_angle", front_angle, "DONE: ball within this of the heading, rad");
+    a("front_rel_speed", front_rel_speed, "DONE: ball-robot relative speed below this, m/s");
   }
   template <class C>
   void check(C& c) const {
