@@ -104,13 +104,15 @@ TEST(DribbleScenario, TurnRoundTheMovingBall) {
   expectDribbled(runScenario("omni_dribble_turn", ""), "omni_dribble_turn");
 }
 
-// DISABLED: needs issue 12 item 2 (interception ending with the ball stopped at the front
-// face); on the front face the interception leaves the ball too far from it, so ms-dribble
-// reports FAILED "no possession" at 9 s.
-TEST(DribbleScenario, DISABLED_InterceptThenDribble) {
+// Interception (issue 12 item 2: ends at rest with the ball held at the front face), then
+// ms-dribble takes the ball from there at 9 s.
+TEST(DribbleScenario, InterceptThenDribble) {
   const ScenarioRun r = runScenario("omni_intercept_then_dribble", "");
   expectDribbled(r, "omni_intercept_then_dribble");
   EXPECT_GT(metric(r, "intercept_time_s"), 0.0);
+  EXPECT_GT(metric(r, "front_capture_time_s"), 0.0);
+  EXPECT_LT(metric(r, "front_capture_time_s"), 9.0);  // held before the dribble task
+  EXPECT_GT(metric(r, "intercept_total_s"), 0.0);     // braked to a stop (eq. 8)
 }
 
 TEST(DribbleScenario, NothingHoldsTheBallATurnAwayLosesIt) {

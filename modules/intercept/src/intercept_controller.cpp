@@ -141,12 +141,17 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   if (phase_ == Phase::Done && lost_ticks_ > 2 * P.done_ticks) phase_ = Phase::PtStart;
   // At rest without the ball at the face (it bounced off or was never met): approach again.
   if (phase_ == Phase::Brake && stopped && !near_front) phase_ = Phase::PtStart;
-  if ((bounced || jumped) && (phase_ == Phase::PtFinal || phase_ == Phase::Brake))
+  // A bounce or a jump of I reopens the final approach; while braking with the ball at the
+  // face it is the face itself decelerating the ball (the estimator sees a bounce, and I
+  // turns with the ball's slowing velocity): braking goes on.
+  if ((bounced || jumped) && (phase_ == Phase::PtFinal || (phase_ == Phase::Brake && !near_front)))
     phase_ = Phase::PtStart;
 
   const Vec2 e = r.p - I.p, ed = r.v - I.v;
-  if (via && (phase_ == Phase::PtFinal || phase_ == Phase::Brake)) phase_ = Phase::PtStart;
-  if (phase_ == Phase::Brake && e.norm() > 2.0 * P.ready_dist) phase_ = Phase::PtStart;  // lost
+  if (via && (phase_ == Phase::PtFinal || (phase_ == Phase::Brake && !near_front)))
+    phase_ = Phase::PtStart;
+  if (phase_ == Phase::Brake && !near_front && e.norm() > 2.0 * P.ready_dist)
+    phase_ = Phase::PtStart;  // lost
   const bool at_I = !via && e.norm() < P.at_I_pos_tol && ed.norm() < P.at_I_vel_tol;
   if (at_I && (phase_ == Phase::PtStart || phase_ == Phase::Ipng || phase_ == Phase::PtFinal))
     phase_ = Phase::Brake;
