@@ -83,11 +83,11 @@ void expectDribbled(const ScenarioRun& r, const std::string& name) {
 
 }  // namespace
 
-// DISABLED: fails on the omni3 front face (sim, issue 12.1) that landed at the end of wave 2:
-// possession 0.63 and one loss where the expectation is >= 0.95 and 0 (it passed on the
-// previous sphere collider: possession 1.0). Not loosened; the cause (the ball rolling
-// along the 0.20 m flat face while the robot turns round it) is the next step of issue 12.
-TEST(DribbleScenario, DISABLED_Fig10RoundTheFormationAndBitIdenticalTwice) {
+// Fig. 10 on the omni3 front face. (It was disabled at possession 0.63: the report measured
+// possession against R_f = sphere + ball = 0.36 m instead of the face's 0.37 m, so a ball
+// 1-1.4 cm off the face — pushed in pulses, within the 2 cm tolerance of the face — counted
+// as lost in 37 % of the ticks; the ball never left |y| <= 5 mm of the face's centre.)
+TEST(DribbleScenario, Fig10RoundTheFormationAndBitIdenticalTwice) {
   const ScenarioRun a = runScenario("omni_dribble", "_a");
   expectDribbled(a, "omni_dribble");
   EXPECT_EQ(metric(a, "narrow_gap_crossings"), 0);
