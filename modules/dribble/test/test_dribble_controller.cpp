@@ -216,6 +216,24 @@ TEST(DribbleBadInput, NoPossessionReportsFailedWithTheReason) {
   Plant q = fig10Start();
   q.th = 0.0;
   EXPECT_EQ(ctl.step(q.robot(0), q.ball(), {}).status, md::kFailed);
+  // Issue 12: possession is the ball at the face, 2 cm / 20 deg (+1 cm for the estimate):
+  // 5 cm off the face, or 30 deg off the heading, is not (both were accepted before).
+  for (const auto& [dr, dth] : {std::pair{0.05, 0.0}, std::pair{0.0, 30.0 * M_PI / 180.0}}) {
+    ASSERT_EQ(ctl.setTask(dribbleTo(0.0, 0.0)), "");
+    Plant w = fig10Start();
+    w.th += dth;
+    const Vec2 u = (w.pb - w.pr).normalized();
+    w.pb += dr * u;
+    EXPECT_EQ(ctl.step(w.robot(0), w.ball(), {}).status, md::kFailed) << dr << " " << dth;
+  }
+  // ... while 1.5 cm and 15 deg are.
+  {
+    ASSERT_EQ(ctl.setTask(dribbleTo(0.0, 0.0)), "");
+    Plant w = fig10Start();
+    w.th += 15.0 * M_PI / 180.0;
+    w.pb += 0.015 * (w.pb - w.pr).normalized();
+    EXPECT_EQ(ctl.step(w.robot(0), w.ball(), {}).status, md::kActive);
+  }
   // No ball estimate at all.
   ASSERT_EQ(ctl.setTask(dribbleTo(0.0, 0.0)), "");
   md::BallIn none;

@@ -131,7 +131,7 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   const bool at_front = ms::ballAtFront(r.p, r.theta, P.d_I, b.p, P.front_tol, P.front_angle) &&
                         (b.v - r.v).norm() <= P.front_rel_speed;
   const bool stopped = r.v.norm() <= P.stop_speed;
-  const bool held = at_front && stopped;
+  const bool held = at_front && stopped && b.v.norm() <= P.ball_rest_speed;
   captured_ticks_ =
       (held && (phase_ == Phase::Brake || phase_ == Phase::Done)) ? captured_ticks_ + 1 : 0;
   const bool near_front =
@@ -221,11 +221,25 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
     case Phase::Brake:
     case Phase::Done:
     case Phase::Hold:
-      // I-F segment: constant deceleration to rest.
-      if (vr > P.brake_decel * dt)
+      // I-F segment: constant deceleration to rest (the face decelerates the ball with the
+      // robot). At rest, the ball is kept at the face: a residual roll along the face is
+      // followed by point tracking (eq. 7, lambda = hold_lambda) of the point d_I behind
+      // the ball on the robot's side, with the ball's velocity; the heading law below keeps
+      // the face turned to it. (Without it a ball still rolling at a few cm/s when the
+      // robot stopped ran 3 cm along the face and 23 deg off it.)
+      if (vr > 2.0 * P.stop_speed && phase_ != Phase::Done) {
         a = -P.brake_decel * r.v / vr;
-      else
-        a = -r.v / dt;
+      } else if (std::abs((b.p - r.p).norm() - P.d_I) <= P.hold_deadband) {
+        // Full stop; the ball rests on the face (the heading law turns the face to it).
+        a = clampNorm(-r.v / dt, P.brake_decel);
+      } else {
+        IPoint H;
+        const Vec2 rb = r.p - b.p;
+        H.p = b.p + P.d_I * (rb.norm() > 1e-9 ? Vec2(rb.normalized()) : Vec2(1, 0));
+        H.v = b.v;
+        H.a = b.a;
+        a = clampNorm(pointTracking(r.p, r.v, H, P.hold_lambda), P.brake_decel);
+      }
       break;
   }
   a = clampNorm(a, P.lim.a_max);

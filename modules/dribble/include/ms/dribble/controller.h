@@ -46,11 +46,14 @@ struct Config {
   double detour_lat_acc = 0.25;   // m/s^2: ball speed cap sqrt(a d_safe) while detouring
   avoid::Config avoid = defaultAvoid();
   // Possession (task start) and loss.
-  double possess_dist_tol = 0.08;  // m, |r - R_f| at the start
-  double possess_angle_tol = 0.8;  // rad, |c2| at the start (46 deg; a_S turns it to face)
-  double lost_dist = 0.12;         // m, |r - R_f| beyond which the ball is not held
-  double lost_angle = 0.7;         // rad
-  double lost_fail_s = 1.0;        // s not held (or no ball estimate) before FAILED
+  // Issue 12: the report's possession (2 cm / 20 deg of the front face) plus 1 cm for the
+  // estimate (was 8 cm / 46 deg while the interception left the ball anywhere round the
+  // robot; it now ends with the ball held at the face, ms-intercept).
+  double possess_dist_tol = 0.03;   // m, |r - R_f| at the start
+  double possess_angle_tol = 0.35;  // rad, |c2| at the start (20 deg)
+  double lost_dist = 0.12;          // m, |r - R_f| beyond which the ball is not held
+  double lost_angle = 0.7;          // rad
+  double lost_fail_s = 1.0;         // s not held (or no ball estimate) before FAILED
   double done_tol_m = 0.03;
   double done_speed = 0.03;
   int done_ticks = 10;

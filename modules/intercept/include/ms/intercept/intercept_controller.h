@@ -71,6 +71,9 @@ struct ControllerParams {
   double front_tol = 0.03;        // m
   double front_angle = 0.35;      // rad
   double front_rel_speed = 0.15;  // m/s
+  double ball_rest_speed = 0.02;  // m/s: DONE also needs the ball at rest (estimate)
+  double hold_lambda = 3.0;       // 1/s: at rest, the ball kept at the face (eq. 7 pole)
+  double hold_deadband = 0.006;   // m: at rest, the ball is followed once this far off
 
   template <class A>
   void visit(A& a) {
@@ -117,6 +120,9 @@ struct ControllerParams {
     a("front_tol", front_tol, "DONE: ball within this of d_I from the robot centre, m");
     a("front_angle", front_angle, "DONE: ball within this of the heading, rad");
     a("front_rel_speed", front_rel_speed, "DONE: ball-robot relative speed below this, m/s");
+    a("ball_rest_speed", ball_rest_speed, "DONE: ball speed below this, m/s");
+    a("hold_lambda", hold_lambda, "at rest: pole keeping the ball at the face, 1/s");
+    a("hold_deadband", hold_deadband, "at rest: the ball is followed once this far off, m");
   }
   template <class C>
   void check(C& c) const {
