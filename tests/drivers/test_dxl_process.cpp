@@ -20,6 +20,7 @@
 #include "motionstack/node_status_t.hpp"
 #include "motionstack/robot_state_t.hpp"
 #include "motionstack/task_t.hpp"
+#include "ms/auth.h"
 #include "ms/lcm_url.h"
 
 using namespace ms::test;
@@ -77,6 +78,8 @@ struct Rig {
   long states = 0;
   bool drive = false;  // the test answers every STATE with `cmd` (it plays the arbiter)
   mt::actuation_t cmd{};
+  const ms::auth::Key* sign_key = nullptr;  // when set, `cmd` is signed (as the arbiter does)
+  int64_t seq = 0;
   std::vector<mt::node_status_t> driver_status;
 
   Rig() {
@@ -91,6 +94,7 @@ struct Rig {
             r->cmd.utime = s.utime;
             r->cmd.ref_utime = s.utime;
             r->cmd.robot = "r1";
+            if (r->sign_key) ms::auth::sign(&r->cmd, *r->sign_key, ++r->seq);
             r->l.lcm().publish("r1.ACTUATION", &r->cmd);
           }
         },
@@ -383,4 +387,54 @@ TEST(DxlProcess, RestartedDriverResumesItsOdometry) {
   r.spin(0.2);
   EXPECT_NEAR(r.last_state.x, x, 0.01) << r.logs();
   EXPECT_NE(readFile(r.dir + "/driver.log").find("resuming odometry"), std::string::npos);
+}
+
+// With a key the driver applies only authenticated ACTUATION: unsigned commands (any process
+// on the host) and commands signed with another key leave the wheels at zero and are counted
+// on NODE_STATUS; the arbiter's signed ones drive; a replayed one is refused.
+TEST(DxlProcess, WithAKeyOnlyAuthenticatedActuationMovesTheWheels) {
+  Rig r;
+  const std::string key_file = r.dir + "/auth.key", other_file = r.dir + "/other.key";
+  std::string err;
+  ASSERT_TRUE(ms::auth::writeNewKey(key_file, &err)) << err;
+  ASSERT_TRUE(ms::auth::writeNewKey(other_file, &err)) << err;
+  ms::auth::Key key, other;
+  ASSERT_TRUE(ms::auth::loadKey(key_file, &key, &err)) << err;
+  ASSERT_TRUE(ms::auth::loadKey(other_file, &other, &err)) << err;
+  r.startEmulator();
+  r.startDriver({"--auth-key", key_file});
+  r.cmd.vx = 0.1;
+  r.drive = true;  // unsigned
+  ASSERT_TRUE(r.spinUntil(5, [&] { return r.statusSays("authentication failed"); })) << r.logs();
+  r.spin(0.3);
+  for (int id = 1; id <= 3; ++id)
+    EXPECT_EQ(r.emuState().at("servo " + std::to_string(id)).at(1), 0) << "unsigned: id " << id;
+  r.sign_key = &other;  // signed with a key the driver does not have
+  r.spin(0.5);
+  for (int id = 1; id <= 3; ++id)
+    EXPECT_EQ(r.emuState().at("servo " + std::to_string(id)).at(1), 0) << "other key: id " << id;
+  r.sign_key = &key;  // the arbiter's key
+  ASSERT_TRUE(r.spinUntil(5, [&] { return r.emuState().at("servo 1").at(1) != 0; })) << r.logs();
+  // A replay of an old signed command (sequence 1) is refused.
+  r.drive = false;
+  mt::actuation_t old = r.cmd;
+  ms::auth::sign(&old, key, 1);
+  const long before = r.driver_status.empty() ? 0 : r.driver_status.back().rejected;
+  r.l.lcm().publish("r1.ACTUATION", &old);
+  ASSERT_TRUE(r.spinUntil(5, [&] { return r.statusSays("replayed message"); })) << r.logs();
+  EXPECT_GT(r.driver_status.back().rejected, before);
+}
+
+TEST(DxlProcess, UnusableKeyFileIsAnErrorBeforeTheBusIsTouched) {
+  Rig r;
+  const std::string bad = r.dir + "/open.key";
+  std::ofstream(bad) << std::string(64, 'a') << "\n";  // mode 0644: readable by others
+  const pid_t p =
+      r.g.spawn(bin("ms-dxl-base"), {"--robot", "r1", "--port", r.port, "--auth-key", bad},
+                r.dir + "/driver.log");
+  const auto code = r.g.wait(p, 10);
+  ASSERT_TRUE(code);
+  EXPECT_EQ(*code, 2);
+  EXPECT_NE(readFile(r.dir + "/driver.log").find(bad), std::string::npos)
+      << readFile(r.dir + "/driver.log");
 }

@@ -10,7 +10,11 @@
 // reply is retried once and counted; bus_lost_after consecutive failed periods (or the
 // port closing) -> zero as far as possible, "bus lost" on NODE_STATUS, exit 1; a status
 // with the alert bit -> Hardware Error Status read and reported by name, robot stopped
-// until a `reset` task reboots the servo.
+// until a `reset` task reboots the servo. Authentication (docs/SECURITY.md): with a key
+// (--auth-key FILE or $MS_AUTH_KEY_FILE) an ACTUATION or a `reset` TASK is applied only when
+// its HMAC verifies and its sequence number is newer; forged and replayed ones are dropped
+// and counted on NODE_STATUS (channel "auth"), so no other process on the host can drive the
+// wheels or clear an e-stop.
 #include <sys/stat.h>
 
 #include <algorithm>
@@ -26,6 +30,7 @@
 #include "motionstack/actuation_t.hpp"
 #include "motionstack/robot_state_t.hpp"
 #include "motionstack/task_t.hpp"
+#include "ms/auth.h"
 #include "ms/cli.h"
 #include "ms/dynamixel/base_config.h"
 #include "ms/dynamixel/base_control.h"
@@ -135,6 +140,11 @@ int main(int argc, char** argv) {
   std::string odo_file;
   double odo_resume_s = 30;
   bool ping_only = false;
+  std::string auth_key;
+  cli.option("--auth-key", "FILE",
+             "HMAC key file (mode 0600; default $MS_AUTH_KEY_FILE): apply only authenticated "
+             "ACTUATION and reset TASKs (docs/SECURITY.md)",
+             &auth_key);
   cli.option("--port", "DEVICE", "serial device (default: the params file's, /dev/ttyUSB0)", &port);
   cli.option("--baud", "N", "bus rate (default: the params file's, 57600)", &baud);
   cli.option("--model", "omni3|diffdrive|cart_pan", "base model (default: the params file's)",
@@ -168,6 +178,14 @@ int main(int argc, char** argv) {
       }))
     return 2;
   BaseConfig& cfg = d.cfg;
+  ms::auth::Key key;
+  {
+    std::string err;
+    if (!ms::auth::keyFor(auth_key, &key, &err)) {
+      std::fprintf(stderr, "%s: %s\n", kProg, err.c_str());
+      return 2;
+    }
+  }
   if (!isDynamixelBaud(cfg.baud)) {
     std::fprintf(stderr, "%s: baud %d is not a DYNAMIXEL rate (%s)\n", kProg, cfg.baud,
                  dynamixelBauds().c_str());
@@ -296,9 +314,21 @@ int main(int argc, char** argv) {
     for (int32_t u : units) zero = zero && u == 0;
     if (force || zero) d.writeGoals(units);
   };
+  ms::auth::Verifier act_auth, task_auth;
+  // True when the message may be applied: no key, or it verifies (a benign exact repeat is
+  // ignored without being counted).
+  auto authentic = [&](const auto& m, ms::auth::Verifier* v, const char* what) {
+    if (!key.valid()) return true;
+    std::string why;
+    const auto verdict = ms::auth::verify(m, key, v, &why);
+    if (verdict == ms::auth::Verdict::Reject) node.reject("auth", std::string(what) + ": " + why);
+    return verdict == ms::auth::Verdict::Accept;
+  };
+  if (key.valid()) ms::logInfo("authenticated commands only (key %s)", key.path.c_str());
   node.subscribe<motionstack::actuation_t>(
       ms::channel(R, "ACTUATION"), [&](const motionstack::actuation_t& a, const std::string&) {
         if (!a.robot.empty() && a.robot != R) return;
+        if (!authentic(a, &act_auth, "ACTUATION")) return;
         BodyCommand c;
         c.twist = {a.vx, a.vy, a.omega};
         c.pan_rate = a.pan_rate;
@@ -313,6 +343,7 @@ int main(int argc, char** argv) {
   node.subscribe<motionstack::task_t>(
       ms::channel(R, "TASK"), [&](const motionstack::task_t& t, const std::string&) {
         if ((!t.robot.empty() && t.robot != R) || t.task != "reset") return;
+        if (!authentic(t, &task_auth, "reset TASK")) return;
         gate.reset();
         if (faulted.empty()) return;
         std::string e;
