@@ -65,10 +65,23 @@ struct Rig {
            std::vector<mt::range_scan_t>* scans, std::vector<int64_t>* sent) {
     l.listen("r1.OBSTACLES");
     l.listen("r1.SCAN");
-    const auto end = Clock::now() + std::chrono::duration<double>(seconds);
+    // The window starts with the driver's first SCAN (its start-up takes a variable time on
+    // a loaded machine: before, it ate into the window and left fewer revolutions).
+    bool scanning = false;
+    std::string scan_ch = "r1.SCAN";
+    lcm::Subscription* first = l.lcm().subscribeFunction(
+        scan_ch, +[](const lcm::ReceiveBuffer*, const std::string&, bool* f) { *f = true; },
+        &scanning);
+    auto end = Clock::now() + std::chrono::seconds(20);
     int64_t u = 1000000;
     auto next = Clock::now();
     while (Clock::now() < end) {
+      if (scanning && first) {
+        l.lcm().unsubscribe(first);
+        first = nullptr;
+        end = Clock::now() +
+              std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+      }
       mt::robot_state_t s{};
       s.utime = u;
       s.robot = "r1";
@@ -210,4 +223,25 @@ TEST(RplidarProcess, SameScanAsTheSimulatorOfTheSameWorld) {
   }
   EXPECT_GE(agree, a.n - 2);
   EXPECT_GT(both, 150);
+}
+
+// An A2/A3 whose accessory board sets the motor speed (the emulator's --motor-ctrl: it
+// answers GET_ACC_BOARD_FLAG and measures only while the PWM is > 0): the driver asks for
+// the flag, sets the SDK's default PWM 660 and the world's obstacles come through; at exit
+// it sets PWM 0 (motor stopped).
+TEST(RplidarProcess, AccessoryBoardMotorGetsItsPwmAndIsStoppedAtExit) {
+  Rig r;
+  r.start({"--motor-ctrl"});
+  std::vector<mt::obstacle_list_t> obs;
+  std::vector<mt::range_scan_t> scans;
+  std::vector<int64_t> sent;
+  r.run(2.0, &obs, &scans, &sent);
+  expectWorldObstacles(r, obs);
+  EXPECT_NE(readFile(r.dir + "/emulator.log").find("motor pwm 660"), std::string::npos) << r.logs();
+  EXPECT_EQ(r.g.stop(r.drv), 0) << r.logs();
+  for (int i = 0; i < 100; ++i) {
+    if (readFile(r.dir + "/emulator.log").find("motor pwm 0\n") != std::string::npos) break;
+    usleep(10000);
+  }
+  EXPECT_NE(readFile(r.dir + "/emulator.log").find("motor pwm 0\n"), std::string::npos) << r.logs();
 }

@@ -69,6 +69,12 @@ int main(int argc, char** argv) {
   cli.option("--torn", "FRACTION", "nodes cut to 3 bytes", &torn);
   cli.option("--health-error", "CODE", "GET_HEALTH reports error CODE (0 = good)", &health_error);
   cli.option("--seed", "N", "noise and fault seed (1)", &seed);
+  bool motor_ctrl = false;
+  cli.flag("--motor-ctrl",
+           "an A2/A3 whose accessory board sets the motor speed: answers GET_ACC_BOARD_FLAG "
+           "with the motor-control bit and measures only while SET_MOTOR_PWM > 0 (each PWM "
+           "received is printed as 'motor pwm N')",
+           &motor_ctrl);
   cli.parse(argc, argv);
 
   World2D world;
@@ -116,6 +122,7 @@ int main(int argc, char** argv) {
   std::uniform_real_distribution<double> uni(0, 1);
   RequestParser req;
   bool scanning = false;
+  int pwm = 0;  // --motor-ctrl: the head spins only while PWM > 0
   long sample = 0;
   auto scan_t0 = Clock::now();
   const double dt_sample = 60.0 / rpm / samples;
@@ -129,6 +136,17 @@ int main(int argc, char** argv) {
     while (req.next(&cmd, &payload)) {
       if (cmd == kStop || cmd == kReset) {
         scanning = false;
+      } else if (cmd == kGetAccBoardFlag) {
+        if (!motor_ctrl || payload.size() != 4) continue;  // an A1 does not answer
+        auto out = encodeDescriptor({4, 0, kAnsAccBoardFlag});
+        const uint8_t f[4] = {static_cast<uint8_t>(kAccBoardMotorCtrl), 0, 0, 0};
+        out.insert(out.end(), f, f + 4);
+        port.writeAll(out);
+      } else if (cmd == kSetMotorPwm) {
+        if (!motor_ctrl || payload.size() != 2) continue;
+        pwm = payload[0] | (payload[1] << 8);
+        std::printf("motor pwm %d\n", pwm);
+        std::fflush(stdout);
       } else if (cmd == kGetInfo) {
         DeviceInfo info;
         info.model = 0x18;  // A1M8
@@ -156,7 +174,11 @@ int main(int argc, char** argv) {
         scan_t0 = Clock::now();
       }
     }
-    if (!scanning) continue;
+    if (!scanning || (motor_ctrl && pwm == 0)) {
+      scan_t0 = Clock::now();  // a head that does not spin measures nothing
+      sample = 0;
+      continue;
+    }
     // Emit every sample that is due by now.
     const double t = std::chrono::duration<double>(Clock::now() - scan_t0).count();
     std::vector<uint8_t> out;

@@ -6,7 +6,7 @@
 // with the simulator); a revolution older than max_age_s is not published (the stack then
 // waits and the arbiter's watchdog stops the robot). No data for 1 s -> the scan is
 // restarted; after 3 restarts "lidar lost", exit 1. Bad nodes (sync / check bits) are
-// counted and skipped. SIGINT/SIGTERM -> STOP, motor off, exit 0.
+// counted and skipped. SIGINT/SIGTERM -> STOP, motor off (PWM 0 and DTR), exit 0.
 #include <poll.h>
 #include <sys/ioctl.h>
 
@@ -76,13 +76,16 @@ int main(int argc, char** argv) {
   std::string port_name = "/dev/ttyUSB1";
   int rate = 115200;
   double max_age_s = 0.5;
+  int motor_pwm = kDefaultMotorPwm;
   if (!ms::loadModuleParams(kProg, [&] {
         if (cli.params.empty()) return;
         const ms::Params p = ms::Params::load(cli.params);
-        p.requireOnly({"port", "baud", "max_age_s", "scan"});
+        p.requireOnly({"port", "baud", "max_age_s", "motor_pwm", "scan"});
         port_name = p.get<std::string>("port", port_name);
         rate = p.get<int>("baud", rate);
         max_age_s = p.get<double>("max_age_s", max_age_s);
+        motor_pwm = p.get<int>("motor_pwm", motor_pwm);
+        if (motor_pwm < 1 || motor_pwm > 1023) p.fail("motor_pwm", "must be in [1, 1023]");
         if (p.has("scan")) sc = ScanConfig::fromParams(p["scan"]);
       }))
     return 2;
@@ -99,6 +102,23 @@ int main(int argc, char** argv) {
   port.writeAll(request(kStop));
   port.drainInput();
   std::vector<uint8_t> data;
+  // A2/A3: the accessory board sets the motor speed (an A1 does not answer: DTR does it).
+  bool pwm_motor = false;
+  port.writeAll(request(kGetAccBoardFlag, {0, 0, 0, 0}));
+  if (readResponse(port, kAnsAccBoardFlag, 4, &data, 300)) {
+    const uint32_t flags = static_cast<uint32_t>(data[0]) | (static_cast<uint32_t>(data[1]) << 8) |
+                           (static_cast<uint32_t>(data[2]) << 16) |
+                           (static_cast<uint32_t>(data[3]) << 24);
+    pwm_motor = flags & kAccBoardMotorCtrl;
+  }
+  auto motorOff = [&] {
+    if (pwm_motor) port.writeAll(motorPwmRequest(0));
+    motor(port, false);
+  };
+  if (pwm_motor) {
+    port.writeAll(motorPwmRequest(static_cast<uint16_t>(motor_pwm)));
+    ms::logInfo("motor speed set by the accessory board: PWM %d", motor_pwm);
+  }
   port.writeAll(request(kGetHealth));
   if (!readResponse(port, kAnsDevHealth, 3, &data, 1000)) {
     std::fprintf(stderr, "%s: no answer to GET_HEALTH on %s at %d baud (power, cable, --baud)\n",
@@ -109,7 +129,7 @@ int main(int argc, char** argv) {
   if (h.status == kHealthError) {
     std::fprintf(stderr, "%s: lidar health error (code 0x%04X): power-cycle it\n", kProg,
                  h.error_code);
-    motor(port, false);
+    motorOff();
     return 1;
   }
   if (h.status == kHealthWarning) ms::logWarn("lidar health warning (code 0x%04X)", h.error_code);
@@ -215,7 +235,7 @@ int main(int argc, char** argv) {
   ms::logInfo("revolutions=%ld bad_bytes=%ld scans_published=%ld stale=%ld", revs.completed(),
               stream.bad(), published, stale);
   port.writeAll(request(kStop));
-  motor(port, false);
+  motorOff();
   if (!exit_reason.empty()) {
     std::fprintf(stderr, "%s: %s\n", kProg, exit_reason.c_str());
     node.reject("lidar", exit_reason);

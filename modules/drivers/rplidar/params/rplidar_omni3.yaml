@@ -4,6 +4,7 @@
 port: /dev/ttyUSB1
 baud: 115200
 max_age_s: 0.5        # a revolution older than this is not republished (the stack waits)
+motor_pwm: 660        # A2/A3 accessory board motor speed (SET_MOTOR_PWM); an A1 uses DTR
 scan:
   beams: 180
   origin_radius: 0.25

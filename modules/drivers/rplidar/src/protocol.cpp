@@ -18,6 +18,10 @@ std::vector<uint8_t> request(uint8_t cmd, const std::vector<uint8_t>& payload) {
   return out;
 }
 
+std::vector<uint8_t> motorPwmRequest(uint16_t pwm) {
+  return request(kSetMotorPwm, {static_cast<uint8_t>(pwm & 0xFF), static_cast<uint8_t>(pwm >> 8)});
+}
+
 std::vector<uint8_t> encodeDescriptor(const Descriptor& d) {
   const uint32_t v = (d.length & 0x3FFFFFFF) | (static_cast<uint32_t>(d.mode & 3) << 30);
   return {kSyncByte,

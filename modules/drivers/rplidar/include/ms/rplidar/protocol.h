@@ -27,8 +27,20 @@ enum Command : uint8_t {
   kGetInfo = 0x50,
   kGetHealth = 0x52,
   kExpressScan = 0x82,
+  kSetMotorPwm = 0xF0,      // payload: u16 PWM (A2/A3 accessory board; 0 stops the motor)
+  kGetAccBoardFlag = 0xFF,  // payload: u32 reserved (0); answer: u32 flags
 };
-enum AnswerType : uint8_t { kAnsDevInfo = 0x04, kAnsDevHealth = 0x06, kAnsMeasurement = 0x81 };
+enum AnswerType : uint8_t {
+  kAnsDevInfo = 0x04,
+  kAnsDevHealth = 0x06,
+  kAnsMeasurement = 0x81,
+  kAnsAccBoardFlag = 0xFF,
+};
+/// Bit 0 of the accessory board flags: the motor speed is set by kSetMotorPwm (A2/A3);
+/// without it (A1, or no answer) the USB adapter's DTR line switches the motor.
+constexpr uint32_t kAccBoardMotorCtrl = 0x1;
+constexpr uint16_t kDefaultMotorPwm = 660;  // the SDK's default speed
+std::vector<uint8_t> motorPwmRequest(uint16_t pwm);
 enum HealthStatus : uint8_t { kHealthGood = 0, kHealthWarning = 1, kHealthError = 2 };
 
 std::vector<uint8_t> request(uint8_t cmd, const std::vector<uint8_t>& payload = {});
