@@ -2,10 +2,13 @@
 // Goal Velocity units and encoder odometry across the 32-bit counter wrap.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "ms/dynamixel/base_config.h"
 #include "ms/dynamixel/base_control.h"
 #include "ms/dynamixel/control_table.h"
+#include "ms/params.h"
 
 using namespace ms::dxl;
 
@@ -88,4 +91,21 @@ TEST(DxlBaseControl, ConfigFromParamsAndIds) {
   EXPECT_EQ(parseIds("1,2,3"), (std::vector<uint8_t>{1, 2, 3}));
   EXPECT_THROW(parseIds("1,,3"), std::invalid_argument);
   EXPECT_THROW(parseIds("1,300"), std::invalid_argument);
+}
+
+// Every shipped base accepts every X-series servo (they share the control table the driver
+// uses), e.g. an XC430-W150 (1070) or an XL330-M288 (1200), and only those.
+TEST(DxlBaseControl, ShippedParamsAcceptEveryXSeriesModel) {
+  for (const char* f : {"omni3.yaml", "diffdrive.yaml", "cart_pan.yaml"}) {
+    const auto c = BaseConfig::fromParams(
+        ms::Params::load(std::string(MS_SOURCE_DIR) + "/modules/drivers/dynamixel/params/" + f));
+    for (const auto& [number, name] : xSeriesModels())
+      EXPECT_NE(std::find(c.servo_models.begin(), c.servo_models.end(), number),
+                c.servo_models.end())
+          << f << ": " << name;
+    EXPECT_EQ(c.servo_models.size(), xSeriesModels().size()) << f;
+  }
+  EXPECT_EQ(modelName(1070), "XC430-W150");
+  EXPECT_EQ(modelName(1200), "XL330-M288");
+  EXPECT_EQ(modelName(350), "");  // XL-320: another control table
 }

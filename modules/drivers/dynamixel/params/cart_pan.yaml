@@ -8,7 +8,7 @@ ids: [1, 2, 3]
 names: [left, right, pan]
 directions: [1, -1, 1]
 period_s: 0.15
-servo_models: [1030, 1020, 1060, 1090, 1130, 1120, 1010, 1000]
+servo_models: [1000, 1010, 1020, 1030, 1040, 1050, 1060, 1070, 1080, 1090, 1100, 1110, 1120, 1130, 1140, 1150, 1160, 1170, 1180, 1190, 1200, 1210, 1220, 1230, 1240, 1270, 1280]  # the X series (control_table.cpp)
 geometry:
   wheel_radius: 0.05
   track: 0.4

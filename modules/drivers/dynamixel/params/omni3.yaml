@@ -9,7 +9,7 @@ ids: [1, 2, 3]                        # wheels at 60, 180, 300 degrees from the 
 names: [left_front, back, right_front]
 directions: [1, 1, 1]                 # -1 for a servo whose positive turn drives the wheel backwards
 period_s: 0.02
-servo_models: [1030, 1020, 1060, 1090, 1130, 1120, 1010, 1000]
+servo_models: [1000, 1010, 1020, 1030, 1040, 1050, 1060, 1070, 1080, 1090, 1100, 1110, 1120, 1130, 1140, 1150, 1160, 1170, 1180, 1190, 1200, 1210, 1220, 1230, 1240, 1270, 1280]  # the X series (control_table.cpp)
 profile_acceleration: 0               # 0 = the motor's own response
 reply_margin_ms: 10
 bus_lost_after: 10

@@ -23,31 +23,26 @@ std::string hardwareErrorNames(uint8_t status) {
   return out;
 }
 
+// The X series (Protocol 2.0): every model shares the control-table addresses used here
+// (operating mode 11, velocity limit 44, torque 64, hardware error 70, goal velocity 104,
+// present velocity 128 and position 132) and the 0.229 rpm velocity unit.
+const std::vector<std::pair<uint16_t, const char*>>& xSeriesModels() {
+  static const std::vector<std::pair<uint16_t, const char*>> kModels = {
+      {1000, "XH430-W350"},  {1010, "XH430-W210"},  {1020, "XM430-W350"}, {1030, "XM430-W210"},
+      {1040, "XH430-V350"},  {1050, "XH430-V210"},  {1060, "XL430-W250"}, {1070, "XC430-W150"},
+      {1080, "XC430-W240"},  {1090, "2XL430-W250"}, {1100, "XH540-W270"}, {1110, "XH540-W150"},
+      {1120, "XM540-W270"},  {1130, "XM540-W150"},  {1140, "XH540-V270"}, {1150, "XH540-V150"},
+      {1160, "2XC430-W250"}, {1170, "XW540-T260"},  {1180, "XW540-T140"}, {1190, "XL330-M077"},
+      {1200, "XL330-M288"},  {1210, "XC330-T181"},  {1220, "XC330-T288"}, {1230, "XC330-M181"},
+      {1240, "XC330-M288"},  {1270, "XW430-T333"},  {1280, "XW430-T200"},
+  };
+  return kModels;
+}
+
 std::string modelName(uint16_t m) {
-  switch (m) {
-    case 1060:
-      return "XL430-W250";
-    case 1090:
-      return "2XL430-W250";
-    case 1200:
-      return "XL330-M288";
-    case 1190:
-      return "XL330-M077";
-    case 1030:
-      return "XM430-W210";
-    case 1020:
-      return "XM430-W350";
-    case 1120:
-      return "XM540-W270";
-    case 1130:
-      return "XM540-W150";
-    case 1010:
-      return "XH430-W210";
-    case 1000:
-      return "XH430-W350";
-    default:
-      return "";
-  }
+  for (const auto& [number, name] : xSeriesModels())
+    if (number == m) return name;
+  return "";
 }
 
 }  // namespace ms::dxl

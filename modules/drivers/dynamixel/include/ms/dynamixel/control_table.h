@@ -4,6 +4,8 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace ms::dxl {
 
@@ -46,5 +48,7 @@ std::string hardwareErrorNames(uint8_t status);
 
 /// Model numbers of the X-series servos a wheel base uses; name "" when unknown.
 std::string modelName(uint16_t model_number);
+/// Model numbers and names of the X series (same control table as used here).
+const std::vector<std::pair<uint16_t, const char*>>& xSeriesModels();
 
 }  // namespace ms::dxl
