@@ -91,13 +91,13 @@ TEST_F(LaunchTest, CrashingProcessRestartsWithGrowingDelaysThenGivesUp) {
   std::vector<double> d;
   for (std::size_t i = 1; i < t.size(); ++i) d.push_back(std::stod(t[i]) - std::stod(t[i - 1]));
   std::printf("restart delays: %.3f %.3f %.3f s (backoff 0.3 s doubling)\n", d[0], d[1], d[2]);
-  // Lower bounds are guaranteed by the launcher (0.3, 0.6, 1.2 s); the doubling makes the
-  // delays grow (margins of 0.3 s and more against scheduling jitter).
+  // Lower bounds are guaranteed by the launcher (0.3, 0.6, 1.2 s), whatever the load. That the
+  // delays grow is checked across two doublings only (0.9 s of margin): a start delayed by the
+  // scheduler made one doubling look like a shrink on a loaded machine (0.747 vs 0.662 s).
   EXPECT_GE(d[0], 0.3);
   EXPECT_GE(d[1], 0.6);
   EXPECT_GE(d[2], 1.2);
-  EXPECT_LT(d[0], d[1]);
-  EXPECT_LT(d[1], d[2]);
+  EXPECT_LT(d[0], d[2]);
   const std::string log = readFile(dir + "/logs/crash.log");
   std::size_t crashes = 0;
   for (const auto& l : lines(log)) crashes += l == "crashing";

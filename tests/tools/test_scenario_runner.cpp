@@ -199,7 +199,11 @@ TEST_F(RunnerTest, DeadModuleFailsTheRunUnlessAllowed) {
          "  - {name: echo, command: ms-test-echo, args: [--robot, \"${robot}\"]}\n"
          "  - {name: dier, command: sh, args: [-c, \"sleep 0.02; exit 7\"], status: false}\n";
   auto yaml = [&] {
-    std::string y = scenario("  outcome: {equals: success}\n", 3.0);
+    // A goal 30 m away (tens of seconds of sim time, ~1 s wall for the stand-in sim): the
+    // death 20 ms after the start happens during the run also when a loaded machine starts
+    // `sh` late (with a goal 3 m away, ~0.1 s wall, the run could end first).
+    std::string y = scenario("  outcome: {equals: success}\n", 30.0);
+    y = std::regex_replace(y, std::regex("duration_s: 5"), "duration_s: 120");
     return std::regex_replace(y, std::regex("stack: [^\n]*"), "stack: " + dir + "/dies.yaml");
   };
   EXPECT_EQ(run(yaml()), 3) << out();
