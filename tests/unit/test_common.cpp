@@ -100,6 +100,25 @@ TEST(Validate, RejectsNonFiniteAndInconsistent) {
   EXPECT_TRUE(validate(t, &why));
   t.task = "";
   EXPECT_FALSE(validate(t, &why));
+
+  motionstack::sim_status_t ss{};
+  ss.utime = 1;
+  motionstack::front_contact_t fc{};
+  fc.robot = "omni1";
+  fc.steps = 3;
+  fc.n_steps = 20;
+  ss.n_front = 1;
+  ss.front = {fc};
+  EXPECT_TRUE(validate(ss, &why)) << why;
+  ss.n_front = 2;  // count and array disagree
+  EXPECT_FALSE(validate(ss, &why));
+  ss.n_front = 1;
+  ss.front[0].depth = NAN;
+  EXPECT_FALSE(validate(ss, &why));
+  EXPECT_NE(why.find("omni1"), std::string::npos) << why;
+  ss.front[0].depth = 0;
+  ss.front[0].steps = 21;  // more steps in contact than in the interval
+  EXPECT_FALSE(validate(ss, &why));
 }
 
 TEST(Validate, TaskParamsAndDiagnostics) {

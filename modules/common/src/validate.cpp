@@ -231,6 +231,10 @@ bool validate(const motionstack::sim_status_t& m, std::string* why) {
   MS_FIN(sim_time);
   if (!sized(m.n_bodies, m.bodies.size(), "bodies", why)) return false;
   if (!sized(m.n_contacts, m.contacts.size(), "contacts", why)) return false;
+  if (!sized(m.n_front, m.front.size(), "front", why)) return false;
+  for (const auto& f : m.front)
+    if (!std::isfinite(f.depth) || f.steps < 0 || f.n_steps < 0 || f.steps > f.n_steps)
+      return fail("bad front contact of '" + f.robot + "'", why);
   for (const auto& b : m.bodies)
     if (!std::isfinite(b.x) || !std::isfinite(b.y) || !std::isfinite(b.z) ||
         !std::isfinite(b.theta) || !std::isfinite(b.vx) || !std::isfinite(b.vy) ||
