@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "ms/arbiter/arbiter_core.h"
+#include "ms/arbiter/publisher_check.h"
 #include "ms/validate.h"
 
 using namespace ms::arbiter;
@@ -438,4 +439,24 @@ TEST(Clock, FarOffCommandsDoNotEvictRealOnes) {
   auto d = a.onState(2 * T);
   ASSERT_TRUE(d);
   EXPECT_DOUBLE_EQ(d->actuation.vx, 0.5);
+}
+
+TEST(PublisherCheck, OwnEchoesAreNotForeignOneMoreIs) {
+  ms::arbiter::PublisherCheck c;
+  c.onSent(10);
+  EXPECT_FALSE(c.onReceived(10));  // our own, back through loopback
+  c.onSent(20);
+  c.onSent(20);  // the arbiter may answer one tick twice (STATE, then a late command)
+  EXPECT_FALSE(c.onReceived(20));
+  EXPECT_FALSE(c.onReceived(20));
+  EXPECT_TRUE(c.onReceived(20)) << "a third for tick 20: someone else's";
+  EXPECT_TRUE(c.onReceived(30)) << "arrived before ours: someone else's";
+  c.onSent(30);
+  EXPECT_FALSE(c.onReceived(30)) << "our own echo after the foreign one";
+  c.onSent(40);
+  EXPECT_FALSE(c.onReceived(40)) << "a foreign one between our send and our echo...";
+  EXPECT_TRUE(c.onReceived(40)) << "...is found when the echo comes";
+  EXPECT_EQ(c.foreign(), 3);
+  for (int64_t u = 1000; u < 2000; ++u) c.onSent(u);  // old ticks are forgotten
+  EXPECT_FALSE(c.onReceived(1999));
 }

@@ -236,3 +236,35 @@ TEST(ArbiterProcess, UnknownTaskChangesNothingAndIsReported) {
   EXPECT_TRUE(reported) << last.reason;
   EXPECT_EQ(last.task, "stabilize");
 }
+
+// Issue 16.4: two stacks on one URL answer every STATE twice. Alone, the arbiter hears only
+// its own ACTUATIONs (loopback) and reports no warning; when another process publishes on
+// r1.ACTUATION too, NODE_STATUS.warning says so.
+TEST(ArbiterProcess, SecondPublisherOfActuationIsReported) {
+  Rig r;
+  r.l.listen("r1.NODE_STATUS");
+  int64_t u = T;
+  for (int k = 0; k < 10; ++k, u += T) {
+    r.state(u);
+    ASSERT_TRUE(r.actuation(u).has_value()) << r.g.logOf(r.arb);
+  }
+  // NODE_STATUS comes once per second: wait for one published after these ticks.
+  auto quiet = r.l.waitFor<motionstack::node_status_t>(
+      "r1.NODE_STATUS", 5, [](const motionstack::node_status_t& s) { return s.received >= 10; });
+  ASSERT_TRUE(quiet.has_value());
+  EXPECT_EQ(quiet->warning, "") << "one arbiter alone";
+  for (int k = 0; k < 10; ++k, u += T) {
+    r.state(u);
+    motionstack::actuation_t other{};  // a second stack's arbiter
+    other.utime = other.ref_utime = u;
+    other.robot = "r1";
+    r.l.lcm().publish("r1.ACTUATION", &other);
+    ASSERT_TRUE(r.actuation(u).has_value());
+  }
+  auto warned = r.l.waitFor<motionstack::node_status_t>(
+      "r1.NODE_STATUS", 5, [](const motionstack::node_status_t& s) { return !s.warning.empty(); });
+  ASSERT_TRUE(warned.has_value()) << r.g.logOf(r.arb);
+  EXPECT_NE(warned->warning.find("another process publishes r1.ACTUATION"), std::string::npos)
+      << warned->warning;
+  EXPECT_NE(r.g.logOf(r.arb).find("another process publishes r1.ACTUATION"), std::string::npos);
+}

@@ -264,6 +264,26 @@ TEST_F(RunnerTest, RealSimulatorLockStepRunWithReportAndFailingExpect) {
       << out();
   for (pid_t p : recordedPids(dir + "/out")) EXPECT_FALSE(pidAlive(p)) << p;
 }
+
+// Issue 16.4: two stacks answering one robot (here two arbiters on one URL) are reported by
+// the arbiters' NODE_STATUS and by ms-scenario at the end of the run; one arbiter is not.
+TEST_F(RunnerTest, SecondActuationPublisherIsReportedByTheRunner) {
+  auto yaml = [&](const std::string& stack) {
+    return "name: runner_twins\nduration_s: 10.0\nseed: 3\nphysics_hz: 1000\n"
+           "field: {x_min: -3, x_max: 3, y_min: -2, y_max: 2, walls: true}\n"
+           "robots:\n  - name: dd1\n    model: diffdrive\n    pose: [-1.0, 0.0, 0.0]\n"
+           "    control_period_s: 0.02\n    stack: " +
+           src(stack) +
+           "\n    task: {task: stop}\n"
+           "end: {type: duration}\n";
+  };
+  EXPECT_EQ(run(yaml("tests/tools/data/arbiter_stack.yaml"), {"--no-plots"}, true), 0) << out();
+  EXPECT_EQ(out().find("another process publishes"), std::string::npos) << out();
+  EXPECT_EQ(run(yaml("tests/tools/data/two_arbiters_stack.yaml"), {"--no-plots"}, true), 0)
+      << out();
+  EXPECT_NE(out().find("(dd1) warned in"), std::string::npos) << out();
+  EXPECT_NE(out().find("another process publishes dd1.ACTUATION"), std::string::npos) << out();
+}
 #endif
 
 TEST_F(RunnerTest, InterruptStopsEverything) {

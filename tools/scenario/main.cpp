@@ -225,8 +225,7 @@ int main(int argc, char** argv) {
       }
       expected_status[r.name] = static_cast<int>(cmds.size());
     } catch (const ms::launch::LaunchError& e) {
-      std::fprintf(stderr,
-                   "ms-scenario: error: %s: robot '%s': %s\nms-scenario: nothing started\n",
+      std::fprintf(stderr, "ms-scenario: error: %s: robot '%s': %s\nms-scenario: nothing started\n",
                    robotWhere(ri).c_str(), r.name.c_str(), e.what());
       return kBadInput;
     }
@@ -384,6 +383,7 @@ int main(int argc, char** argv) {
       }
       const std::string robot = ch.substr(0, ch.find('.'));
       seen[robot].insert(m.node);
+      watch.onWarning(robot, m.node, m.warning);
       if (watch.onNodeStatus(robot, m.node, now())) {
         auto t = last_task.find(robot);
         if (t == last_task.end()) return;

@@ -79,6 +79,22 @@ bool ModuleWatch::onNodeStatus(const std::string& robot, const std::string& node
   return true;
 }
 
+void ModuleWatch::onWarning(const std::string& robot, const std::string& node,
+                            const std::string& warning) {
+  if (warning.empty()) return;
+  auto& w = warnings_[{robot, node}];
+  if (w.first.empty()) w.first = warning;
+  ++w.second;
+}
+
+std::vector<std::string> ModuleWatch::notes() const {
+  std::vector<std::string> out = notes_;
+  for (const auto& [key, w] : warnings_)
+    out.push_back("module " + key.second + " (" + key.first + ") warned in " +
+                  std::to_string(w.second) + " NODE_STATUS: " + w.first);
+  return out;
+}
+
 std::string ModuleWatch::checkSilence(double now_s) const {
   if (opt_.silent_s <= 0) return "";
   for (const auto& [key, t] : last_seen_) {

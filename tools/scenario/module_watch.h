@@ -40,12 +40,15 @@ class ModuleWatch {
   /// A NODE_STATUS of `node` on `robot` at time now_s; true when the robot's TASK must be
   /// re-published now (the node was restarted and is listening again).
   bool onNodeStatus(const std::string& robot, const std::string& node, double now_s);
+  /// A NODE_STATUS warning (NODE_STATUS.warning, non-empty): the first one of each module is
+  /// kept as a note, later ones are counted (a utime mismatch, a second ACTUATION publisher).
+  void onWarning(const std::string& robot, const std::string& node, const std::string& warning);
   /// A NODE_STATUS silence longer than silent_s ("" = none).
   std::string checkSilence(double now_s) const;
   /// A SIM_STATUS with its cumulative missed-deadline count ("" = fine).
   std::string onSimStatus(int missed_deadlines);
   /// Things worth printing at the end (allowed restarts, re-published tasks).
-  const std::vector<std::string>& notes() const { return notes_; }
+  std::vector<std::string> notes() const;
 
   static pid_t parentOf(pid_t pid);
 
@@ -62,6 +65,8 @@ class ModuleWatch {
   std::map<std::pair<std::string, std::string>, double> last_seen_;  // (robot, node) -> s
   std::set<std::string> reported_;
   std::vector<std::string> notes_;
+  // (robot, node) -> first warning and how many NODE_STATUS carried one.
+  std::map<std::pair<std::string, std::string>, std::pair<std::string, long>> warnings_;
   int last_missed_ = 0;
   int consecutive_ = 0;
 };

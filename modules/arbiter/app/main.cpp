@@ -4,8 +4,10 @@
 // Event-driven (no tick synchronizer): every STATE and every command may decide.
 #include <algorithm>
 
+#include "motionstack/actuation_t.hpp"
 #include "motionstack/robot_state_t.hpp"
 #include "ms/arbiter/arbiter_core.h"
+#include "ms/arbiter/publisher_check.h"
 #include "ms/auth.h"
 #include "ms/module.h"
 
@@ -45,8 +47,10 @@ int main(int argc, char** argv) {
   ma::Arbiter arb(cfg);
   arb.setRobot(m.robot());
 
+  ma::PublisherCheck publishers;  // another process on our ACTUATION channel (issue 16.4)
   auto publish = [&](const std::optional<ma::Decision>& d) {
     if (!d) return;
+    publishers.onSent(d->actuation.ref_utime);
     if (!key.valid()) {
       m.publish("ACTUATION", d->actuation);
     } else {
@@ -89,6 +93,15 @@ int main(int argc, char** argv) {
     m.subscribe<mt::closest_obstacle_t>(
         "CLOSEST_OBSTACLE", [&](const mt::closest_obstacle_t& c) { publish(arb.onClosest(c)); });
   }
+  m.subscribe<mt::actuation_t>("ACTUATION", [&](const mt::actuation_t& a) {
+    if (!publishers.onReceived(a.ref_utime)) return;
+    m.warn("ACTUATION", "another process publishes " + m.channel("ACTUATION") + " (" +
+                            std::to_string(publishers.foreign()) +
+                            " ACTUATIONs not sent by this arbiter, latest for tick " +
+                            std::to_string(a.ref_utime) +
+                            "): two stacks on one LCM URL? the robot obeys whichever arrives "
+                            "first");
+  });
   m.subscribe<mt::robot_state_t>("STATE", [&](const mt::robot_state_t& s) {
     const long anomalies = arb.clockAnomalies();
     publish(arb.onState(s.utime));

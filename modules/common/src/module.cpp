@@ -141,6 +141,12 @@ void Module::checkStamps(int64_t trigger_utime) {
   }
 }
 
+void Module::warn(const std::string& key, const std::string& text) {
+  warning_ = text;
+  long held = 0;
+  if (warn_limiter_.allow(key, &held)) logWarn("%s", warning_.c_str());
+}
+
 void Module::absent(const std::string& topic, int64_t utime) {
   if (topic == trigger_) return;  // no tick to complete: it is given up when a later one fires
   if (utime >= 0 && utime > sync_->lastFired()) {

@@ -144,6 +144,9 @@ class Module {
   const TickSync& sync() const { return *sync_; }
   /// The standing warning reported in NODE_STATUS ("" when none).
   const std::string& warning() const { return warning_; }
+  /// Sets the standing warning (NODE_STATUS.warning until the next tick fires, or for good
+  /// in a module without ticks) and logs it at most once per second per `key`.
+  void warn(const std::string& key, const std::string& text);
 
  private:
   struct InputDecl {
