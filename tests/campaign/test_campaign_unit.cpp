@@ -222,10 +222,35 @@ TEST(CampaignGenerators, DeterministicPerSeedAndIndex) {
   }
 }
 
-TEST(CampaignGenerators, UnknownOrPendingFamilySaysSo) {
-  const auto d = generate("dribble", 1, 0);
-  EXPECT_FALSE(d.world);
-  EXPECT_NE(d.error.find("ball possession"), std::string::npos) << d.error;
+// Issue 12's dribble family: the robot starts in possession (the ball on its front face,
+// R_f 0.37 m ahead along its heading), the goal 3-5 m from the ball, the with-ball circle
+// clear of posts and walls at start and goal, robot-only gaps among the pairs, the goal
+// reachable with the ball; the scenario expects issue 12's possession numbers.
+TEST(CampaignGenerators, DribbleWorldsStartInPossession) {
+  int pairs = 0;
+  for (int i = 0; i < 30; ++i) {
+    const auto gr = generate("dribble", 1, i);
+    ASSERT_TRUE(gr.world) << gr.error;
+    const World& w = *gr.world;
+    EXPECT_TRUE(validate(w).empty());
+    const Vec2 b(w.bx, w.by), r(w.rx, w.ry), goal(w.gx, w.gy);
+    EXPECT_NEAR((b - r).norm(), kFrontRf, 1e-9);
+    EXPECT_NEAR(std::remainder(std::atan2((b - r).y(), (b - r).x()) - w.rtheta, 2 * M_PI), 0.0,
+                1e-9);
+    EXPECT_GE((goal - b).norm(), 3.0);
+    EXPECT_LE((goal - b).norm(), 5.0 + 1e-9);
+    for (const auto& o : w.obstacles)
+      EXPECT_GE(surfaceDistance(b, o), kFrontRf + kOmniRadius + 0.3) << w.name << " " << o.name;
+    for (const auto& t : w.tags) pairs += t == "narrow_pair";
+    const std::string y = toYaml(w, "/src");
+    EXPECT_NE(y.find("task: {task: dribble, goal:"), std::string::npos);
+    EXPECT_NE(y.find("possession_fraction: {min: 0.95}"), std::string::npos);
+    EXPECT_NE(y.find("narrow_gap_crossings: {max: 0}"), std::string::npos);
+  }
+  EXPECT_GT(pairs, 3);  // the robot-only gaps of Fig. 10 occur
+}
+
+TEST(CampaignGenerators, UnknownFamilySaysSo) {
   const auto x = generate("nonsense", 1, 0);
   EXPECT_FALSE(x.world);
   EXPECT_NE(x.error.find("unknown family"), std::string::npos);

@@ -42,17 +42,12 @@ std::string fmt(double v, int prec = 3) {
 }  // namespace
 
 const std::vector<std::string>& summaryMetrics() {
-  static const std::vector<std::string> m = {"collisions",
-                                             "min_clearance_m",
-                                             "final_position_error_m",
-                                             "time_to_goal_s",
-                                             "intercept_time_s",
-                                             "path_length_ratio",
-                                             "min_d_occ_px",
-                                             "target_visible_fraction",
-                                             "final_rms_px",
-                                             "missed_deadlines",
-                                             "wall_time_s"};
+  static const std::vector<std::string> m = {
+      "collisions",          "min_clearance_m",         "final_position_error_m",
+      "time_to_goal_s",      "intercept_time_s",        "path_length_ratio",
+      "min_d_occ_px",        "target_visible_fraction", "final_rms_px",
+      "possession_fraction", "ball_final_error_m",      "missed_deadlines",
+      "wall_time_s"};
   return m;
 }
 
@@ -77,6 +72,17 @@ void judge(RunResult& r) {
       why.push_back(r.final_rms_px ? "final visual error " + fmt(rms) + " px > 1"
                                    : "no visual-servo error logged");
     task_bad = std::min(rms, 1e3) + 100 * (1 - vis);
+  } else if (fam == "dribble") {
+    // Issue 12's dribbling expectations (the scenario's expect:, ground truth).
+    const double pf = metric(r, "possession_fraction").value_or(0);
+    const double lost = metric(r, "ball_lost").value_or(1e6);
+    const double err = metric(r, "ball_final_error_m").value_or(1e6);
+    const double gaps = metric(r, "narrow_gap_crossings").value_or(1e6);
+    if (pf < 0.95) why.push_back("possession " + fmt(100 * pf) + " % < 95 %");
+    if (lost > 0) why.push_back(fmt(lost) + " ball loss(es)");
+    if (err > 0.05) why.push_back("ball " + fmt(err) + " m from the goal");
+    if (gaps > 0) why.push_back(fmt(gaps) + " narrow-gap crossing(s) with the ball");
+    task_bad = std::min(err, 100.0) + 10 * (1 - pf);
   } else {
     if (outcome != "success") why.push_back("task not done (outcome " + outcome + ")");
     if (fam == "intercept")
@@ -120,7 +126,10 @@ nlohmann::json summarize(const std::string& family, uint32_t seed, const std::st
   j["pass_rule"] =
       family == "cart" ? "0 collisions, target visible on every frame, final visual error <= 1 px"
       : family == "intercept" ? "0 collisions and the ball captured"
-                              : "0 collisions and the goal reached within the end tolerance";
+      : family == "dribble"
+          ? "0 collisions, possession >= 95 %, no loss, ball within 0.05 m of the goal, no "
+            "narrow gap crossed with the ball"
+          : "0 collisions and the goal reached within the end tolerance";
   nlohmann::json dist = nlohmann::json::object();
   for (const auto& m : summaryMetrics()) {
     std::vector<double> v;

@@ -122,6 +122,40 @@ void genIntercept(Rng& g, World& w) {
     w.tags.push_back("wall_ball");
 }
 
+// Dribbling (issue 12, seed 000 Sec. IV): the robot starts in possession (the ball resting
+// on its front face, R_f = 0.37 m, any heading), the goal for the ball 3-5 m away; 1-5 posts
+// near the ball's straight way, some of them in pairs whose gap passes the robot alone but
+// not the robot with the ball (the with-ball radius R_f + robot radius round the ball).
+void genDribble(Rng& g, World& w) {
+  const double rho = kFrontRf + kOmniRadius;  // with-ball radius
+  const Vec2 b = inField(g, w, rho + 0.6);
+  w.bx = b.x();
+  w.by = b.y();
+  w.bvx = w.bvy = 0;
+  w.rtheta = U(g, -M_PI, M_PI);
+  const Vec2 r = b - kFrontRf * unit(w.rtheta);
+  w.rx = r.x();
+  w.ry = r.y();
+  const Vec2 goal = b + unit(U(g, -M_PI, M_PI)) * U(g, 3.0, 5.0);
+  w.gx = goal.x();
+  w.gy = goal.y();
+  w.duration_s = std::ceil(25.0 + 6.0 * (goal - b).norm());
+  const Vec2 d = (goal - b).normalized();
+  const int n = I(g, 1, 4);
+  for (int k = 0; k < n; ++k) {
+    const double pr = U(g, 0.1, 0.25);
+    const Vec2 c = b + d * U(g, 1.2, (goal - b).norm() - 1.0) + perp(d) * U(g, -1.2, 1.2);
+    w.obstacles.push_back(cyl("post" + std::to_string(k), c, pr));
+    if (k + 1 < n && U(g, 0, 1) < 0.5) {  // a pair: the robot passes, robot + ball do not
+      const double pr2 = U(g, 0.1, 0.25);
+      const double gap = U(g, 2 * kOmniRadius + 0.15, 2 * rho - 0.15);
+      const Vec2 c2 = c + unit(U(g, -M_PI, M_PI)) * (pr + gap + pr2);
+      w.obstacles.push_back(cyl("post" + std::to_string(++k), c2, pr2));
+      w.tags.push_back("narrow_pair");
+    }
+  }
+}
+
 void genUTrap(Rng& g, World& w) {
   w.duration_s = 30;
   const int variant = w.index % 4;  // 0 U, 1 L, 2 line, 3 random cluster
@@ -283,7 +317,8 @@ void genCart(Rng& g, World& w) {
 }  // namespace
 
 const std::vector<std::string>& families() {
-  static const std::vector<std::string> f = {"intercept", "u_trap", "moving", "diffdrive", "cart"};
+  static const std::vector<std::string> f = {"intercept", "u_trap", "moving",
+                                             "diffdrive", "cart",   "dribble"};
   return f;
 }
 
@@ -291,16 +326,11 @@ GenResult generate(const std::string& family, uint32_t seed, int index, Rules ru
                    Sensing sensing) {
   GenResult res;
   const std::map<std::string, std::function<void(Rng&, World&)>> gens = {
-      {"intercept", genIntercept},
-      {"u_trap", genUTrap},
-      {"moving", genMoving},
-      {"diffdrive", genDiffdrive},
-      {"cart", genCart}};
+      {"intercept", genIntercept}, {"u_trap", genUTrap}, {"moving", genMoving},
+      {"diffdrive", genDiffdrive}, {"cart", genCart},    {"dribble", genDribble}};
   const auto it = gens.find(family);
   if (it == gens.end()) {
-    res.error = family == "dribble"
-                    ? "family 'dribble' needs ball possession (not landed yet): no generator"
-                    : "unknown family '" + family + "'";
+    res.error = "unknown family '" + family + "'";
     return res;
   }
   uint32_t fam_hash = 2166136261u;  // FNV-1a: the same on every platform

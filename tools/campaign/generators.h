@@ -20,7 +20,7 @@ struct GenResult {
   int attempts = 0;
 };
 
-/// The families this build knows ("dribble" waits for the ball-possession issue).
+/// The families this build knows.
 const std::vector<std::string>& families();
 
 /// World `index` of family `family` for campaign seed `seed`.

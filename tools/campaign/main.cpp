@@ -97,12 +97,13 @@ int main(int argc, char** argv) {
                                scenario_cmd = "ms-scenario";
   int n = 50, seed = 1, jobs = 0, only = -1;
   bool keep_logs = false, generate_only = false;
-  ms::Cli cli("ms-campaign",
-              "Generates N seeded worlds of FAMILY (intercept, u_trap, moving, diffdrive, cart),\n"
-              "writes each as a scenario file in OUT/worlds/, runs them through ms-scenario\n"
-              "(lock-step) and writes OUT/summary.json, summary.md and summary.png.\n"
-              "Exit 0 when every world was generated and run (whatever the pass rate), 1 when\n"
-              "a world could not be generated or run, 2 bad usage, 130 interrupted.");
+  ms::Cli cli(
+      "ms-campaign",
+      "Generates N seeded worlds of FAMILY (intercept, u_trap, moving, diffdrive, cart, dribble),\n"
+      "writes each as a scenario file in OUT/worlds/, runs them through ms-scenario\n"
+      "(lock-step) and writes OUT/summary.json, summary.md and summary.png.\n"
+      "Exit 0 when every world was generated and run (whatever the pass rate), 1 when\n"
+      "a world could not be generated or run, 2 bad usage, 130 interrupted.");
   cli.positional("FAMILY", "world family", &family);
   cli.option("--n", "N", "number of worlds (50)", &n);
   cli.option("--seed", "S", "campaign seed (1)", &seed);
@@ -128,8 +129,7 @@ int main(int argc, char** argv) {
   if (rules_s != "project" && rules_s != "paper") return usage("--rules must be project or paper");
   if (sensing_s != "ideal" && sensing_s != "optical")
     return usage("--sensing must be ideal or optical");
-  if (std::find(families().begin(), families().end(), family) == families().end() &&
-      family != "dribble")
+  if (std::find(families().begin(), families().end(), family) == families().end())
     return usage("unknown family '" + family + "'");
   if (only >= n) return usage("--only must be < --n");
   if (rules_s == "paper" && family != "diffdrive" && family != "cart")

@@ -34,7 +34,7 @@ enum class Rules { Project, Paper };
 enum class Sensing { Ideal, Optical };
 
 struct World {
-  std::string family;  // intercept | u_trap | moving | diffdrive | cart
+  std::string family;  // intercept | u_trap | moving | diffdrive | cart | dribble
   std::string name;    // scenario name, e.g. intercept_007
   int index = 0;
   uint32_t seed = 0;  // the scenario's noise seed
@@ -58,6 +58,7 @@ struct World {
 // scenarios' values).
 constexpr double kOmniRadius = 0.25;
 constexpr double kBallRadius = 0.11;
+constexpr double kFrontRf = 0.37;  // omni3 front face: robot centre to the ball resting on it
 constexpr double kDdRadius = 0.15;
 constexpr double kDdDmax = 0.7;  // d_max = 1.4 r_min
 constexpr double kDdRmin = 0.5;

@@ -4,7 +4,8 @@
 # round the ball's t = 2 s point, 4 robot starts x 6 post positions, seed 1, no state noise;
 # each world run combined (PT + IPNG + PT + brake) and pure tracking, lock-step through
 # ms-scenario, ending when the robot has stopped with the ball held at its front face
-# (end ball_held). Prints one row per world with eq. 8's intercept_total_s for both and
+# (end ball_held). Prints one row per world with eq. 8's intercept_total_s for both (nan:
+# the ball was not held at rest within 20 s) and
 # their ratio, then a summary.
 #
 #   modules/intercept/tools/sweep.sh [BUILD_DIR] [OUT_DIR] [WORLDS]
@@ -61,9 +62,11 @@ Y
 }
 
 metric() { jq -r ".metrics.$2 // \"nan\"" "$1/report.json" 2>/dev/null || echo nan; }
+# eq. 8's total of a run that ended with the ball held at rest (outcome success), else nan.
+total() { [[ $(metric "$1" outcome) = success ]] && metric "$1" intercept_total_s || echo nan; }
 
-printf "%-5s %-12s %-15s %9s %9s %7s %5s %5s\n" world robot post combined pure ratio coll held
-n=0 faster=0 le687=0 held=0 sum_c=0 sum_p=0
+printf "%-5s %-12s %-15s %9s %9s %7s %5s\n" world robot post combined pure ratio coll
+n=0 faster=0 le687=0 held=0 held_p=0 ratios=""
 for w in $worlds; do
   for pt in 0 1; do
     world_yaml "$w" "$pt" >"$out/w${w}_pt${pt}.yaml"
@@ -71,20 +74,23 @@ for w in $worlds; do
       >"$out/w${w}_pt${pt}.log" 2>&1 || true
     [[ ${KEEP_LOGS:-0} = 1 ]] || rm -f "$out/w${w}_pt${pt}/log.lcm"
   done
-  c=$(metric "$out/w${w}_pt0" intercept_total_s)
-  p=$(metric "$out/w${w}_pt1" intercept_total_s)
+  c=$(total "$out/w${w}_pt0")
+  p=$(total "$out/w${w}_pt1")
   cc=$(metric "$out/w${w}_pt0" collisions)
   cp=$(metric "$out/w${w}_pt1" collisions)
-  hc=$(metric "$out/w${w}_pt0" front_capture_time_s)
   read -r post < <(grep -o 'post ([^)]*)' "$out/w${w}_pt0.yaml")
   ratio=$(awk -v c="$c" -v p="$p" 'BEGIN{ if (c+0>0 && p+0>0) printf "%.2f", c/p; else print "-" }')
-  printf "%-5s %-12s %-15s %9s %9s %7s %5s %5s\n" "$w" "(${starts[$((w / 6))]/ /, })" \
-    "${post#post }" "$c" "$p" "$ratio" "$cc/$cp" "$([[ $hc != nan ]] && echo y || echo n)"
+  printf "%-5s %-12s %-15s %9s %9s %7s %5s\n" "$w" "(${starts[$((w / 6))]/ /, })" \
+    "${post#post }" "$c" "$p" "$ratio" "$cc/$cp"
   n=$((n + 1))
   awk -v c="$c" 'BEGIN{exit !(c+0>0 && c+0<=6.87)}' && le687=$((le687 + 1))
   awk -v c="$c" -v p="$p" 'BEGIN{exit !(c+0>0 && (p=="nan" || c+0<p+0))}' && faster=$((faster + 1))
-  [[ $c != nan && $hc != nan ]] && held=$((held + 1))
+  [[ $c != nan ]] && held=$((held + 1))
+  [[ $p != nan ]] && held_p=$((held_p + 1))
+  [[ $ratio != - ]] && ratios="$ratios $ratio"
 done
-echo "worlds $n: combined held the ball at rest in $held, combined <= 6.87 s in $le687," \
-  "combined faster than pure tracking in $faster"
+med=$(tr ' ' '\n' <<<"$ratios" | grep . | sort -n | awk '{a[NR]=$1} END{if (NR) print (NR%2 ? a[(NR+1)/2] : (a[NR/2]+a[NR/2+1])/2); else print "-"}')
+echo "worlds $n: ball held at rest (eq. 8 total) combined $held, pure tracking $held_p;" \
+  "combined <= 6.87 s in $le687; combined faster than pure tracking in $faster" \
+  "(a pure-tracking miss counts as slower); median ratio combined/pure $med"
 [[ ${KEEP:-0} = 1 ]] || rm -rf "$out"
