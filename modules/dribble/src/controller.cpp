@@ -342,8 +342,10 @@ Output Controller::step(const RobotIn& r, const BallIn& b,
   out.vy = v.y();
   out.omega = v.z();
 
-  // Done: ball settled at the goal (the robot keeps holding it).
-  const bool in = de <= cfg_.done_tol_m && vb <= cfg_.done_speed;
+  // Done: ball settled at the goal with the robot at rest behind it (the arbiter applies
+  // zero on DONE: a robot still moving would kick the ball off its face, which then rolls
+  // on — a campaign world lost possession 2.9 cm that way after DONE).
+  const bool in = de <= cfg_.done_tol_m && vb <= cfg_.done_speed && r.v.norm() <= cfg_.done_speed;
   settled_ = in ? settled_ + 1 : 0;
   if (settled_ >= cfg_.done_ticks) done_ = true;
   if (done_ && de > 3 * cfg_.done_tol_m) done_ = false;
