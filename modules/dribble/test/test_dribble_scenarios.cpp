@@ -83,11 +83,11 @@ void expectDribbled(const ScenarioRun& r, const std::string& name) {
 
 }  // namespace
 
-// DISABLED: fails on the omni3 front face (sim, issue 12.1) that landed at the end of wave 2:
-// possession 0.63 and one loss where the expectation is >= 0.95 and 0 (it passed on the
-// previous sphere collider: possession 1.0). Not loosened; the cause (the ball rolling
-// along the 0.20 m flat face while the robot turns round it) is the next step of issue 12.
-TEST(DribbleScenario, DISABLED_Fig10RoundTheFormationAndBitIdenticalTwice) {
+// Fig. 10 on the omni3 front face. (It was disabled at possession 0.63: the report measured
+// possession against R_f = sphere + ball = 0.36 m instead of the face's 0.37 m, so a ball
+// 1-1.4 cm off the face — pushed in pulses, within the 2 cm tolerance of the face — counted
+// as lost in 37 % of the ticks; the ball never left |y| <= 5 mm of the face's centre.)
+TEST(DribbleScenario, Fig10RoundTheFormationAndBitIdenticalTwice) {
   const ScenarioRun a = runScenario("omni_dribble", "_a");
   expectDribbled(a, "omni_dribble");
   EXPECT_EQ(metric(a, "narrow_gap_crossings"), 0);
@@ -104,13 +104,15 @@ TEST(DribbleScenario, TurnRoundTheMovingBall) {
   expectDribbled(runScenario("omni_dribble_turn", ""), "omni_dribble_turn");
 }
 
-// DISABLED: needs issue 12 item 2 (interception ending with the ball stopped at the front
-// face); on the front face the interception leaves the ball too far from it, so ms-dribble
-// reports FAILED "no possession" at 9 s.
-TEST(DribbleScenario, DISABLED_InterceptThenDribble) {
+// Interception (issue 12 item 2: ends at rest with the ball held at the front face), then
+// ms-dribble takes the ball from there at 9 s.
+TEST(DribbleScenario, InterceptThenDribble) {
   const ScenarioRun r = runScenario("omni_intercept_then_dribble", "");
   expectDribbled(r, "omni_intercept_then_dribble");
   EXPECT_GT(metric(r, "intercept_time_s"), 0.0);
+  EXPECT_GT(metric(r, "front_capture_time_s"), 0.0);
+  EXPECT_LT(metric(r, "front_capture_time_s"), 9.0);  // held before the dribble task
+  EXPECT_GT(metric(r, "intercept_total_s"), 0.0);     // braked to a stop (eq. 8)
 }
 
 TEST(DribbleScenario, NothingHoldsTheBallATurnAwayLosesIt) {

@@ -87,8 +87,11 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   IPoint I = I_ball;
   const double d_ball_safe = P.robot_radius + P.ball_radius + P.ball_safe_margin;
   bool via = false;
+  // (I itself is d_I from the ball: the test stays below d_I, else a robot coming in from
+  // the side toward an I at the face would always be "blocked".)
+  const double blocked_below = std::min(d_ball_safe + P.via_clearance, P.d_I - 0.005);
   if (P.avoid_ball && (r.p - I_ball.p).norm() > P.ready_dist &&
-      pointSegmentDistance(b.p, r.p, I_ball.p) < d_ball_safe + P.via_clearance) {
+      pointSegmentDistance(b.p, r.p, I_ball.p) < blocked_below) {
     const Vec2 u = I_ball.dir;
     const double side = cross2(u, r.p - b.p) >= 0.0 ? 1.0 : -1.0;
     const Vec2 n = side * Vec2(-u.y(), u.x());
@@ -122,19 +125,33 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   have_I_ = true;
 
   if (phase_ == Phase::Hold) phase_ = Phase::PtStart;
-  // DONE per ms::ballCaptured on the estimate, held for a few ticks (the estimate is
-  // noisy); a ball that gets away again reopens the interception.
-  const bool captured = ms::ballCaptured(r.p, r.v, P.robot_radius, b.p, b.v, P.ball_radius);
-  captured_ticks_ = captured ? captured_ticks_ + 1 : 0;
-  lost_ticks_ = (phase_ == Phase::Done && !captured) ? lost_ticks_ + 1 : 0;
-  if (phase_ != Phase::Done && captured_ticks_ >= P.done_ticks) phase_ = Phase::Done;
+  // DONE (issue 12, eq. 8 ends with the robot at rest): braking has stopped the robot and
+  // the ball is at its front face, on the estimate, for a few ticks (the estimate is
+  // noisy). A ball that gets away again reopens the interception.
+  const bool at_front = ms::ballAtFront(r.p, r.theta, P.d_I, b.p, P.front_tol, P.front_angle) &&
+                        (b.v - r.v).norm() <= P.front_rel_speed;
+  const bool stopped = r.v.norm() <= P.stop_speed;
+  const bool held = at_front && stopped && b.v.norm() <= P.ball_rest_speed;
+  captured_ticks_ =
+      (held && (phase_ == Phase::Brake || phase_ == Phase::Done)) ? captured_ticks_ + 1 : 0;
+  const bool near_front =
+      ms::ballAtFront(r.p, r.theta, P.d_I, b.p, P.front_tol + 0.05, P.front_angle + 0.2);
+  lost_ticks_ = (phase_ == Phase::Done && !near_front) ? lost_ticks_ + 1 : 0;
+  if (phase_ == Phase::Brake && captured_ticks_ >= P.done_ticks) phase_ = Phase::Done;
   if (phase_ == Phase::Done && lost_ticks_ > 2 * P.done_ticks) phase_ = Phase::PtStart;
-  if ((bounced || jumped) && (phase_ == Phase::PtFinal || phase_ == Phase::Brake))
+  // At rest without the ball at the face (it bounced off or was never met): approach again.
+  if (phase_ == Phase::Brake && stopped && !near_front) phase_ = Phase::PtStart;
+  // A bounce or a jump of I reopens the final approach; while braking with the ball at the
+  // face it is the face itself decelerating the ball (the estimator sees a bounce, and I
+  // turns with the ball's slowing velocity): braking goes on.
+  if ((bounced || jumped) && (phase_ == Phase::PtFinal || (phase_ == Phase::Brake && !near_front)))
     phase_ = Phase::PtStart;
 
   const Vec2 e = r.p - I.p, ed = r.v - I.v;
-  if (via && (phase_ == Phase::PtFinal || phase_ == Phase::Brake)) phase_ = Phase::PtStart;
-  if (phase_ == Phase::Brake && e.norm() > 2.0 * P.ready_dist) phase_ = Phase::PtStart;  // lost
+  if (via && (phase_ == Phase::PtFinal || (phase_ == Phase::Brake && !near_front)))
+    phase_ = Phase::PtStart;
+  if (phase_ == Phase::Brake && !near_front && e.norm() > 2.0 * P.ready_dist)
+    phase_ = Phase::PtStart;  // lost
   const bool at_I = !via && e.norm() < P.at_I_pos_tol && ed.norm() < P.at_I_vel_tol;
   if (at_I && (phase_ == Phase::PtStart || phase_ == Phase::Ipng || phase_ == Phase::PtFinal))
     phase_ = Phase::Brake;
@@ -204,11 +221,25 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
     case Phase::Brake:
     case Phase::Done:
     case Phase::Hold:
-      // I-F segment: constant deceleration to rest.
-      if (vr > P.brake_decel * dt)
+      // I-F segment: constant deceleration to rest (the face decelerates the ball with the
+      // robot). At rest, the ball is kept at the face: a residual roll along the face is
+      // followed by point tracking (eq. 7, lambda = hold_lambda) of the point d_I behind
+      // the ball on the robot's side, with the ball's velocity; the heading law below keeps
+      // the face turned to it. (Without it a ball still rolling at a few cm/s when the
+      // robot stopped ran 3 cm along the face and 23 deg off it.)
+      if (vr > 2.0 * P.stop_speed && phase_ != Phase::Done) {
         a = -P.brake_decel * r.v / vr;
-      else
-        a = -r.v / dt;
+      } else if (std::abs((b.p - r.p).norm() - P.d_I) <= P.hold_deadband) {
+        // Full stop; the ball rests on the face (the heading law turns the face to it).
+        a = clampNorm(-r.v / dt, P.brake_decel);
+      } else {
+        IPoint H;
+        const Vec2 rb = r.p - b.p;
+        H.p = b.p + P.d_I * (rb.norm() > 1e-9 ? Vec2(rb.normalized()) : Vec2(1, 0));
+        H.v = b.v;
+        H.a = b.a;
+        a = clampNorm(pointTracking(r.p, r.v, H, P.hold_lambda), P.brake_decel);
+      }
       break;
   }
   a = clampNorm(a, P.lim.a_max);
