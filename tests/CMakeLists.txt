@@ -22,7 +22,7 @@ function(ms_add_gtest name)
 endfunction()
 
 ms_add_gtest(test_common unit/test_common.cpp unit/test_tick_sync.cpp unit/test_params_cli.cpp
-             unit/test_param_schema.cpp unit/test_port_alloc.cpp
+             unit/test_param_schema.cpp unit/test_port_alloc.cpp unit/test_bus.cpp
              LABELS unit)
 ms_add_gtest(test_messages unit/test_messages.cpp LABELS unit)
 ms_add_gtest(test_transport integration/test_transport.cpp LABELS integration)

@@ -1,5 +1,6 @@
 add_library(ms_common
   src/cli.cpp
+  src/bus.cpp
   src/lcm_url.cpp
   src/log.cpp
   src/module.cpp

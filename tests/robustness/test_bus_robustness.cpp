@@ -55,7 +55,7 @@ void putI32(std::vector<uint8_t>* b, size_t off, int32_t v) {
 
 /// Publishes raw bytes and counts what must be rejected.
 struct Pub {
-  lcm::LCM* lcm;
+  ms::Bus* lcm;
   std::string ch;
   int must = 0;
   void raw(const std::vector<uint8_t>& b, bool must_reject) {
@@ -465,7 +465,7 @@ struct Spec {
   std::string robot;
   std::vector<Input> inputs;
   /// Publishes one valid tick at utime u (STATE last, as the sim does).
-  std::function<void(lcm::LCM&, const std::string& robot, int64_t u)> tick;
+  std::function<void(ms::Bus&, const std::string& robot, int64_t u)> tick;
   std::string out_topic;
   /// Waits for the normal output for utime u on `ch`.
   std::function<bool(Listener&, const std::string& ch, int64_t u)> answered;
@@ -567,7 +567,7 @@ Input imageIn(const std::string& topic, int8_t fmt) {
 }  // namespace
 
 template <class T>
-void pub(lcm::LCM& l, const std::string& r, const char* topic, const T& m) {
+void pub(ms::Bus& l, const std::string& r, const char* topic, const T& m) {
   l.publish(ms::channel(r, topic), &m);
 }
 
@@ -576,7 +576,7 @@ TEST(RobustBus, ArbiterSelect) {
                  {"--mode", "select"},
                  "omni1",
                  {stateIn(), taskIn(), cmdIn("POSTURE"), cmdIn("INTERCEPT")},
-                 [](lcm::LCM& l, const std::string& r, int64_t u) {
+                 [](ms::Bus& l, const std::string& r, int64_t u) {
                    pub(l, r, "STATE", state(r, u));  // no active task: answered at once
                  },
                  "ACTUATION",
@@ -593,7 +593,7 @@ TEST(RobustBus, ArbiterBlend) {
                   cmdIn("O2A"),
                   {"FEATURES", featuresBattery},
                   {"CLOSEST_OBSTACLE", closestBattery}},
-                 [](lcm::LCM& l, const std::string& r, int64_t u) {
+                 [](ms::Bus& l, const std::string& r, int64_t u) {
                    pub(l, r, "FEATURES", features(r, u));
                    pub(l, r, "CLOSEST_OBSTACLE", closest(r, u));
                    pub(l, r, "STATE", state(r, u));
@@ -607,7 +607,7 @@ TEST(RobustBus, Posture) {
                  {},
                  "omni1",
                  {stateIn(), taskIn(), {"OBSTACLES", obstaclesBattery}},
-                 [](lcm::LCM& l, const std::string& r, int64_t u) {
+                 [](ms::Bus& l, const std::string& r, int64_t u) {
                    pub(l, r, "OBSTACLES", obstacles(r, u, 1));
                    pub(l, r, "STATE", state(r, u));
                  },
@@ -621,7 +621,7 @@ TEST(RobustBus, Intercept) {
        {},
        "omni1",
        {stateIn(), taskIn(), {"BALL_STATE", ballStateBattery}, {"OBSTACLES", obstaclesBattery}},
-       [](lcm::LCM& l, const std::string& r, int64_t u) {
+       [](ms::Bus& l, const std::string& r, int64_t u) {
          pub(l, r, "BALL_STATE", ballState(r, u));
          pub(l, r, "OBSTACLES", obstacles(r, u));
          pub(l, r, "STATE", state(r, u));
@@ -650,7 +650,7 @@ TEST(RobustBus, BallEstimator) {
                  {},
                  "omni1",
                  {stateIn(), {"BALL_DETECTION", detectionBattery}},
-                 [](lcm::LCM& l, const std::string& r, int64_t u) {
+                 [](ms::Bus& l, const std::string& r, int64_t u) {
                    pub(l, r, "BALL_DETECTION", detection(r, u));
                    pub(l, r, "STATE", state(r, u));
                  },
@@ -663,7 +663,7 @@ TEST(RobustBus, RangeFusionOmni) {
                  {"--mode", "omni"},
                  "omni1",
                  {stateIn(), scanIn("SCAN", 36)},
-                 [](lcm::LCM& l, const std::string& r, int64_t u) {
+                 [](ms::Bus& l, const std::string& r, int64_t u) {
                    pub(l, r, "SCAN", scan(r, u, evenAngles(36)));
                    pub(l, r, "STATE", state(r, u));
                  },
@@ -676,7 +676,7 @@ TEST(RobustBus, RangeFusionRanges3) {
                  {"--mode", "ranges3"},
                  "dd1",
                  {stateIn(), scanIn("RANGES3", 3)},
-                 [](lcm::LCM& l, const std::string& r, int64_t u) {
+                 [](ms::Bus& l, const std::string& r, int64_t u) {
                    pub(l, r, "RANGES3", scan(r, u, {0.0, 0.5, -0.5}));
                    pub(l, r, "STATE", state(r, u));
                  },
@@ -689,7 +689,7 @@ TEST(RobustBus, RangeFusionSonar) {
                  {"--mode", "sonar"},
                  "cart1",
                  {stateIn(), scanIn("SONAR", 16)},
-                 [](lcm::LCM& l, const std::string& r, int64_t u) {
+                 [](ms::Bus& l, const std::string& r, int64_t u) {
                    pub(l, r, "SONAR", scan(r, u, evenAngles(16)));
                    pub(l, r, "STATE", state(r, u));
                  },
@@ -702,7 +702,7 @@ TEST(RobustBus, AdaptiveNav) {
                  {},
                  "dd1",
                  {stateIn(), taskIn(), scanIn("RANGES3_FUSED", 3)},
-                 [](lcm::LCM& l, const std::string& r, int64_t u) {
+                 [](ms::Bus& l, const std::string& r, int64_t u) {
                    pub(l, r, "RANGES3_FUSED", scan(r, u, {0.0, 0.5, -0.5}));
                    pub(l, r, "STATE", state(r, u));
                  },
@@ -715,7 +715,7 @@ TEST(RobustBus, Vision) {
                  {},
                  "cart1",
                  {imageIn("IMAGE", mt::image_t::RGB8), imageIn("DEPTH", mt::image_t::DEPTH16_MM)},
-                 [](lcm::LCM& l, const std::string& r, int64_t u) {
+                 [](ms::Bus& l, const std::string& r, int64_t u) {
                    pub(l, r, "IMAGE", image(r, u, mt::image_t::RGB8));
                    pub(l, r, "DEPTH", image(r, u, mt::image_t::DEPTH16_MM));
                  },
@@ -728,7 +728,7 @@ TEST(RobustBus, VisualServo) {
                  {},
                  "cart1",
                  {stateIn(), taskIn(), {"FEATURES", featuresBattery}},
-                 [](lcm::LCM& l, const std::string& r, int64_t u) {
+                 [](ms::Bus& l, const std::string& r, int64_t u) {
                    pub(l, r, "FEATURES", features(r, u));
                    pub(l, r, "STATE", state(r, u));
                  },
@@ -742,7 +742,7 @@ TEST(RobustBus, O2a) {
        {},
        "cart1",
        {stateIn(), taskIn(), {"FEATURES", featuresBattery}, {"CLOSEST_OBSTACLE", closestBattery}},
-       [](lcm::LCM& l, const std::string& r, int64_t u) {
+       [](ms::Bus& l, const std::string& r, int64_t u) {
          pub(l, r, "FEATURES", features(r, u));
          pub(l, r, "CLOSEST_OBSTACLE", closest(r, u));
          pub(l, r, "STATE", state(r, u));

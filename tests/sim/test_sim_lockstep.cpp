@@ -34,6 +34,7 @@ struct Msg {
 class Recorder {
  public:
   explicit Recorder(const std::string& url) : lcm_(url) {
+    lcm_.setDefaultQueueCapacity(1 << 20);  // ".*" is subscribed on every placed port
     auto* sub = ms::test::bigQueue(lcm_.subscribeFunction(
         ".*",
         +[](const lcm::ReceiveBuffer* rb, const std::string& ch, std::vector<Msg>* o) {
@@ -55,7 +56,7 @@ class Recorder {
   }
 
  private:
-  lcm::LCM lcm_;
+  ms::Bus lcm_;
   std::vector<Msg> out_;
 };
 
@@ -123,6 +124,9 @@ std::string scen(const std::string& name) {
 TEST(SimLockstep, DiffDriveInterfaceMatchesReadme) {
   const auto rows = readmeTable();
   ASSERT_GE(rows.size(), 9u) << "interface table not found in sim/README.md";
+  // One port for every channel (children inherit it): the publish order within an instant
+  // is then the arrival order. With placed channels, order holds only within each port.
+  setenv("MS_LCM_PLACEMENT", "flat", 1);
   ProcessGroup g(ms::isolatedUrl());
   g.spawn(bin("ms-sim-responder"), {"--robots", "dd1", "--vx", "0.3", "--omega", "0.5"});
   Recorder rec(g.url());

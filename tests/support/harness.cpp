@@ -131,7 +131,9 @@ void ProcessGroup::stopAll() {
   for (const auto& [pid, log] : logs_) stop(pid, 3.0);
 }
 
-Listener::Listener(const std::string& url) : lcm_(url) {}
+Listener::Listener(const std::string& url) : lcm_(url) {
+  lcm_.setDefaultQueueCapacity(100000);  // pattern subscriptions span several ports
+}
 
 Listener::~Listener() {
   for (auto* s : listen_subs_) lcm_.unsubscribe(s);

@@ -17,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "ms/bus.h"
+
 namespace ms::test {
 
 /// Path of a built executable (build/bin/NAME).
@@ -67,7 +69,8 @@ class Listener {
  public:
   explicit Listener(const std::string& url);
   ~Listener();
-  lcm::LCM& lcm() { return lcm_; }
+  /// The bus on the URL (channels placed as every module places them: ms/bus.h).
+  ms::Bus& lcm() { return lcm_; }
 
   /// Starts buffering `channel` now. Afterwards waitFor()/collect() on it also see the
   /// messages that arrived before they were called (each message is handed out once), so
@@ -93,7 +96,7 @@ class Listener {
     }
   }
 
-  lcm::LCM lcm_;
+  ms::Bus lcm_;
   std::map<std::string, std::deque<std::vector<uint8_t>>> buffered_;
   std::vector<lcm::Subscription*> listen_subs_;
 };

@@ -14,6 +14,7 @@
 #include "motionstack/robot_state_t.hpp"
 #include "motionstack/sim_status_t.hpp"
 #include "motionstack/task_t.hpp"
+#include "ms/bus.h"
 #include "ms/cli.h"
 #include "ms/node.h"
 #include "scenario_file.h"
@@ -37,7 +38,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ms-test-fakesim: %s\n", e.what());
     return 2;
   }
-  lcm::LCM lcm(cli.lcm_url);
+  ms::Bus lcm(cli.lcm_url);
   if (!lcm.good()) return 1;
   std::map<std::string, int64_t> echoed;
   for (const auto& r : s.robots)

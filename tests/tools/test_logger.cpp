@@ -11,6 +11,7 @@
 
 #include "harness.h"
 #include "motionstack/ping_t.hpp"
+#include "ms/bus.h"
 #include "ms/lcm_url.h"
 
 using namespace ms::test;
@@ -20,7 +21,7 @@ TEST(Logger, RecordsABurstCompletelyAndInOrder) {
   ProcessGroup pg(ms::isolatedUrl());
   const std::string log = dir + "/rec.lcm";
   const pid_t p = pg.spawn(bin("ms-logger"), {log}, dir + "/logger.out");
-  lcm::LCM l(pg.url());
+  ms::Bus l(pg.url());
   motionstack::ping_t m{};
   m.size = 100;
   m.payload.resize(100);

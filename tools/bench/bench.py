@@ -53,7 +53,9 @@ def log(msg):
 
 
 def lcm_url():
-    port = 62000 + os.getpid() % 3000
+    # The base of a 64-port block (motionstack places each robot's channels on their own
+    # ports above the base: modules/common/include/ms/lcm_url.h), above the ephemeral range.
+    port = 61056 + (os.getpid() % 69) * 64
     return "udpm://239.255.76.67:%d?ttl=0&recv_buf_size=4194304" % port
 
 
@@ -617,6 +619,9 @@ def main():
     ap.add_argument("--keep-logs", action="store_true", help="keep the LCM logs in the work dir")
     ap.add_argument("--only", default="1,2,3,4,5", help="sections to run, e.g. 1,2")
     ap.add_argument("--markdown", default=None, help="also write the tables to this file")
+    ap.add_argument("--before", default=None, metavar="BUILD",
+                    help="also measure this other build (e.g. main's), section by section "
+                    "interleaved with --build, and print its tables first")
     ap.add_argument("--update-readme", action="store_true",
                     help="replace the results block of tools/bench/README.md with this run's")
     a = ap.parse_args()
@@ -627,31 +632,44 @@ def main():
         a.out = tempfile.mkdtemp(prefix="ms-bench-")
     os.makedirs(a.out, exist_ok=True)
     b = Bench(a)
+    benches = [b]
+    if a.before:
+        import copy
+        a0 = copy.copy(a)
+        a0.build = a.before
+        a0.out = os.path.join(a.out, "before")
+        os.makedirs(a0.out, exist_ok=True)
+        benches = [Bench(a0), b]
     log("motionstack benchmark %s, work dir %s, load %s" %
         (b.res["date_utc"], a.out, " ".join("%.2f" % x for x in b.res["load_start"])))
     only = set(a.only.split(","))
     rc = 0
     try:
-        if "1" in only or "2" in only or "3" in only:
-            b.transport()
-        if "2" in only:
-            b.lockstep()
-        if "3" in only:
-            b.realtime()
-        if "4" in only:
-            b.modules()
-        if "5" in only:
-            b.scaling()
+        for sec, fn in (("123", "transport"), ("2", "lockstep"), ("3", "realtime"),
+                        ("4", "modules"), ("5", "scaling")):
+            if not only & set(sec):
+                continue
+            for x in benches:
+                if len(benches) > 1:
+                    log("-- build %s" % x.a.build)
+                getattr(x, fn)()
     except (RuntimeError, subprocess.TimeoutExpired) as e:
         log("bench: error: %s" % e)
         rc = 1
     except KeyboardInterrupt:
         rc = 130
     finally:
-        b.procs.stop_all()
-    b.res["load_end"] = os.getloadavg()
-    b.res["uptime"] = subprocess.run(["uptime"], capture_output=True, text=True).stdout
+        for x in benches:
+            x.procs.stop_all()
+    for x in benches:
+        x.res["load_end"] = os.getloadavg()
+        x.res["uptime"] = subprocess.run(["uptime"], capture_output=True, text=True).stdout
     md = markdown(b.res)
+    if a.before:
+        md = ("### Before: build %s\n\n%s\n\n### After: build %s\n\n%s" %
+              (a.before, markdown(benches[0].res), a.build, md))
+        json.dump(benches[0].res, open(os.path.join(a.out, "results_before.json"), "w"),
+                  indent=1)
     log("\n" + md)
     json.dump(b.res, open(os.path.join(a.out, "results.json"), "w"), indent=1)
     if a.markdown:

@@ -24,6 +24,7 @@
 #include <filesystem>
 #include <lcm/lcm-cpp.hpp>
 
+#include "ms/bus.h"
 #include "ms/cli.h"
 #include "ms/lcm_url.h"
 #include "ms/node.h"
@@ -80,7 +81,10 @@ int main(int argc, char** argv) {
   }
   const std::string url = ms::withRecvBuf(cli.lcm_url);
   ms::checkTransport(url, "ms-logger");
-  lcm::LCM lcm(url);
+  // Every placed port of the base URL (world, each robot slot, each heavy slot): the whole
+  // run in one log. Unlimited queues: never drop.
+  ms::Bus lcm(url);
+  lcm.setDefaultQueueCapacity(0);
   if (!lcm.good()) {
     std::fprintf(stderr, "ms-logger: cannot open LCM on %s\n", url.c_str());
     return 1;
@@ -109,7 +113,9 @@ int main(int argc, char** argv) {
       },
       &ctx);
   sub->setQueueCapacity(0);  // unlimited: never drop
-  std::fprintf(stderr, "ms-logger: recording %s on %s to %s\n", channel.c_str(), url.c_str(),
+  std::fprintf(stderr, "ms-logger: recording %s on %s (%zu port%s) to %s\n", channel.c_str(),
+               url.c_str(), ms::isChannelPattern(channel) ? ms::allOffsets(url).size() : 1,
+               ms::isChannelPattern(channel) && ms::allOffsets(url).size() > 1 ? "s" : "",
                file.c_str());
   auto next_flush = std::chrono::steady_clock::now();
   int lcm_error = 0;

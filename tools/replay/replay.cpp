@@ -31,6 +31,7 @@
 #include "launch_file.h"
 #include "log_reader.h"
 #include "motionstack/node_status_t.hpp"
+#include "ms/bus.h"
 #include "ms/cli.h"
 #include "ms/lcm_url.h"
 #include "ms/node.h"
@@ -271,7 +272,7 @@ int main(int argc, char** argv) {
 
   // Start the modules on a private URL.
   const std::string url = ms::isolatedUrl();
-  lcm::LCM lcm(url);
+  ms::Bus lcm(url);
   if (!lcm.good()) {
     std::fprintf(stderr, "ms-replay: error: cannot open LCM on %s\n", url.c_str());
     return 1;

@@ -31,6 +31,7 @@
 #include "motionstack/sim_status_t.hpp"
 #include "motionstack/task_t.hpp"
 #include "ms/auth.h"
+#include "ms/bus.h"
 #include "ms/cli.h"
 #include "ms/lcm_url.h"
 #include "ms/node.h"
@@ -252,6 +253,8 @@ int main(int argc, char** argv) {
   out_dir = fs::absolute(out_dir).lexically_normal().string();
   const std::string log_path = out_dir + "/log.lcm";
   const std::string url = ms::isolatedUrl();
+  // Debian's lcm-logger records one port: run everything on it (no channel placement).
+  if (logger_cmd == "lcm-logger") setenv("MS_LCM_PLACEMENT", "flat", 1);
   struct sigaction sa {};
   sa.sa_handler = onSignal;
   sigemptyset(&sa.sa_mask);
@@ -270,7 +273,7 @@ int main(int argc, char** argv) {
       return kRunError;
     }
   }
-  lcm::LCM lcm(url);
+  ms::Bus lcm(url);
   if (!lcm.good()) {
     std::fprintf(stderr, "ms-scenario: error: cannot open LCM on %s (multicast route?)\n",
                  url.c_str());

@@ -19,9 +19,27 @@
 
 namespace ms {
 
+// ttl: 0 (datagrams never leave this host) unless MS_LCM_TTL (0..255) says otherwise, e.g.
+// MS_LCM_TTL=1 for a run whose processes are on several hosts of one LAN (or in several
+// network namespaces, tests/multihost).
+static int urlTtl() {
+  const char* env = std::getenv("MS_LCM_TTL");
+  if (!env || !*env) return 0;
+  char* end = nullptr;
+  const long v = std::strtol(env, &end, 10);
+  if (*end != '\0' || v < 0 || v > 255) {
+    static bool warned = false;
+    if (!warned) std::fprintf(stderr, "warning: MS_LCM_TTL=%s is not 0..255; using ttl=0\n", env);
+    warned = true;
+    return 0;
+  }
+  return static_cast<int>(v);
+}
+
 std::string udpmUrl(const std::string& group, int port) {
   std::ostringstream s;
-  s << "udpm://" << group << ":" << port << "?ttl=0&recv_buf_size=" << kRecvBufSize;
+  s << "udpm://" << group << ":" << port << "?ttl=" << urlTtl()
+    << "&recv_buf_size=" << kRecvBufSize;
   return s.str();
 }
 

@@ -34,8 +34,8 @@ void requestStop() {
 Node::Node(const std::string& url, const std::string& name) : name_(name) {
   const std::string u = withRecvBuf(url.empty() ? defaultUrl() : url);
   checkTransport(u, name);
-  lcm_ = std::make_unique<lcm::LCM>(u);
-  if (!lcm_->good())
+  bus_ = std::make_unique<Bus>(u);
+  if (!bus_->good())
     logError(
         "cannot open LCM on %s (is UDP multicast routed? Fix: ip route add 224.0.0.0/4 dev lo)",
         u.c_str());
@@ -45,7 +45,7 @@ Node::~Node() = default;
 
 bool Node::spinOnce(int timeout_ms) {
   if (!good()) return false;
-  return lcm_->handleTimeout(timeout_ms) >= 0;
+  return bus_->handleTimeout(timeout_ms) >= 0;
 }
 
 void Node::every(double period_s, std::function<void()> fn) {
@@ -106,7 +106,7 @@ void Node::publishStatus() {
   s.rejected = rejected_total_;
   s.last_reject = last_reject_;
   if (status_fill_) status_fill_(&s);
-  lcm_->publish(status_channel_, &s);
+  bus_->publish(status_channel_, &s);
 }
 
 void Node::reject(const std::string& chan, const std::string& why) {

@@ -31,12 +31,10 @@ bool TickSync::hasPending(int64_t utime, const std::string& name) const {
   return it != pending_.end() && it->second.count(name) > 0;
 }
 
-void TickSync::fire(int64_t utime, const std::map<std::string, std::any>& req) {
+void TickSync::fire(int64_t utime, std::map<std::string, std::any>&& req) {
   Inputs in;
-  for (const auto& [name, v] : req) {
-    in.values_[name] = v;
-    in.utimes_[name] = utime;
-  }
+  for (const auto& kv : req) in.utimes_[kv.first] = utime;
+  in.values_ = std::move(req);  // no copy of the messages (a camera image is a megabyte)
   addOptional(&in, utime);
   last_fired_ = utime;
   ++fired_;
@@ -52,7 +50,10 @@ void TickSync::pushAny(const std::string& name, int64_t utime, std::any msg) {
   }
   if (is_opt) {
     auto& h = history_[name];
-    h[utime] = msg;
+    if (is_req)
+      h[utime] = msg;
+    else
+      h[utime] = std::move(msg);
     while (h.size() > kHistory) h.erase(h.begin());
     if (!is_req) return;
   }
@@ -96,7 +97,7 @@ void TickSync::pushAny(const std::string& name, int64_t utime, std::any msg) {
     if (it->first != utime) ++dropped_;
     it = pending_.erase(it);
   }
-  fire(utime, req);
+  fire(utime, std::move(req));
 }
 
 }  // namespace ms

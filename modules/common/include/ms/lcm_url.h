@@ -13,7 +13,8 @@ constexpr std::size_t kRecvBufSize = 4194304;
 constexpr const char* kDefaultGroup = "239.255.76.67";
 constexpr int kDefaultPort = 7667;
 
-/// A udpm URL on the given multicast group and port, ttl=0 (stays on this host).
+/// A udpm URL on the given multicast group and port, ttl=0 (stays on this host) unless the
+/// environment has MS_LCM_TTL=N (0..255; e.g. 1 for processes on several hosts of a LAN).
 std::string udpmUrl(const std::string& group, int port);
 
 /// The default URL: $LCM_DEFAULT_URL (with recv_buf_size added when missing) or the

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "ms/bus.h"
 #include "ms/log.h"
 #include "ms/validate.h"
 
@@ -30,15 +31,21 @@ void requestStop();
 
 class Node {
  public:
-  /// Opens LCM on `url` (ms::withRecvBuf applied) and checks the transport. good() is
-  /// false when LCM could not be opened; the error has been printed.
+  /// Opens the bus on the base `url` (ms::withRecvBuf applied; empty: ms::defaultUrl())
+  /// and checks the transport. Channels are placed on their ports (lcm_url.h "Channel
+  /// placement"): the node opens one LCM instance per port it publishes or subscribes on
+  /// and polls them together. good() is false when LCM could not be opened; the error has
+  /// been printed.
   Node(const std::string& url, const std::string& name);
   ~Node();
   Node(const Node&) = delete;
   Node& operator=(const Node&) = delete;
 
-  bool good() const { return lcm_ && lcm_->good(); }
-  lcm::LCM& lcm() { return *lcm_; }
+  bool good() const { return bus_ && bus_->good(); }
+  /// The bus (lcm::LCM's publish/subscribe/subscribeFunction/handleTimeout, placed).
+  Bus& lcm() { return *bus_; }
+  Bus& bus() { return *bus_; }
+  const std::string& url() const { return bus_->url(); }
   const std::string& name() const { return name_; }
 
   template <class T>
@@ -62,7 +69,7 @@ class Node {
 
   template <class T>
   int publish(const std::string& channel, const T& msg) {
-    return lcm_->publish(channel, &msg);
+    return bus_->publish(channel, &msg);
   }
 
   /// Handles messages for up to timeout_ms; returns false on an LCM error.
@@ -134,7 +141,7 @@ class Node {
     std::function<void()> fn;
   };
 
-  std::unique_ptr<lcm::LCM> lcm_;
+  std::unique_ptr<Bus> bus_;
   std::string name_;
   std::vector<std::unique_ptr<SubBase>> subs_;
   std::vector<Periodic> periodic_;
@@ -160,7 +167,7 @@ void Node::subscribe(const std::string& channel, Handler<T> fn, RejectHandler<T>
   s->node = this;
   s->fn = std::move(fn);
   s->on_reject = std::move(on_reject);
-  lcm::Subscription* sub = lcm_->subscribe(channel, &Sub<T>::handle, s.get());
+  lcm::Subscription* sub = bus_->subscribe(channel, &Sub<T>::handle, s.get());
   if (sub) sub->setQueueCapacity(queue_capacity);
   subs_.push_back(std::move(s));
 }

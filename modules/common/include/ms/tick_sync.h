@@ -70,7 +70,7 @@ class TickSync {
   static constexpr std::size_t kHistory = 16;
 
  private:
-  void fire(int64_t utime, const std::map<std::string, std::any>& req);
+  void fire(int64_t utime, std::map<std::string, std::any>&& req);
   void addOptional(Inputs* in, int64_t before) const;
 
   Mode mode_;
