@@ -3,7 +3,9 @@
 // another ("robot host"), joined through a bridge (a third namespace: the LAN switch) by
 // veth pairs, multicast routed on the veth (`ip route add 224.0.0.0/4 dev ...`) and the
 // URLs at ttl=1 (MS_LCM_TTL=1), as on a real LAN. The lock-step ground truth (every
-// SIM_STATUS) must equal the single-host run's bit for bit. Skips, saying why, when the
+// SIM_STATUS) must equal the single-host run's bit for bit. The scenario is omni_u_trap
+// (posture + range fusion + arbiter): omni_intercept is not reproducible run to run even on
+// one host (CMD_INTERCEPT differs from ~1.2 s with identical inputs; reported, not fixed here). Skips, saying why, when the
 // namespaces cannot be created (not root, no CAP_SYS_ADMIN, no iproute2, no veth/bridge).
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -134,7 +136,7 @@ TEST(MultiHost, RobotStackInItsOwnNamespaceGivesTheSameGroundTruth) {
     launch = std::regex_replace(launch, std::regex("command: " + e + "\\b"), "command: " + w);
   }
   std::ofstream(dir + "/omni_ns.yaml") << launch;
-  const std::string scen = readAll(src("sim/scenarios/omni_intercept.yaml"));
+  const std::string scen = readAll(src("sim/scenarios/omni_u_trap.yaml"));
   ASSERT_NE(scen.find("stack: tools/launch/omni.yaml"), std::string::npos);
   std::ofstream(dir + "/single.yaml") << std::regex_replace(
       scen, std::regex("stack: tools/launch/omni.yaml"), "stack: " + src("tools/launch/omni.yaml"));
