@@ -2,6 +2,7 @@
 // for byte; a changed module is caught. Plain lcm-logplayer replays the same log.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -25,6 +26,14 @@ std::string recordRun(const std::string& dir, int n) {
   Listener ls(pg.url());
   const std::string log = dir + "/log.lcm";
   const pid_t logger = pg.spawn(bin("ms-logger"), {"--force", log}, dir + "/logger.out");
+  // The logger listens on every placed port once it records a world-port message (it
+  // subscribes that port last): warm up until it does.
+  for (int i = 0;
+       i < 500 && (!std::filesystem::exists(log) || std::filesystem::file_size(log) == 0); ++i) {
+    motionstack::task_t probe{};
+    ls.lcm().publish("WARMUP", &probe);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
   const pid_t mod = pg.spawn(bin("ms-test-lowpass"), {"--robot", "bot"}, dir + "/mod.out");
   EXPECT_TRUE(ls.waitFor<motionstack::node_status_t>("bot.NODE_STATUS", 10)) << "module not up";
   motionstack::task_t task{};
@@ -108,6 +117,9 @@ TEST(Replay, UsageErrors) {
 TEST(Replay, PlainLcmLogplayerRepublishesTheLog) {
   const std::string dir = tempDir("logplayer");
   const std::string log = recordRun(dir, 20);
+  // lcm-logplayer publishes every channel on the one URL it is given: listeners see the
+  // robot channels there only without channel placement (the README's recipe).
+  setenv("MS_LCM_PLACEMENT", "flat", 1);
   ProcessGroup pg(ms::isolatedUrl());
   Listener ls(pg.url());
   int states = 0, cmds = 0;

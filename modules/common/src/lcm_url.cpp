@@ -215,9 +215,13 @@ std::string robotUrl(const std::string& base, const std::string& robot, bool hea
 }
 
 std::vector<int> allOffsets(const std::string& base) {
-  std::vector<int> v{0};
+  // The world port last: a recorder that subscribes a pattern in this order (ms::Bus does)
+  // is listening on every port once it has recorded anything from the world port, which is
+  // what ms-scenario's start-up probe checks.
+  std::vector<int> v;
   if (placementEnabled(base))
     for (int k = 1; k <= 2 * kRobotSlots; ++k) v.push_back(k);
+  v.push_back(0);
   return v;
 }
 

@@ -86,7 +86,8 @@ std::string channelUrl(const std::string& base_url, const std::string& channel);
 /// The URL of robot R's control channels / heavy channels (what to give Debian's
 /// lcm-logger or lcm-spy to see one robot).
 std::string robotUrl(const std::string& base_url, const std::string& robot, bool heavy = false);
-/// Every port offset a recorder of the whole bus listens to (just {0} when placement is off).
+/// Every port offset a recorder of the whole bus listens to (just {0} when placement is off),
+/// the world port (0) last.
 std::vector<int> allOffsets(const std::string& base_url);
 /// True when `channel` is an LCM regular expression rather than a plain channel name
 /// ("." counts as plain: "R.STATE" names one channel).
