@@ -5,8 +5,9 @@
 // URLs at ttl=1 (MS_LCM_TTL=1), as on a real LAN. The lock-step ground truth (every
 // SIM_STATUS) must equal the single-host run's bit for bit. The scenario is omni_u_trap
 // (posture + range fusion + arbiter): omni_intercept is not reproducible run to run even on
-// one host (CMD_INTERCEPT differs from ~1.2 s with identical inputs; reported, not fixed here). Skips, saying why, when the
-// namespaces cannot be created (not root, no CAP_SYS_ADMIN, no iproute2, no veth/bridge).
+// one host (CMD_INTERCEPT differs from ~1.2 s with identical inputs; reported, not fixed here).
+// Skips, saying why, when the namespaces cannot be created (not root, no CAP_SYS_ADMIN, no
+// iproute2, no veth/bridge).
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
