@@ -636,7 +636,7 @@ TEST(RobustBus, Dribble) {
        {},
        "omni1",
        {stateIn(), taskIn(), {"BALL_STATE", ballStateBattery}, {"OBSTACLES", obstaclesBattery}},
-       [](lcm::LCM& l, const std::string& r, int64_t u) {
+       [](ms::Bus& l, const std::string& r, int64_t u) {
          pub(l, r, "BALL_STATE", ballState(r, u));
          pub(l, r, "OBSTACLES", obstacles(r, u));
          pub(l, r, "STATE", state(r, u));

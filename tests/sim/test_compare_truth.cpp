@@ -20,7 +20,8 @@ std::string record(const std::string& scenario, const std::vector<std::string>& 
                    const std::string& tag) {
   ProcessGroup g(ms::isolatedUrl());
   g.spawn(bin("ms-sim-responder"), responder);
-  lcm::LCM lcm(g.url());
+  ms::Bus lcm(g.url());  // every port: SIM_STATUS on the world port, R.* on the robots'
+  lcm.setDefaultQueueCapacity(100000);
   const std::string path = tempDir("compare_truth") + "/" + tag + ".lcm";
   struct Ctx {
     lcm::LogFile* log;

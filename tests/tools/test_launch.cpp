@@ -191,7 +191,10 @@ TEST_F(LaunchTest, StartOrderAfterProcessAndAfterChannel) {
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   EXPECT_EQ(lines(readFile(order)), (std::vector<std::string>{"a", "b"}))
       << "c must not start before test.GO is seen";
-  lcm::LCM l(pg.url());
+  // test.GO is robot "test"'s channel: placed on that robot's port, not the base port, so
+  // this also checks that ms-launch watches after_channel where the channel lives.
+  ms::Bus l(pg.url());
+  ASSERT_NE(l.urlOf("test.GO"), l.urlOf("SIM_STATUS"));
   motionstack::ping_t go{};
   go.size = 0;
   for (int i = 0; i < 5 && lines(readFile(order)).size() < 3; ++i) {
@@ -350,21 +353,23 @@ TEST_F(LaunchTest, LcmLoggerRunsAsAnOrdinaryEntry) {
       "name: t\nprocesses:\n  - name: logger\n    command: lcm-logger\n"
       "    args: [-f, \"${log_dir}/rec.lcm\"]\n    stop: {signal: SIGINT, grace_s: 3}\n",
       {"--lcm-url", pg.url()});
-  lcm::LCM l(pg.url());
+  // Debian's lcm-logger records one port, the base URL's: the world channels
+  // (docs/CONTRACTS.md "Where channels live").
+  ms::Bus l(pg.url());
   motionstack::ping_t m{};
   m.size = 0;
   // Publish until the logger has written something, then a known number more.
   const std::string rec = dir + "/logs/rec.lcm";
   for (int i = 0; i < 100; ++i) {
     m.seq = -1;
-    l.publish("test.WARMUP", &m);
+    l.publish("TEST_WARMUP", &m);
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     std::ifstream f(rec, std::ios::ate | std::ios::binary);
     if (f && f.tellg() > 0) break;
   }
   for (int i = 0; i < 10; ++i) {
     m.seq = i;
-    l.publish("test.DATA", &m);
+    l.publish("TEST_DATA", &m);
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
@@ -375,6 +380,6 @@ TEST_F(LaunchTest, LcmLoggerRunsAsAnOrdinaryEntry) {
   lcm::LogFile log(rec, "r");
   ASSERT_TRUE(log.good()) << readFile(dir + "/ms-launch.out");
   int data = 0;
-  while (const lcm::LogEvent* ev = log.readNextEvent()) data += ev->channel == "test.DATA";
+  while (const lcm::LogEvent* ev = log.readNextEvent()) data += ev->channel == "TEST_DATA";
   EXPECT_EQ(data, 10);
 }

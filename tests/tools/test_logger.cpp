@@ -62,7 +62,7 @@ TEST(Logger, RecordsABurstCompletelyAndInOrder) {
 namespace {
 // Publishes pings on the logger's bus until it exits (or timeout_s); returns its exit code.
 std::optional<int> feedUntilExit(ProcessGroup& pg, pid_t p, double timeout_s, int payload) {
-  lcm::LCM l(pg.url());
+  ms::Bus l(pg.url());
   motionstack::ping_t m{};
   m.size = payload;
   m.payload.resize(payload);

@@ -62,7 +62,7 @@ TEST(CliConventions, LoggerShortForceAndLaunchUnknownSet) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     if (!pg.alive(p)) break;
     // Something to record.
-    lcm::LCM l(pg.url());
+    ms::Bus l(pg.url());
     l.publish("X", "abcdefgh", 8);
   }
   EXPECT_TRUE(pg.alive(p)) << readFile(dir + "/logger.out");

@@ -89,6 +89,12 @@ bool stackUp(Listener& ls, double timeout_s) {
 std::vector<motionstack::actuation_t> replay(const std::string& dir, const std::string& log,
                                              const std::string& stack_line,
                                              const std::string& player_line) {
+  // The recipe's `export MS_LCM_PLACEMENT=flat`: lcm-logplayer plays every channel on one
+  // URL, so the fresh stack (inheriting this environment) and the listener use that URL.
+  setenv("MS_LCM_PLACEMENT", "flat", 1);
+  struct Unset {
+    ~Unset() { unsetenv("MS_LCM_PLACEMENT"); }
+  } unset;
   ProcessGroup pg(ms::isolatedUrl());
   Listener ls(pg.url());
   ls.listen("dd1.NODE_STATUS");
@@ -122,7 +128,10 @@ TEST(ReplayRecipe, TheReadmeRecipeRecordsARunAndItsReplayDrivesAFreshStack) {
   const std::string sim = "build/bin/ms-sim sim/scenarios/diffdrive_free_left.yaml";
   const std::string player =
       R"(lcm-logplayer -l "$LCM_DEFAULT_URL" -e '^dd1\.(TASK|STATE|RANGES3)$' run.lcm)";
-  for (const auto& l : {logger, stack, sim, player})
+  const std::string flat =
+      "export MS_LCM_PLACEMENT=flat           # every channel on the base URL, as lcm-logplayer "
+      "plays";
+  for (const auto& l : {logger, stack, sim, player, flat})
     ASSERT_NE(readme.find("\n" + l + "\n"), std::string::npos) << "not in tools/README.md: " << l;
   // The wrong advice is gone.
   EXPECT_EQ(readme.find("lcm-logger -i"), std::string::npos);

@@ -179,7 +179,9 @@ TEST(LogTool, FollowPrintsEventsAppendedToAGrowingLog) {
 TEST(Topic, ListEchoHzInfoOnALiveBus) {
   const std::string dir = tempDir("topic");
   ProcessGroup pg(ms::isolatedUrl());
-  lcm::LCM l(pg.url());
+  // Placed as every module places channels: bot.STATE on robot bot's port, OTHER on the
+  // world port (ms-topic listens on both).
+  ms::Bus l(pg.url());
   // A publisher thread: 50 robot states per second and a foreign message.
   std::atomic<bool> stop{false};
   std::thread pub([&] {
@@ -200,6 +202,13 @@ TEST(Topic, ListEchoHzInfoOnALiveBus) {
   EXPECT_NE(row(r.out, "bot.STATE").find("robot_state_t"), std::string::npos) << r.out;
   EXPECT_NE(row(r.out, "OTHER").find("unknown type 0x0102030405060708"), std::string::npos)
       << r.out;
+
+  // --robots: the world port and the listed robots' only.
+  r = runTool(pg, "ms-topic", {"list", "--duration", "1.5", "--robots", "other1,other2"},
+              dir + "/list_robots.out");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(row(r.out, "OTHER").find("unknown type"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("bot.STATE"), std::string::npos) << r.out;
 
   r = runTool(pg, "ms-topic", {"echo", R"(bot\.STATE)", "-n", "3", "--json"}, dir + "/echo.out");
   EXPECT_EQ(r.code, 0) << r.out;

@@ -16,6 +16,7 @@
 
 #include "child.h"
 #include "motionstack/procman_status_t.hpp"
+#include "ms/bus.h"
 
 namespace ms::launch {
 
@@ -320,7 +321,7 @@ int Launcher::run() {
   launcher_log_ = std::fopen((opt_.log_dir + "/ms-launch.log").c_str(), "w");
   setvbuf(stdout, nullptr, _IOLBF, 0);
 
-  lcm_ = std::make_unique<lcm::LCM>(opt_.lcm_url);
+  lcm_ = std::make_unique<ms::Bus>(opt_.lcm_url);
   if (!lcm_->good()) {
     say("error: cannot open LCM on %s (is UDP multicast routed? Fix: ip route add 224.0.0.0/4 "
         "dev lo); nothing started",
@@ -330,10 +331,18 @@ int Launcher::run() {
   for (auto& p : procs_) {
     if (p.spec.after_channel.empty()) continue;
     Proc* pp = &p;
-    lcm_->subscribeFunction(
+    // On the port where the channel lives (a robot channel is not on the base port).
+    lcm::LCM* l = lcm_->at(p.spec.after_channel);
+    if (!l) {
+      say("error: cannot open LCM for after_channel %s; nothing started",
+          p.spec.after_channel.c_str());
+      return 1;
+    }
+    l->subscribeFunction(
         regexEscape(p.spec.after_channel),
         +[](const lcm::ReceiveBuffer*, const std::string&, Proc* q) { q->channel_seen = true; },
         pp);
+    if (std::find(watched_.begin(), watched_.end(), l) == watched_.end()) watched_.push_back(l);
   }
 
   if (pipe2(g_sig_pipe, O_CLOEXEC | O_NONBLOCK) != 0) return 1;
@@ -434,8 +443,11 @@ int Launcher::run() {
     std::vector<Proc*> owners;
     fds.push_back({g_sig_pipe[0], POLLIN, 0});
     owners.push_back(nullptr);
-    fds.push_back({lcm_->getFileno(), POLLIN, 0});
-    owners.push_back(nullptr);
+    for (lcm::LCM* l : watched_) {
+      fds.push_back({l->getFileno(), POLLIN, 0});
+      owners.push_back(nullptr);
+    }
+    const std::size_t first_out = fds.size();
     for (auto& p : procs_)
       if (p.out_fd >= 0) {
         fds.push_back({p.out_fd, POLLIN, 0});
@@ -448,8 +460,9 @@ int Launcher::run() {
         while (read(g_sig_pipe[0], buf, sizeof buf) > 0) {
         }
       }
-      if (fds[1].revents & POLLIN) lcm_->handleTimeout(0);
-      for (std::size_t i = 2; i < fds.size(); ++i)
+      for (std::size_t i = 1; i < first_out; ++i)
+        if (fds[i].revents & POLLIN) watched_[i - 1]->handleTimeout(0);
+      for (std::size_t i = first_out; i < fds.size(); ++i)
         if (fds[i].revents) readOutput(*owners[i], false);
     }
   }

@@ -16,6 +16,9 @@
 namespace lcm {
 class LCM;
 }
+namespace ms {
+class Bus;
+}
 
 namespace ms::launch {
 
@@ -71,7 +74,10 @@ class Launcher {
   LaunchSpec spec_;
   RunOptions opt_;
   std::vector<Proc> procs_;
-  std::unique_ptr<lcm::LCM> lcm_;
+  std::unique_ptr<ms::Bus> lcm_;  // placed channels (ms/bus.h)
+  // The LCM instances of the ports where after_channel channels live (polled with the
+  // children's output).
+  std::vector<lcm::LCM*> watched_;
   FILE* launcher_log_ = nullptr;
   bool stopping_ = false;
   bool have_exit_code_ = false;

@@ -7,7 +7,9 @@
 // recording at once, three runs: lcm-logger kept 9481, 13584 and 9986; ms-logger kept all
 // 20000 each time. Here the queue is unlimited and the file is flushed every 100 ms and on
 // SIGINT/SIGTERM. Same essentials as lcm-logger: FILE, --force, --channel REGEX,
-// --lcm-url (default $LCM_DEFAULT_URL).
+// --lcm-url (default $LCM_DEFAULT_URL). Unlike lcm-logger it listens on every placed port of
+// the base URL (lcm_url.h "Channel placement"), or with --robots on the world port and those
+// robots' ports only.
 //
 // Every write and flush is checked: when one fails (a full disk, an I/O error) the file is
 // cut back to the last event known to be complete, the logger prints
@@ -23,6 +25,8 @@
 #include <cstring>
 #include <filesystem>
 #include <lcm/lcm-cpp.hpp>
+#include <string>
+#include <vector>
 
 #include "ms/bus.h"
 #include "ms/cli.h"
@@ -68,7 +72,24 @@ int main(int argc, char** argv) {
   cli.positional("FILE", "log file to write", &file);
   cli.flag("-f,--force", "overwrite FILE if it exists (as lcm-logger -f)", &force);
   cli.option("--channel", "REGEX", "channels to record (default .*)", &channel);
+  std::string robots_csv;
+  cli.option("--robots", "R1,R2,...",
+             "record the world channels and these robots' only (1 + 2 per robot ports "
+             "instead of every port of the base URL; ms-scenario passes its robots)",
+             &robots_csv);
   cli.parse(argc, argv);
+  std::vector<std::string> robots;
+  for (std::size_t a = 0, b; !robots_csv.empty() && a <= robots_csv.size(); a = b + 1) {
+    b = robots_csv.find(',', a);
+    if (b == std::string::npos) b = robots_csv.size();
+    const std::string r = robots_csv.substr(a, b - a);
+    if (r.empty() || r.find_first_of(". \t") != std::string::npos) {
+      std::fprintf(stderr, "ms-logger: --robots: '%s' is not a robot name (R1,R2,...)\n",
+                   r.c_str());
+      return 2;
+    }
+    robots.push_back(r);
+  }
   ms::installStopHandlers();
   if (!force && std::filesystem::exists(file)) {
     std::fprintf(stderr, "ms-logger: refusing to overwrite %s (use --force)\n", file.c_str());
@@ -85,6 +106,7 @@ int main(int argc, char** argv) {
   // run in one log. Unlimited queues: never drop.
   ms::Bus lcm(url);
   lcm.setDefaultQueueCapacity(0);
+  lcm.setPatternRobots(robots);
   if (!lcm.good()) {
     std::fprintf(stderr, "ms-logger: cannot open LCM on %s\n", url.c_str());
     return 1;
@@ -113,10 +135,12 @@ int main(int argc, char** argv) {
       },
       &ctx);
   sub->setQueueCapacity(0);  // unlimited: never drop
-  std::fprintf(stderr, "ms-logger: recording %s on %s (%zu port%s) to %s\n", channel.c_str(),
-               url.c_str(), ms::isChannelPattern(channel) ? ms::allOffsets(url).size() : 1,
-               ms::isChannelPattern(channel) && ms::allOffsets(url).size() > 1 ? "s" : "",
-               file.c_str());
+  const std::size_t nports = !ms::placementEnabled(url) || !ms::isChannelPattern(channel) ? 1
+                             : robots.empty() ? ms::allOffsets(url).size()
+                                              : ms::robotOffsets(robots).size();
+  std::fprintf(stderr, "ms-logger: recording %s on %s (%zu port%s%s%s) to %s\n", channel.c_str(),
+               url.c_str(), nports, nports > 1 ? "s" : "", robots.empty() ? "" : ": world + ",
+               robots_csv.c_str(), file.c_str());
   auto next_flush = std::chrono::steady_clock::now();
   int lcm_error = 0;
   while (!ms::stopRequested() && !ctx.error) {

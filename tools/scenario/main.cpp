@@ -226,8 +226,7 @@ int main(int argc, char** argv) {
       }
       expected_status[r.name] = static_cast<int>(cmds.size());
     } catch (const ms::launch::LaunchError& e) {
-      std::fprintf(stderr,
-                   "ms-scenario: error: %s: robot '%s': %s\nms-scenario: nothing started\n",
+      std::fprintf(stderr, "ms-scenario: error: %s: robot '%s': %s\nms-scenario: nothing started\n",
                    robotWhere(ri).c_str(), r.name.c_str(), e.what());
       return kBadInput;
     }
@@ -337,10 +336,14 @@ int main(int argc, char** argv) {
   // 1. The logger, and proof that it records (a probe message reaches the file).
   fs::remove(log_path, ec);
   fs::remove(out_dir + "/logs/pids.txt", ec);
+  // ms-logger listens on the world port and the run's robots' ports only (--robots): 1 + 2
+  // per robot LCM instances instead of one per port of the block.
+  std::string robots_csv;
+  for (const auto& r : spec.robots) robots_csv += (robots_csv.empty() ? "" : ",") + r.name;
   if (!spawn(logger, logger_exe,
              logger_cmd == "lcm-logger"
                  ? std::vector<std::string>{"-f", "--flush-interval=100", log_path}
-                 : std::vector<std::string>{"--force", log_path},
+                 : std::vector<std::string>{"--force", "--robots", robots_csv, log_path},
              out_dir + "/logs/logger.log"))
     return kRunError;
   {
@@ -369,7 +372,7 @@ int main(int argc, char** argv) {
     if (b > a) wo.allowed.insert(allow_exit.substr(a, b - a));
   }
   struct Watcher {
-    lcm::LCM* lcm;
+    ms::Bus* lcm;
     const ms::auth::Key* key;
     int64_t task_seq = 0;
     ms::tools::ModuleWatch watch;

@@ -13,6 +13,7 @@
 #include <map>
 #include <regex>
 
+#include "ms/bus.h"
 #include "ms/cli.h"
 #include "ms/lcm_url.h"
 #include "ms/lcmjson.h"
@@ -111,8 +112,10 @@ int main(int argc, char** argv) {
   double duration = -1;
   bool json = false;
   long limit = 0;
+  std::vector<std::string> robots;
   app.add_option("--lcm-url", url,
-                 "LCM URL (default: $LCM_DEFAULT_URL or the motionstack default)");
+                 "base LCM URL (default: $LCM_DEFAULT_URL or the motionstack default); "
+                 "channels are found on their placed ports (docs/CONTRACTS.md)");
   auto* list_c = app.add_subcommand("list", "channels seen: type, count, rate, size");
   list_c->add_option("--duration", duration, "listen S seconds (default 2)");
   list_c->add_flag("--json", json, "machine-readable output");
@@ -128,7 +131,13 @@ int main(int argc, char** argv) {
   info_c->add_option("CHANNEL", channel, "channel regex (default: all)");
   info_c->add_option("--duration", duration, "listen S seconds (default 2)");
   info_c->add_flag("--json", json, "machine-readable output");
-  for (auto* c : {list_c, echo_c, hz_c, info_c}) c->add_option("--lcm-url", url, "LCM URL");
+  for (auto* c : {list_c, echo_c, hz_c, info_c}) {
+    c->add_option("--lcm-url", url, "base LCM URL");
+    c->add_option("--robots", robots,
+                  "listen only to the world channels and these robots' (R1,R2,...; default: "
+                  "every port of the base URL)")
+        ->delimiter(',');
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -148,14 +157,21 @@ int main(int argc, char** argv) {
   s.limit = limit;
   url = ms::withRecvBuf(url);
   ms::checkTransport(url, "ms-topic");
-  lcm::LCM lcm(url);
+  ms::Bus lcm(url);  // placed channels (ms/bus.h): one LCM instance per port listened to
   if (!lcm.good()) {
     std::fprintf(stderr, "ms-topic: cannot open LCM on %s\n", url.c_str());
     return 1;
   }
   ms::installStopHandlers();
-  auto* sub = lcm.subscribeFunction(".*", &onMessage, &s);
-  sub->setQueueCapacity(10000);
+  lcm.setDefaultQueueCapacity(10000);
+  lcm.setPatternRobots(robots);
+  // One channel name: only its port. A regex: every port (the regex is applied here, in
+  // std::regex syntax, not by LCM).
+  const std::string sub_on = !channel.empty() && !ms::isChannelPattern(channel) ? channel : ".*";
+  if (!lcm.subscribeFunction(sub_on, &onMessage, &s)) {
+    std::fprintf(stderr, "ms-topic: cannot subscribe on %s\n", url.c_str());
+    return 1;
+  }
   double next_hz = 1.0;
   long last_count = 0;
   s.t0 = Clock::now();

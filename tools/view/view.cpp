@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "motionstack/task_t.hpp"
+#include "ms/bus.h"
 #include "ms/cli.h"
 #include "ms/lcm_url.h"
 #include "ms/lcmlog.h"
@@ -160,7 +161,13 @@ int main(int argc, char** argv) {
   app.add_flag("--live", live, "show the live bus (--lcm-url)");
   app.add_option(
       "--lcm-url", url,
-      "LCM URL for --live and --operator (default: $LCM_DEFAULT_URL or the motionstack default)");
+      "base LCM URL for --live and --operator (default: $LCM_DEFAULT_URL or the motionstack "
+      "default); channels are found on their placed ports (docs/CONTRACTS.md)");
+  std::vector<std::string> robots;
+  app.add_option("--robots", robots,
+                 "--live: listen to the world channels and these robots' only (R1,R2,...; "
+                 "default: every port of the base URL)")
+      ->delimiter(',');
   app.add_option("--port", port, "HTTP port (0: any free port; the URL is printed)")
       ->check(CLI::Range(0, 65535));
   app.add_option("--bind", bind, "address to listen on (default 127.0.0.1: this host only)");
@@ -191,11 +198,11 @@ int main(int argc, char** argv) {
     player->seek(start);
     player->play(!paused);
   }
-  std::unique_ptr<lcm::LCM> lcm;
+  std::unique_ptr<ms::Bus> lcm;  // placed channels (ms/bus.h); thread-safe publish
   if (live || operator_mode) {
     url = ms::withRecvBuf(url);
     ms::checkTransport(url, "ms-view");
-    lcm = std::make_unique<lcm::LCM>(url);
+    lcm = std::make_unique<ms::Bus>(url);
     if (!lcm->good()) {
       std::fprintf(stderr, "ms-view: cannot open LCM on %s\n", url.c_str());
       return 1;
@@ -311,13 +318,14 @@ int main(int argc, char** argv) {
   // The bus (live) or the player drives the world in its own thread.
   std::thread feeder;
   if (live) {
-    auto* sub = lcm->subscribeFunction(
+    lcm->setDefaultQueueCapacity(10000);
+    lcm->setPatternRobots(robots);
+    lcm->subscribeFunction(
         ".*",
         +[](const lcm::ReceiveBuffer* rb, const std::string& ch, ms::view::World* w) {
           w->apply(ch, rb->data, static_cast<int>(rb->data_size));
         },
         &world);
-    sub->setQueueCapacity(10000);
     feeder = std::thread([&] {
       while (!quit) lcm->handleTimeout(50);
     });

@@ -225,6 +225,21 @@ std::vector<int> allOffsets(const std::string& base) {
   return v;
 }
 
+std::vector<int> robotOffsets(const std::vector<std::string>& robots) {
+  std::vector<int> v;
+  auto add = [&v](int off) {
+    for (int o : v)
+      if (o == off) return;
+    v.push_back(off);
+  };
+  for (const auto& r : robots) {
+    add(laneOffset(Lane::Robot, r));
+    add(laneOffset(Lane::Heavy, r));
+  }
+  v.push_back(0);
+  return v;
+}
+
 bool isChannelPattern(const std::string& ch) {
   return ch.find_first_of("*+?[](){}|\\^$") != std::string::npos;
 }

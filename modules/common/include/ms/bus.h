@@ -6,11 +6,19 @@
 // pattern (".*", "r1\\..*") is made on every port of the base. handleTimeout() polls the
 // instances that have subscriptions together. Typed publish encodes into a buffer reused
 // across messages (lcm::LCM::publish allocates one per message).
+//
+// Threads: publish/subscribe/unsubscribe may be called from any thread, also while another
+// thread is in handleTimeout() (as with lcm::LCM); handleTimeout() itself from one thread
+// at a time. Handlers run inside handleTimeout() without any Bus lock held, so they may
+// publish, subscribe and unsubscribe.
 #pragma once
+
+#include <poll.h>
 
 #include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <utility>
 #include <vector>
@@ -40,9 +48,10 @@ class Bus {
   int publish(const std::string& channel, const T* msg) {
     const int n = msg->getEncodedSize();
     if (n < 0) return -1;
+    std::lock_guard<std::mutex> lk(mu_);
     if (buf_.size() < static_cast<std::size_t>(n)) buf_.resize(static_cast<std::size_t>(n));
     if (msg->encode(buf_.data(), 0, n) < 0) return -1;
-    return publish(channel, buf_.data(), static_cast<unsigned>(n));
+    return publishLocked(channel, buf_.data(), static_cast<unsigned>(n));
   }
   int publish(const std::string& channel, const void* data, unsigned len);
 
@@ -58,12 +67,28 @@ class Bus {
   int unsubscribe(lcm::Subscription* s);
   /// Queue capacity given to every subscription made from now on (-1: LCM's default of 30,
   /// 0: unlimited). A caller may still set a subscription's own with setQueueCapacity().
-  void setDefaultQueueCapacity(int n) { default_capacity_ = n; }
+  void setDefaultQueueCapacity(int n) {
+    std::lock_guard<std::mutex> lk(mu_);
+    default_capacity_ = n;
+  }
+  /// Patterns subscribed from now on listen on the world port and these robots' ports only
+  /// (empty, the default: every port of the base). A recorder that knows the run's robots
+  /// (ms-logger --robots, ms-topic --robots) then opens 1 + 2 per robot LCM instances
+  /// instead of 63.
+  void setPatternRobots(std::vector<std::string> robots) {
+    std::lock_guard<std::mutex> lk(mu_);
+    pattern_robots_ = std::move(robots);
+  }
 
   /// Waits up to timeout_ms for a message on any subscribed port and dispatches what is
   /// ready (at most one message per port). >0 handled, 0 timed out, <0 error.
   int handleTimeout(int timeout_millis);
   int handle() { return handleTimeout(-1); }
+  /// A descriptor that polls readable when a message is waiting on any subscribed port (an
+  /// epoll set of the ports' descriptors, kept up to date), for callers that poll the bus
+  /// together with their own descriptors: when it is readable, call handleTimeout(0).
+  /// -1 on error.
+  int getFileno();
 
  private:
   struct Port {
@@ -71,11 +96,13 @@ class Bus {
     int subs = 0;
     int fd = -1;
   };
-  Port* port(int offset);
+  Port* port(int offset);  // mu_ held
+  int publishLocked(const std::string& channel, const void* data, unsigned len);
   template <class F>
   lcm::Subscription* subscribeWith(const std::string& channel, F&& make);
   lcm::Subscription* added(Port* p, lcm::Subscription* s);
 
+  mutable std::mutex mu_;  // ports_, subs_, buf_, the poll set's dirty flag, options
   std::string base_;
   bool placed_ = false;
   std::map<int, Port> ports_;
@@ -83,15 +110,24 @@ class Bus {
   std::map<lcm::Subscription*, std::vector<std::pair<Port*, lcm::Subscription*>>> subs_;
   std::vector<uint8_t> buf_;
   int default_capacity_ = -1;
+  std::vector<std::string> pattern_robots_;
+  // The poll set of the ports with subscriptions, rebuilt only when that set changes.
+  std::vector<pollfd> pollfds_;
+  std::vector<Port*> pollwho_;
+  bool poll_dirty_ = true;
+  void rebuildPollSet();
+  int epfd_ = -1;                // getFileno()'s epoll set, created on first use
+  void watch(Port* p, bool on);  // mu_ held
 };
 
 template <class F>
 lcm::Subscription* Bus::subscribeWith(const std::string& channel, F&& make) {
+  std::lock_guard<std::mutex> lk(mu_);
   std::vector<int> offsets;
   if (!placed_)
     offsets = {0};
   else if (isChannelPattern(channel))
-    offsets = allOffsets(base_);
+    offsets = pattern_robots_.empty() ? allOffsets(base_) : robotOffsets(pattern_robots_);
   else
     offsets = {channelOffset(channel)};
   lcm::Subscription* first = nullptr;

@@ -89,6 +89,9 @@ std::string robotUrl(const std::string& base_url, const std::string& robot, bool
 /// Every port offset a recorder of the whole bus listens to (just {0} when placement is off),
 /// the world port (0) last.
 std::vector<int> allOffsets(const std::string& base_url);
+/// The port offsets of these robots' robot and heavy lanes, then the world port (0) last;
+/// duplicates (robots sharing a slot) once.
+std::vector<int> robotOffsets(const std::vector<std::string>& robots);
 /// True when `channel` is an LCM regular expression rather than a plain channel name
 /// ("." counts as plain: "R.STATE" names one channel).
 bool isChannelPattern(const std::string& channel);

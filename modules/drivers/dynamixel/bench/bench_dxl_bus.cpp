@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "motionstack/actuation_t.hpp"
+#include "ms/bus.h"
 #include "ms/dynamixel/bus.h"
 #include "ms/dynamixel/control_table.h"
 #include "ms/lcm_url.h"
@@ -98,7 +99,7 @@ int main(int argc, char** argv) {
               wire_bytes * 10 * 1e6 / baud, wire_bytes);
 
   // One LCM hop of an actuation_t in this process.
-  lcm::LCM lc(ms::udpmUrl(ms::kDefaultGroup, ms::isolatedPort()));
+  ms::Bus lc(ms::udpmUrl(ms::kDefaultGroup, ms::isolatedPort()));  // placed, as every module
   if (!lc.good()) return 1;
   std::vector<double> hop;
   Clock::time_point sent;
