@@ -8,6 +8,8 @@ Measures in one run and prints ratios:
   3. sensor-to-actuation latency per tick in real-time mode (omni_intercept, --realtime 1)
   4. per-module compute per tick (the module Google Benchmark executables)
   5. lock-step real-time factor vs number of diffdrive robots (1, 2, 4)
+  6. per-robot-tick cost vs number of omni robots (1, 4, 10; omni_team_10's robots, each its
+     own stack)
 Usage: tools/bench/run [--build DIR] [--out DIR] [--quick] [--keep] [--only SECTIONS]
 """
 import argparse
@@ -239,8 +241,8 @@ class Bench:
         if os.path.exists(logfile):
             os.remove(logfile)
         # the same recorder as ms-scenario, so both runs carry the same logging load
-        logger = self.procs.start([self.exe("ms-logger"), logfile, "--lcm-url", self.url],
-                                  os.path.join(d, "logger.log"))
+        logger = self.procs.start([self.exe("ms-logger"), logfile, "--lcm-url", self.url] +
+                                  self.logger_robots(robots), os.path.join(d, "logger.log"))
         resp = self.procs.start([self.exe("ms-sim-responder"), "--lcm-url", self.url, "--robots"] +
                                 robots + ["--vx", "0.3", "--omega", "0.2"],
                                 os.path.join(d, "responder.log"))
@@ -255,6 +257,14 @@ class Bench:
         if rc != 0:
             raise RuntimeError("bare ms-sim exited %d (see %s/ms-sim.log)" % (rc, d))
         return wall, logfile
+
+    def logger_robots(self, robots):
+        """--robots R1,R2 for an ms-logger that has it (as ms-scenario passes it), else
+        nothing (an older build records every port)."""
+        if not hasattr(self, "_logger_has_robots"):
+            h = subprocess.run([self.exe("ms-logger"), "--help"], capture_output=True, text=True)
+            self._logger_has_robots = "--robots" in (h.stdout + h.stderr)
+        return ["--robots", ",".join(robots)] if self._logger_has_robots else []
 
     @staticmethod
     def bare_yaml(src_yaml, duration, out_path, mutate=None):
@@ -469,6 +479,54 @@ class Bench:
                               row["bare_steady_tick_us"]))
         self.res["scaling"] = rows
 
+    # ---- 6. many omni robots (issue 15.3) ----------------------------------------------------
+    def team(self):
+        log("\n== 6. per-robot-tick cost vs number of omni robots (omni_team_10's robots)")
+        src = os.path.join(SRC, "sim", "scenarios", "omni_team_10.yaml")
+        duration = 4.0 if self.a.quick else 8.0
+        full = yaml.safe_load(open(src))
+        # Interleaved left/right so that every subset has robots crossing each other.
+        left, right = full["robots"][:5], full["robots"][5:]
+        order = [r for pair in zip(left, right) for r in pair]
+        rows = []
+        for n in [1, 4, 10]:
+            sc = json.loads(json.dumps(full))
+            sc["robots"] = json.loads(json.dumps(order[:n]))
+            for r in sc["robots"]:  # absolute: an older build's tree may not have the file
+                r["stack"] = os.path.join(SRC, r["stack"])
+            sc["name"] = "bench_omni_team_x%d" % n
+            sc["duration_s"] = duration
+            sc["end"] = {"type": "duration"}
+            sc.pop("expect", None)
+            path = os.path.join(self.out, "bench_omni_team_x%d.yaml" % n)
+            yaml.safe_dump(sc, open(path, "w"), sort_keys=False)
+            names = [r["name"] for r in sc["robots"]]
+            runs = []
+            for k in range(self.a.repeat):
+                rep, flog = self.scenario(path, "team_full_x%d_%d" % (n, k))
+                st, _ = tick_times(flog, names)
+                m = rep["metrics"]
+                bwall, blog = self.bare(path, names, "team_bare_x%d_%d" % (n, k))
+                bst, _ = tick_times(blog, names)
+                f = steady_tick_us(st[names[0]])
+                b = steady_tick_us(bst[names[0]])
+                runs.append({"robots": n, "sim_time_s": m["sim_time_s"],
+                             "full_rtf": m["realtime_factor"], "full_steady_tick_us": f,
+                             "bare_steady_tick_us": b, "full_per_robot_us": f / n,
+                             "bare_per_robot_us": b / n,
+                             "collisions": m.get("collisions"),
+                             "missed_deadlines": m.get("missed_deadlines")})
+                if not self.a.keep_logs:
+                    os.remove(flog)
+                    os.remove(blog)
+            row = median_row(runs)
+            rows.append(row)
+            log("  %2d robot(s): full %.0f us/tick (x%.1f RT), %.0f us per robot-tick; bare %.0f "
+                "us/tick; missed %s" % (n, row["full_steady_tick_us"], row["full_rtf"],
+                                        row["full_per_robot_us"], row["bare_steady_tick_us"],
+                                        row["missed_deadlines"]))
+        self.res["team"] = rows
+
 
 def median_row(runs):
     """Field-wise median of the repeated runs (numbers only; the rest from the first)."""
@@ -605,6 +663,22 @@ def markdown(res):
                 r["robots"], fmt(f), fmt(2e4 / f, "%.1f"), fmt(b), fmt(2e4 / b, "%.1f"),
                 fmt(f / b, "%.2f"), fmt(f / r["robots"]), r["missed_deadlines"]))
         L.append("")
+    if "team" in res:
+        one = res["team"][0]["best_full_per_robot_us"]
+        L.append("**6. Many omni robots** (omni_team_10's robots, each its own nav stack, "
+                 "crossing; lock-step; best of %d runs: smallest steady tick cost)" %
+                 len(res["team"][0]["runs"]))
+        L.append("")
+        L.append("| robots | full µs/tick (RT×) | full per robot-tick µs | / 1-robot figure | "
+                 "bare µs/tick | missed deadlines | collisions |")
+        L.append("|---|---|---|---|---|---|---|")
+        for r in res["team"]:
+            f = r["best_full_steady_tick_us"]
+            L.append("| %d | %s (%s) | %s | %s | %s | %s | %s |" % (
+                r["robots"], fmt(f), fmt(2e4 / f, "%.1f"), fmt(r["best_full_per_robot_us"]),
+                fmt(r["best_full_per_robot_us"] / one, "%.2f"), fmt(r["best_bare_steady_tick_us"]),
+                r["missed_deadlines"], r["collisions"]))
+        L.append("")
     return "\n".join(L)
 
 
@@ -617,7 +691,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=5, help="repetitions of the lock-step runs "
                     "(sections 2 and 5; the median is reported)")
     ap.add_argument("--keep-logs", action="store_true", help="keep the LCM logs in the work dir")
-    ap.add_argument("--only", default="1,2,3,4,5", help="sections to run, e.g. 1,2")
+    ap.add_argument("--only", default="1,2,3,4,5,6", help="sections to run, e.g. 1,2")
     ap.add_argument("--markdown", default=None, help="also write the tables to this file")
     ap.add_argument("--before", default=None, metavar="BUILD",
                     help="also measure this other build (e.g. main's), section by section "
@@ -646,7 +720,7 @@ def main():
     rc = 0
     try:
         for sec, fn in (("123", "transport"), ("2", "lockstep"), ("3", "realtime"),
-                        ("4", "modules"), ("5", "scaling")):
+                        ("4", "modules"), ("5", "scaling"), ("6", "team")):
             if not only & set(sec):
                 continue
             for x in benches:
