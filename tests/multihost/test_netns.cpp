@@ -121,7 +121,7 @@ TEST(MultiHost, RobotStackInItsOwnNamespaceGivesTheSameGroundTruth) {
   // The robot stack's launch file with each module wrapped so that it runs in the robot
   // namespace (same executable name per entry, so ms-scenario still waits for each), and
   // a marker of the network namespace each module really ran in.
-  std::string launch = readAll(src("tools/launch/omni.yaml"));
+  std::string launch = readAll(src("robots/omni3/stack.yaml"));
   std::set<std::string> exes;
   std::regex cmd_re("command: (ms-[a-z-]+)");
   for (auto it = std::sregex_iterator(launch.begin(), launch.end(), cmd_re);
@@ -138,11 +138,12 @@ TEST(MultiHost, RobotStackInItsOwnNamespaceGivesTheSameGroundTruth) {
   }
   std::ofstream(dir + "/omni_ns.yaml") << launch;
   const std::string scen = readAll(src("sim/scenarios/omni_u_trap.yaml"));
-  ASSERT_NE(scen.find("stack: tools/launch/omni.yaml"), std::string::npos);
-  std::ofstream(dir + "/single.yaml") << std::regex_replace(
-      scen, std::regex("stack: tools/launch/omni.yaml"), "stack: " + src("tools/launch/omni.yaml"));
+  ASSERT_NE(scen.find("stack: robots/omni3/stack.yaml"), std::string::npos);
+  std::ofstream(dir + "/single.yaml")
+      << std::regex_replace(scen, std::regex("stack: robots/omni3/stack.yaml"),
+                            "stack: " + src("robots/omni3/stack.yaml"));
   std::ofstream(dir + "/split.yaml") << std::regex_replace(
-      scen, std::regex("stack: tools/launch/omni.yaml"), "stack: " + dir + "/omni_ns.yaml");
+      scen, std::regex("stack: robots/omni3/stack.yaml"), "stack: " + dir + "/omni_ns.yaml");
 
   std::string out1, out2, robot_ns;
   const int rc1 = sh("cd " + dir + " && " + bin("ms-scenario") + " " + dir + "/single.yaml --out " +
