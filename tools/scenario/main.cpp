@@ -390,6 +390,7 @@ int main(int argc, char** argv) {
       }
       const std::string robot = ch.substr(0, ch.find('.'));
       seen[robot].insert(m.node);
+      watch.onWarning(robot, m.node, m.warning);
       if (watch.onNodeStatus(robot, m.node, now())) {
         auto t = last_task.find(robot);
         if (t == last_task.end()) return;
