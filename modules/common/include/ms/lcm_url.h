@@ -13,7 +13,8 @@ constexpr std::size_t kRecvBufSize = 4194304;
 constexpr const char* kDefaultGroup = "239.255.76.67";
 constexpr int kDefaultPort = 7667;
 
-/// A udpm URL on the given multicast group and port, ttl=0 (stays on this host).
+/// A udpm URL on the given multicast group and port, ttl=0 (stays on this host) unless the
+/// environment has MS_LCM_TTL=N (0..255; e.g. 1 for processes on several hosts of a LAN).
 std::string udpmUrl(const std::string& group, int port);
 
 /// The default URL: $LCM_DEFAULT_URL (with recv_buf_size added when missing) or the
@@ -85,8 +86,12 @@ std::string channelUrl(const std::string& base_url, const std::string& channel);
 /// The URL of robot R's control channels / heavy channels (what to give Debian's
 /// lcm-logger or lcm-spy to see one robot).
 std::string robotUrl(const std::string& base_url, const std::string& robot, bool heavy = false);
-/// Every port offset a recorder of the whole bus listens to (just {0} when placement is off).
+/// Every port offset a recorder of the whole bus listens to (just {0} when placement is off),
+/// the world port (0) last.
 std::vector<int> allOffsets(const std::string& base_url);
+/// The port offsets of these robots' robot and heavy lanes, then the world port (0) last;
+/// duplicates (robots sharing a slot) once.
+std::vector<int> robotOffsets(const std::vector<std::string>& robots);
 /// True when `channel` is an LCM regular expression rather than a plain channel name
 /// ("." counts as plain: "R.STATE" names one channel).
 bool isChannelPattern(const std::string& channel);
