@@ -206,8 +206,13 @@ TEST(ArbiterProcess, UnknownTaskChangesNothingAndIsReported) {
   r.l.listen("r1.CMD_POSTURE");
   r.task("stabilize", 1.0);
   int64_t u = T;
+  // A tick waits for posture's command too: on a loaded machine the test's loop could run
+  // ahead of posture by more than the watchdog's periods, and the arbiter then rightly halts.
   auto tick = [&](int64_t t) {
     r.state(t);
+    r.l.waitFor<motionstack::controller_cmd_t>(
+        "r1.CMD_POSTURE", 5,
+        [t](const motionstack::controller_cmd_t& c) { return c.ref_utime == t; });
     return r.actuation(t);
   };
   // Wait until the controller runs the task (TASK and STATE may race at start-up).
