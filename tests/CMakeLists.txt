@@ -7,10 +7,20 @@ target_include_directories(ms_test_harness PUBLIC support)
 target_link_libraries(ms_test_harness PUBLIC ms::common GTest::gtest)
 target_compile_definitions(ms_test_harness PUBLIC
   MS_BIN_DIR="${CMAKE_BINARY_DIR}/bin"
+  MS_TEST_BIN_DIR="${CMAKE_BINARY_DIR}/test-bin"
   MS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# ms_test_helper(TARGET): a test helper executable (ms-test-*) goes to build/test-bin, not
+# beside the user tools in build/bin, and is never installed. The harness finds it there
+# (bin("ms-test-x")) and puts test-bin on the tests' PATH (ms-launch / ms-replay children).
+function(ms_test_helper target)
+  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                                             ${CMAKE_BINARY_DIR}/test-bin)
+endfunction()
 
 add_executable(ms-test-echo support/echo.cpp)
 target_link_libraries(ms-test-echo PRIVATE ms::common)
+ms_test_helper(ms-test-echo)
 
 # ms_add_gtest(NAME SOURCES... [LIBS libs...]) - one gtest executable, each test case run
 # as its own ctest test (own process, hence own isolated LCM port).

@@ -15,6 +15,7 @@
 
 int main(int argc, char** argv) {
   ms::Cli cli("ms-sim", "ODE simulator of the motionstack robots (lock-step or real time).");
+  cli.omit({"--robot", "--params"});  // not used: not offered
   std::string scenario_file;
   bool lockstep = false;
   double realtime = 0.0;

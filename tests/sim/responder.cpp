@@ -11,6 +11,7 @@
 
 int main(int argc, char** argv) {
   ms::Cli cli("ms-sim-responder", "Answer every STATE with a constant ACTUATION (test helper).");
+  cli.omit({"--params"});  // not used: not offered
   std::vector<std::string> robots;
   double vx = 0, vy = 0, omega = 0, pan_rate = 0;
   int silent_after = -1, nan_every = 0;

@@ -7,6 +7,7 @@
 
 int main(int argc, char** argv) {
   ms::Cli cli("ms-test-echo", "Echo <robot>.STATE on <robot>.STATE_ECHO (test helper).");
+  cli.omit({"--params"});  // not used: not offered
   cli.parse(argc, argv);
   ms::setLogName("ms-test-echo");
   ms::installStopHandlers();

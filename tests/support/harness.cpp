@@ -17,7 +17,19 @@
 
 namespace ms::test {
 
+namespace {
+// The test helpers (ms-test-*) live in build/test-bin: put it on PATH so ms-launch and
+// ms-replay, which look for a command beside themselves and then on $PATH, find them.
+const bool kTestBinOnPath = [] {
+  const char* p = std::getenv("PATH");
+  const std::string path = std::string(MS_TEST_BIN_DIR) + (p && *p ? std::string(":") + p : "");
+  return setenv("PATH", path.c_str(), 1) == 0;
+}();
+}  // namespace
+
 std::string bin(const std::string& name) {
+  (void)kTestBinOnPath;
+  if (name.rfind("ms-test-", 0) == 0) return std::string(MS_TEST_BIN_DIR) + "/" + name;
   return std::string(MS_BIN_DIR) + "/" + name;
 }
 std::string src(const std::string& rel) {

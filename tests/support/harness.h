@@ -19,7 +19,7 @@
 
 namespace ms::test {
 
-/// Path of a built executable (build/bin/NAME).
+/// Path of a built executable (build/bin/NAME; a test helper ms-test-* is in build/test-bin).
 std::string bin(const std::string& name);
 /// Path inside the source tree.
 std::string src(const std::string& rel);

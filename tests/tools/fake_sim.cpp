@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   bool lockstep = false;
   double realtime = 0;
   ms::Cli cli("ms-test-fakesim", "Stand-in simulator for ms-scenario tests.");
+  cli.omit({"--params"});  // not used: not offered
   cli.positional("SCENARIO", "scenario file", &file);
   cli.flag("--lockstep", "wait for STATE_ECHO each tick", &lockstep);
   cli.option("--realtime", "F", "ignored pacing factor", &realtime);

@@ -13,6 +13,7 @@
 int main(int argc, char** argv) {
   double gain = 0.2;
   ms::Cli cli("ms-test-lowpass", "Deterministic test module: filtered STATE -> CMD_LOWPASS.");
+  cli.omit({"--params"});  // not used: not offered
   cli.option("--gain", "G", "filter gain (default 0.2)", &gain);
   cli.parse(argc, argv);
   ms::installStopHandlers();

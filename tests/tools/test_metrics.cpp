@@ -203,6 +203,38 @@ TEST(Metrics, SyntheticLogMatchesIndependentValues) {
   EXPECT_NE(json.find("\"pass\": false"), std::string::npos);
 }
 
+// Issue 16: report.json is written by nlohmann-json. Numbers are numbers, a NaN metric is
+// null, and a string with quotes, control characters or invalid UTF-8 (a child's error
+// text) still gives a file a strict parser reads (the hand-written writer copied the raw
+// bytes through, which nlohmann::json::parse and Python's json refuse).
+TEST(Metrics, ReportJsonIsStrictJsonWithTypedExtras) {
+  Report rep;
+  rep.scenario = "q\"uote\\d";
+  rep.metrics["path_length_m"].num = 1.25;
+  rep.metrics["time_to_goal_s"].num = std::nan("");
+  rep.metrics["outcome"].str = "error";
+  const nlohmann::json extra = {{"sim_exit_code", 2},
+                                {"error", std::string("line1\nline2\ttab \x01 bad \xff\xfe end")}};
+  const std::string text = reportJson(rep, extra);
+  nlohmann::json j;
+  ASSERT_NO_THROW(j = nlohmann::json::parse(text)) << text;
+  EXPECT_EQ(j["scenario"], "q\"uote\\d");
+  ASSERT_TRUE(j["sim_exit_code"].is_number_integer()) << text;
+  EXPECT_EQ(j["sim_exit_code"].get<int>(), 2);
+  EXPECT_EQ(j["metrics"]["path_length_m"].get<double>(), 1.25);
+  EXPECT_TRUE(j["metrics"]["time_to_goal_s"].is_null());
+  EXPECT_EQ(j["metrics"]["outcome"], "error");
+  const std::string err = j["error"].get<std::string>();
+  EXPECT_EQ(err.rfind("line1\nline2\ttab \x01 bad ", 0), 0u) << err;
+  EXPECT_NE(err.find(" end"), std::string::npos);
+  // Key order as before: scenario, pass, the extras, metrics, robots, expect.
+  EXPECT_LT(text.find("\"scenario\""), text.find("\"pass\""));
+  EXPECT_LT(text.find("\"pass\""), text.find("\"error\""));
+  EXPECT_LT(text.find("\"sim_exit_code\""), text.find("\"metrics\""));
+  EXPECT_LT(text.find("\"metrics\""), text.find("\"robots\""));
+  EXPECT_LT(text.find("\"robots\""), text.find("\"expect\""));
+}
+
 TEST(Metrics, WithoutScenarioUsesLogGoalAndBoundingCircles) {
   const std::string dir = ms::test::tempDir("metrics2");
   synth::writeScene(dir + "/log.lcm", "from_log");

@@ -85,6 +85,11 @@ TEST_F(RunnerTest, PassingRunWritesLogAndReportAndLeavesNothing) {
   const std::string report = readFile(dir + "/out/report.json");
   EXPECT_NE(report.find("\"pass\": true"), std::string::npos) << report;
   EXPECT_NE(report.find("\"outcome\": \"success\""), std::string::npos) << report;
+  // Issue 16: sim_exit_code is a number (was "0", a string).
+  const auto rj = nlohmann::json::parse(report);
+  ASSERT_TRUE(rj.at("sim_exit_code").is_number_integer()) << report;
+  EXPECT_EQ(rj.at("sim_exit_code").get<int>(), 0);
+  EXPECT_EQ(rj.at("mode"), "lockstep");
   // The log holds the ground truth and the module's answers.
   const auto log = ms::tools::readLog(dir + "/out/log.lcm");
   ASSERT_GT(log.sim_t.size(), 40u);

@@ -26,4 +26,5 @@ if(TARGET ms-sim AND TARGET ms-range-fusion AND TARGET ms-adaptive-nav)
 endif()
 
 ms_add_gtest(test_cli_conventions test_cli_conventions.cpp LABELS integration)
-add_dependencies(test_cli_conventions ms-logger ms-launch ms-log ms-topic ms-view)
+add_dependencies(test_cli_conventions ms-logger ms-launch ms-log ms-topic ms-view ms-test-echo
+                 ms-test-fakesim ms-test-lowpass)

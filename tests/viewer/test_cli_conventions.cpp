@@ -4,7 +4,9 @@
 // ms-launch --set of a variable the launch file does not have is an error.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
+#include <set>
 #include <thread>
 
 #include "viewer_support.h"
@@ -83,4 +85,128 @@ TEST(CliConventions, LoggerShortForceAndLaunchUnknownSet) {
       std::string::npos)
       << r.out;
   EXPECT_NE(r.out.find("nothing started"), std::string::npos) << r.out;
+}
+
+// Issue 16: --help listed --lcm-url/--robot/--params on every ms::Cli tool, used or not
+// (ms-report --robot omni9 was accepted and ignored). Table: which of the three each
+// executable uses. A listed one must be used (by the audit behind this table); one it does
+// not use must be absent from --help and refused (exit 2 naming it). Every ms-* executable
+// in build/bin must be in the table, so a new tool is classified when it is added.
+namespace {
+enum : unsigned { U = 1, R = 2, P = 4, kAll = U | R | P };
+struct HelpCase {
+  const char* exe;
+  unsigned uses;  // which common options it uses
+};
+const HelpCase kHelp[] = {
+    // Modules (ms::Module): bus, robot prefix and parameter file.
+    {"ms-adaptive-nav", kAll},
+    {"ms-arbiter", kAll},
+    {"ms-ball-estimator", kAll},
+    {"ms-dribble", kAll},
+    {"ms-intercept", kAll},
+    {"ms-o2a", kAll},
+    {"ms-posture", kAll},
+    {"ms-range-fusion", kAll},
+    {"ms-vision", kAll},
+    {"ms-visual-servo", kAll},
+    {"ms-toy-controller", kAll},
+    // Drivers and emulators.
+    {"ms-camera", kAll},
+    {"ms-rplidar", kAll},
+    {"ms-dxl-base", kAll},
+    {"ms-dxl-emulator", P},      // a serial port, no bus
+    {"ms-rplidar-emulator", 0},  // a serial port, no bus, no params
+    // Tools.
+    {"ms-sim", U},       // everything else comes from the scenario file
+    {"ms-scenario", 0},  // an isolated URL of its own; robots from the scenario
+    {"ms-campaign", 0},  // runs ms-scenario
+    {"ms-report", 0},    // a log file
+    {"ms-diffdrive-plot", R},
+    {"ms-replay", R},  // modules on an isolated URL
+    {"ms-launch", U},  // robot/params are launch-file variables (--set)
+    {"ms-logger", U},
+    {"ms-lcm-ping", U},
+    {"ms-task", U | R},
+    {"ms-sim-responder", U | R},
+    {"ms-compare-truth", 0},
+    {"ms-log", 0},
+    {"ms-topic", U},
+    {"ms-view", U},
+    // Test helpers (build/test-bin).
+    {"ms-test-echo", U | R},
+    {"ms-test-fakesim", U | R},
+    {"ms-test-lowpass", U | R},
+};
+const char* kCommon[] = {"--lcm-url", "--robot", "--params"};
+
+bool listed(const std::string& help, const std::string& opt) {
+  for (const auto& l : lines(help)) {
+    const auto p = l.find_first_not_of(' ');
+    if (p == std::string::npos || p == 0) continue;
+    // "  --robot NAME  ...", "  -r,--robot TEXT", CLI11's "  --lcm-url TEXT"
+    for (std::size_t at = l.find(opt, p); at != std::string::npos; at = l.find(opt, at + 1)) {
+      const std::size_t e = at + opt.size();
+      const bool start_ok = at == p || l[at - 1] == ',';
+      const bool end_ok = e == l.size() || l[e] == ' ' || l[e] == ',' || l[e] == '=';
+      if (start_ok && end_ok) return true;
+    }
+  }
+  return false;
+}
+}  // namespace
+
+TEST(CliConventions, HelpListsOnlyTheCommonOptionsAToolUses) {
+  const std::string dir = tempDir("cli_help");
+  ProcessGroup pg(ms::isolatedUrl());
+  std::set<std::string> known;
+  for (const auto& c : kHelp) known.insert(c.exe);
+  for (const char* d : {MS_BIN_DIR, MS_TEST_BIN_DIR}) {
+    if (!std::filesystem::is_directory(d)) continue;
+    for (const auto& e : std::filesystem::directory_iterator(d)) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind("ms-", 0) == 0)
+        EXPECT_TRUE(known.count(n)) << n
+                                    << " is not in kHelp: add it with the common options "
+                                       "it uses (and omit() the others)";
+    }
+  }
+  int checked = 0;
+  for (const auto& c : kHelp) {
+    if (!std::filesystem::exists(bin(c.exe))) {
+      std::printf("%s not built in this tree: skipped\n", c.exe);
+      continue;
+    }
+    ++checked;
+    const ToolRun h = runTool(pg, c.exe, {"--help"}, dir + "/help.out");
+    EXPECT_EQ(h.code, 0) << c.exe << ": " << h.out;
+    ASSERT_FALSE(h.out.empty()) << c.exe;
+    for (unsigned i = 0; i < 3; ++i) {
+      const bool uses = c.uses & (1u << i);
+      EXPECT_EQ(listed(h.out, kCommon[i]), uses)
+          << c.exe << " --help " << (uses ? "does not list " : "lists the unused ") << kCommon[i]
+          << ":\n"
+          << h.out;
+      if (uses) continue;
+      const ToolRun r = runTool(pg, c.exe, {kCommon[i], "x"}, dir + "/refused.out");
+      EXPECT_EQ(r.code, 2) << c.exe << " " << kCommon[i] << " x: " << r.out;
+      EXPECT_NE(r.out.find(kCommon[i]), std::string::npos) << c.exe << ": " << r.out;
+    }
+  }
+  EXPECT_GE(checked, 20);
+}
+
+// Issue 16: the test helpers sat beside the user tools in build/bin (and so in a user's
+// PATH and in `cmake --install`); they are in build/test-bin now, and tests still run them.
+TEST(CliConventions, TestHelpersAreNotBesideTheUserTools) {
+  for (const char* h : {"ms-test-echo", "ms-test-fakesim", "ms-test-lowpass"}) {
+    EXPECT_FALSE(std::filesystem::exists(std::string(MS_BIN_DIR) + "/" + h)) << h;
+    EXPECT_TRUE(std::filesystem::exists(std::string(MS_TEST_BIN_DIR) + "/" + h)) << h;
+    EXPECT_EQ(bin(h), std::string(MS_TEST_BIN_DIR) + "/" + h);
+  }
+  // Children started by the tests find them on PATH (ms-launch resolves a command beside
+  // itself, then on $PATH).
+  const char* path = std::getenv("PATH");
+  ASSERT_NE(path, nullptr);
+  EXPECT_EQ(std::string(path).rfind(MS_TEST_BIN_DIR, 0), 0u) << path;
 }

@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
               "(lock-step) and writes OUT/summary.json, summary.md and summary.png.\n"
               "Exit 0 when every world was generated and run (whatever the pass rate), 1 when\n"
               "a world could not be generated or run, 2 bad usage, 130 interrupted.");
+  cli.omit({"--lcm-url", "--robot", "--params"});  // not used: not offered
   cli.positional("FAMILY", "world family", &family);
   cli.option("--n", "N", "number of worlds (50)", &n);
   cli.option("--seed", "S", "campaign seed (1)", &seed);

@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
               "Starts the processes of a launch file (YAML) in dependency order, restarts them\n"
               "by policy, logs their output and publishes PROCMAN_STATUS at 1 Hz.\n"
               "SIGINT/SIGTERM stop everything (stop signal, grace period, then SIGKILL).");
+  cli.omit({"--robot", "--params"});  // not used: not offered
   cli.positional("LAUNCH.yaml", "launch file", &file);
   cli.multi("--only", "GROUP|NAME", "start only these processes or groups (repeatable)", &only);
   cli.multi("--set", "KEY=VALUE", "override a launch-file variable (repeatable)", &sets);

@@ -103,6 +103,7 @@ int main(int argc, char** argv) {
   bool require_lossless = false;
   ms::Cli cli("ms-lcm-ping",
               "LCM transport baseline: `pong` echoes PING on PONG; `ping` measures.");
+  cli.omit({"--robot", "--params"});  // not used: not offered
   cli.positional("ROLE", "ping | pong", &role);
   cli.option("--sizes", "LIST", "comma-separated payload sizes in bytes (ping)", &sizes);
   cli.option("--count", "N", "pings per size (ping; default 1000)", &count);

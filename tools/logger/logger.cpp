@@ -64,6 +64,7 @@ int main(int argc, char** argv) {
   ms::Cli cli("ms-logger",
               "Records every LCM message to FILE (an LCM log, readable by lcm-logplayer,\n"
               "ms-report and ms-replay). Stops and flushes on SIGINT/SIGTERM.");
+  cli.omit({"--robot", "--params"});  // not used: not offered
   cli.positional("FILE", "log file to write", &file);
   cli.flag("-f,--force", "overwrite FILE if it exists (as lcm-logger -f)", &force);
   cli.option("--channel", "REGEX", "channels to record (default .*)", &channel);

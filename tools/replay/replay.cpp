@@ -127,6 +127,7 @@ int main(int argc, char** argv) {
               "Exit 0 when every output matches, 1 on any difference, 2 on bad usage.\n"
               "Example: ms-replay out/log.lcm --modules 'ms-range-fusion --mode sonar' ms-arbiter",
               "");
+  cli.omit({"--lcm-url", "--params"});  // not used: not offered
   cli.positional("LOG", "LCM log", &log_path);
   cli.multi("--modules", "'EXE [ARGS]'", "modules to start (each one quoted string)", &modules);
   cli.multi("--outputs", "TOPIC", "extra output topics to compare (beyond the known ones)",

@@ -51,6 +51,7 @@ int main(int argc, char** argv) {
               "Seed-001 figures (theta, theta_d, dE/dt, path with the "
               "final-mode circle) from an LCM log.",
               "dd1");
+  cli.omit({"--lcm-url", "--params"});  // not used: not offered
   cli.positional("LOG", "LCM log file", &log_path);
   cli.option("--out", "DIR", "output directory (required)", &out_dir);
   cli.option("--scenario", "FILE", "scenario file, to draw its boxes", &scenario);

@@ -3,7 +3,8 @@
 add_library(ms_scenario_lib log_data.cpp scenario_file.cpp metrics.cpp file_write.cpp module_watch.cpp log_reader.cpp)
 target_include_directories(ms_scenario_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # ms::sim: the simulator's scenario loader is the one parser of scenario files.
-target_link_libraries(ms_scenario_lib PUBLIC ms::common ms::sim)
+find_package(nlohmann_json 3 REQUIRED)
+target_link_libraries(ms_scenario_lib PUBLIC ms::common ms::sim nlohmann_json::nlohmann_json)
 
 add_executable(ms-scenario main.cpp)
 target_link_libraries(ms-scenario PRIVATE ms_scenario_lib ms_launch)

@@ -115,6 +115,7 @@ int main(int argc, char** argv) {
               "then the simulator; writes OUT/report.json and the plots, checks expect:.\n"
               "Exit 0 all criteria hold, 1 a criterion failed, 2 bad scenario/usage, 3 run\n"
               "error (stack or simulator failed), 130 interrupted.");
+  cli.omit({"--lcm-url", "--robot", "--params"});  // not used: not offered
   cli.positional("SCENARIO.yaml", "scenario file", &scenario_file);
   cli.option("--out", "DIR", "output directory (required)", &out_dir);
   cli.option("--realtime", "FACTOR", "run the sim in real time x FACTOR instead of lock-step",
@@ -225,8 +226,7 @@ int main(int argc, char** argv) {
       }
       expected_status[r.name] = static_cast<int>(cmds.size());
     } catch (const ms::launch::LaunchError& e) {
-      std::fprintf(stderr,
-                   "ms-scenario: error: %s: robot '%s': %s\nms-scenario: nothing started\n",
+      std::fprintf(stderr, "ms-scenario: error: %s: robot '%s': %s\nms-scenario: nothing started\n",
                    robotWhere(ri).c_str(), r.name.c_str(), e.what());
       return kBadInput;
     }
@@ -601,16 +601,16 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ms-scenario: error: %s\n", e.what());
     return kRunError;
   }
-  std::map<std::string, std::string> extra = {{"log", log_path},
-                                              {"scenario_file", scen_abs},
-                                              {"mode", realtime > 0 ? "realtime" : "lockstep"}};
+  nlohmann::json extra = {{"log", log_path},
+                          {"scenario_file", scen_abs},
+                          {"mode", realtime > 0 ? "realtime" : "lockstep"}};
   if (run_error) {
     report.metrics["outcome"].str = "error";
     report.metrics["outcome"].num.reset();
     extra["error"] = run_error_text;
     report.pass = false;
   }
-  extra["sim_exit_code"] = std::to_string(sim.code);
+  extra["sim_exit_code"] = sim.code;  // a number (was the string "0")
   {
     std::string werr;
     if (!ms::tools::writeFileAtomic(out_dir + "/report.json", ms::tools::reportJson(report, extra),
@@ -626,9 +626,29 @@ int main(int argc, char** argv) {
               out_dir + "/logs/ms-report.log")) {
       int st;
       waitpid(rep.pid, &st, 0);
-      if (ms::launch::exitCodeOf(st) != 0)
+      if (ms::launch::exitCodeOf(st) != 0) {
         std::fprintf(stderr, "ms-scenario: warning: ms-report failed (see %s/logs/ms-report.log)\n",
                      out_dir.c_str());
+      } else {
+        // What ms-report could not draw (its metrics.json "not_drawn"): into report.json too.
+        try {
+          std::ifstream mf(out_dir + "/metrics.json");
+          const auto m = nlohmann::json::parse(mf);
+          if (m.contains("not_drawn") && m["not_drawn"].is_array()) {
+            extra["figures_not_drawn"] = m["not_drawn"];
+            std::string werr;
+            if (!ms::tools::writeFileAtomic(out_dir + "/report.json",
+                                            ms::tools::reportJson(report, extra), &werr))
+              std::fprintf(stderr, "ms-scenario: warning: %s\n", werr.c_str());
+            for (const auto& n : m["not_drawn"])
+              if (n.is_string())
+                std::printf("ms-scenario: figure note: %s\n", n.get<std::string>().c_str());
+          }
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "ms-scenario: warning: %s/metrics.json: %s\n", out_dir.c_str(),
+                       e.what());
+        }
+      }
     }
   }
 

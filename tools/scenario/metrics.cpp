@@ -591,80 +591,59 @@ void evaluateExpect(const ScenarioSpec& spec, Report* r) {
 
 namespace {
 
-std::string jsonStr(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\')
-      o += '\\', o += c;
-    else if (c == '\n')
-      o += "\\n";
-    else if (static_cast<unsigned char>(c) < 0x20) {
-      char b[8];
-      std::snprintf(b, sizeof b, "\\u%04x", c);
-      o += b;
-    } else
-      o += c;
-  }
-  return o + "\"";
+// A metric as JSON: a string, a finite number, or null (NaN / inf / absent).
+nlohmann::ordered_json jsonVal(const MetricValue& v) {
+  if (v.str) return *v.str;
+  if (v.num && std::isfinite(*v.num)) return *v.num;
+  return nullptr;
 }
 
-std::string jsonNum(double v) {
-  if (!std::isfinite(v)) return "null";
-  char b[64];
-  std::snprintf(b, sizeof b, "%.10g", v);
-  return b;
-}
-
-std::string jsonVal(const MetricValue& v) {
-  if (v.str) return jsonStr(*v.str);
-  if (v.num) return jsonNum(*v.num);
-  return "null";
-}
-
-std::string metricsObject(const MetricMap& m, const std::string& indent, bool all_names) {
-  std::ostringstream s;
-  s << "{";
-  bool first = true;
+nlohmann::ordered_json metricsObject(const MetricMap& m, bool all_names) {
+  nlohmann::ordered_json o = nlohmann::ordered_json::object();
   std::vector<std::string> keys;
   if (all_names) keys = metricNames();
   for (const auto& [k, v] : m)
     if (std::find(keys.begin(), keys.end(), k) == keys.end()) keys.push_back(k);
   for (const auto& k : keys) {
     auto it = m.find(k);
-    s << (first ? "\n" : ",\n") << indent << "  " << jsonStr(k) << ": "
-      << (it == m.end() ? "null" : jsonVal(it->second));
-    first = false;
+    o[k] = it == m.end() ? nlohmann::ordered_json(nullptr) : jsonVal(it->second);
   }
-  s << "\n" << indent << "}";
-  return s.str();
+  return o;
 }
 
 }  // namespace
 
-std::string reportJson(const Report& r, const std::map<std::string, std::string>& extra) {
-  std::ostringstream s;
-  s << "{\n  \"scenario\": " << jsonStr(r.scenario)
-    << ",\n  \"pass\": " << (r.pass ? "true" : "false") << ",\n";
-  for (const auto& [k, v] : extra) s << "  " << jsonStr(k) << ": " << jsonStr(v) << ",\n";
-  s << "  \"metrics\": " << metricsObject(r.metrics, "  ", true) << ",\n";
-  s << "  \"robots\": {";
-  for (std::size_t i = 0; i < r.robots.size(); ++i)
-    s << (i ? ",\n    " : "\n    ") << jsonStr(r.robots[i].robot) << ": "
-      << metricsObject(r.robots[i].m, "    ", false);
-  s << (r.robots.empty() ? "},\n" : "\n  },\n");
-  s << "  \"expect\": [";
-  for (std::size_t i = 0; i < r.checks.size(); ++i) {
-    const auto& c = r.checks[i];
-    s << (i ? ",\n    " : "\n    ") << "{\"metric\": " << jsonStr(c.metric);
-    if (c.crit.min) s << ", \"min\": " << jsonNum(*c.crit.min);
-    if (c.crit.max) s << ", \"max\": " << jsonNum(*c.crit.max);
-    if (c.crit.equals) s << ", \"equals\": " << jsonStr(*c.crit.equals);
-    s << ", \"value\": " << jsonVal(c.value) << ", \"pass\": " << (c.pass ? "true" : "false");
-    if (!c.why.empty()) s << ", \"why\": " << jsonStr(c.why);
-    s << "}";
+nlohmann::ordered_json reportObject(const Report& r, const nlohmann::json& extra) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  j["scenario"] = r.scenario;
+  j["pass"] = r.pass;
+  if (extra.is_object())
+    for (const auto& [k, v] : extra.items()) j[k] = v;  // sorted by key (nlohmann::json)
+  j["metrics"] = metricsObject(r.metrics, true);
+  j["robots"] = nlohmann::ordered_json::object();
+  for (const auto& rb : r.robots) j["robots"][rb.robot] = metricsObject(rb.m, false);
+  j["expect"] = nlohmann::ordered_json::array();
+  for (const auto& c : r.checks) {
+    nlohmann::ordered_json e = {{"metric", c.metric}};
+    if (c.crit.min)
+      e["min"] = std::isfinite(*c.crit.min) ? nlohmann::ordered_json(*c.crit.min)
+                                            : nlohmann::ordered_json(nullptr);
+    if (c.crit.max)
+      e["max"] = std::isfinite(*c.crit.max) ? nlohmann::ordered_json(*c.crit.max)
+                                            : nlohmann::ordered_json(nullptr);
+    if (c.crit.equals) e["equals"] = *c.crit.equals;
+    e["value"] = jsonVal(c.value);
+    e["pass"] = c.pass;
+    if (!c.why.empty()) e["why"] = c.why;
+    j["expect"].push_back(e);
   }
-  s << (r.checks.empty() ? "]\n" : "\n  ]\n") << "}\n";
-  return s.str();
+  return j;
+}
+
+std::string reportJson(const Report& r, const nlohmann::json& extra) {
+  // Invalid UTF-8 (a file name, a child's error text) is replaced, never a throw.
+  return reportObject(r, extra).dump(2, ' ', false, nlohmann::json::error_handler_t::replace) +
+         "\n";
 }
 
 }  // namespace ms::tools

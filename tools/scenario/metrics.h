@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -149,7 +150,11 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
 /// Evaluates spec.expect against report.metrics (fills checks and pass).
 void evaluateExpect(const ScenarioSpec& spec, Report* r);
 
-/// report.json text.
-std::string reportJson(const Report& r, const std::map<std::string, std::string>& extra = {});
+/// report.json as JSON (nlohmann): scenario, pass, the `extra` keys (sorted), metrics (every
+/// metricNames() key, null when absent or not finite), robots, expect.
+nlohmann::ordered_json reportObject(const Report& r,
+                                    const nlohmann::json& extra = nlohmann::json::object());
+/// report.json text (reportObject() dumped with a 2-space indent).
+std::string reportJson(const Report& r, const nlohmann::json& extra = nlohmann::json::object());
 
 }  // namespace ms::tools

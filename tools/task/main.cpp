@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   ms::Cli cli("ms-task",
               "Publish one task (stabilize X Y THETA, track, stop, estop, reset, ...) on "
               "<robot>.TASK.");
+  cli.omit({"--params"});  // not used: not offered
   std::string task, x, y, th;
   std::vector<std::string> params;
   int repeat = 3;

@@ -6,6 +6,7 @@
 #include "ms/cli.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <cstdio>
@@ -123,6 +124,26 @@ void Cli::multi(const std::string& name, const std::string& metavar, const std::
 void Cli::positional(const std::string& name, const std::string& help, std::string* out,
                      bool required) {
   pos_.push_back({name, help, out, required});
+}
+
+void Cli::omit(std::initializer_list<const char*> common) {
+  for (const char* c : common) {
+    const std::string n = c;
+    if (n != "--lcm-url" && n != "--robot" && n != "--params") {
+      std::fprintf(stderr, "%s: Cli::omit(%s): not a common option\n", program_.c_str(), c);
+      std::abort();
+    }
+    opts_.erase(
+        std::remove_if(opts_.begin(), opts_.end(), [&](const Opt& o) { return o.name == n; }),
+        opts_.end());
+  }
+}
+
+bool Cli::has(const std::string& name) const {
+  for (const auto& o : opts_)
+    for (const auto& n : names(o.name))
+      if (n == name) return true;
+  return false;
 }
 
 std::string Cli::usage() const {

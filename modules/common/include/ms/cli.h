@@ -1,9 +1,11 @@
 // The command-line convention of every motionstack executable:
-//   --help, --lcm-url URL, --robot NAME, --params FILE, plus the program's own options.
+//   --help, --version, the common options --lcm-url URL, --robot NAME, --params FILE (only
+//   those the program uses: omit() the others), plus the program's own options.
 // A wrong flag or a bad value prints the usage to stderr and exits with code 2.
 #pragma once
 
 #include <functional>
+#include <initializer_list>
 #include <string>
 #include <vector>
 
@@ -29,6 +31,12 @@ class Cli {
              std::vector<std::string>* out);
   void positional(const std::string& name, const std::string& help, std::string* out,
                   bool required = true);
+  /// Drops common options the program does not use ("--lcm-url", "--robot", "--params"):
+  /// --help no longer lists them and giving one is "unknown option" (exit 2), instead of
+  /// being accepted and silently ignored. Any other name is a programming error (aborts).
+  void omit(std::initializer_list<const char*> common);
+  /// Whether a common option is still declared (not omitted).
+  bool has(const std::string& name) const;
 
   /// Option names may carry a short alias: "-f,--force". --version prints versionString().
   /// Parses argv; exits 0 after --help / --version, 2 after a usage error (with a "did you

@@ -75,6 +75,7 @@ uint8_t parseHwBits(const std::string& s) {
 int main(int argc, char** argv) {
   ms::Cli cli("ms-dxl-emulator",
               "Emulated DYNAMIXEL X-series servos on a pseudo-terminal (see the source header).");
+  cli.omit({"--lcm-url", "--robot"});  // not used: not offered
   std::string ids_s, link, state_file, hw_error, model_s;
   int baud = -1, model_number = 1030, velocity_limit = 230, seed = 1;
   double tau = 0.03;

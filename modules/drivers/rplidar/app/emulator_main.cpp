@@ -50,6 +50,7 @@ bool readPoseFile(const std::string& f, double pose[3]) {
 int main(int argc, char** argv) {
   ms::Cli cli("ms-rplidar-emulator",
               "Emulated RPLIDAR A1/A2 on a pseudo-terminal (see the source).");
+  cli.omit({"--lcm-url", "--robot", "--params"});  // not used: not offered
   std::string world_file, pose_s = "0,0,0", pose_file, mount_s = "0,0,0", link;
   int baud = 115200, samples = 200, seed = 1, health_error = 0;
   double rpm = 600, noise = 0, garbage = 0, torn = 0, max_range = 12.0;
