@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   ms::Cli cli("ms-report",
               "Draws trajectory.png, velocities_<robot>.png, controller.png and cart_<robot>.png\n"
               "from an LCM log and writes OUT/metrics.json (the docs/DESIGN.md §7 metrics).");
+  cli.omit({"--lcm-url", "--robot", "--params"});  // not used: not offered
   cli.positional("LOG", "LCM log file (ms-logger / lcm-logger)", &log_path);
   cli.option("--out", "DIR", "output directory (default: the log's directory)", &out_dir);
   cli.option("--scenario", "FILE", "scenario file (obstacle shapes, goals, safety radius)",
@@ -47,16 +48,21 @@ int main(int argc, char** argv) {
                    "obstacles, contacts and the ball cannot be drawn (ground truth only); "
                    "metrics need ground truth\n",
                    log_path.c_str());
-    auto figs = ms::report::writeFigures(fig_log, have_spec ? &spec : nullptr, out_dir);
+    std::vector<std::string> not_drawn;
+    auto figs = ms::report::writeFigures(fig_log, have_spec ? &spec : nullptr, out_dir, &not_drawn);
     for (const auto& f :
          ms::report::writeDribbleFigures(log_path, log, have_spec ? &spec : nullptr, out_dir))
       figs.push_back(f);
     const auto rep = ms::tools::computeReport(log, have_spec ? &spec : nullptr);
     std::string werr;
-    if (!ms::tools::writeFileAtomic(out_dir + "/metrics.json",
-                                    ms::tools::reportJson(rep, {{"log", log_path}}), &werr))
+    // What the log did not allow to draw, and why: printed and in metrics.json
+    // ("not_drawn"; ms-scenario copies it into report.json as "figures_not_drawn").
+    const nlohmann::json extra = {{"log", log_path}, {"not_drawn", not_drawn}};
+    if (!ms::tools::writeFileAtomic(out_dir + "/metrics.json", ms::tools::reportJson(rep, extra),
+                                    &werr))
       throw std::runtime_error(werr);
     for (const auto& f : figs) std::printf("%s (%dx%d)\n", f.path.c_str(), f.width, f.height);
+    for (const auto& n : not_drawn) std::printf("not drawn: %s\n", n.c_str());
     std::printf("%s/metrics.json\n", out_dir.c_str());
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ms-report: error: %s\n", e.what());

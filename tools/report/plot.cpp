@@ -105,6 +105,14 @@ void Plot::hline(double y, cv::Scalar color, const std::string& label, bool dash
   items_.push_back(it);
 }
 
+void Plot::vline(double x, cv::Scalar color, const std::string& label, bool dashed) {
+  Item it = mk(Item::VLine, std::vector<double>{x}, {}, color, 1);
+  it.dashed = dashed;
+  it.label = label;
+  if (any_) include(x, y0_);
+  items_.push_back(it);
+}
+
 void Plot::circle(double cx, double cy, double r, cv::Scalar color, int thickness, bool filled,
                   bool dashed, const std::string& label) {
   Item it = mk(Item::Circle, std::vector<double>{cx}, std::vector<double>{cy}, color, thickness);
@@ -198,6 +206,17 @@ void Plot::drawMarker(cv::Point p, Marker m, cv::Scalar c, int s) {
       cv::fillConvexPoly(img_, t, c, cv::LINE_AA);
       break;
     }
+    case Marker::Star: {
+      std::vector<cv::Point> t;
+      for (int k = 0; k < 10; ++k) {
+        const double a = -M_PI / 2 + k * M_PI / 5, rr = k % 2 ? s * 0.45 : s;
+        t.push_back(p + cv::Point(static_cast<int>(std::lround(rr * std::cos(a))),
+                                  static_cast<int>(std::lround(rr * std::sin(a)))));
+      }
+      cv::fillPoly(img_, std::vector<std::vector<cv::Point>>{t}, c, cv::LINE_AA);
+      cv::polylines(img_, std::vector<std::vector<cv::Point>>{t}, true, kBlack, 1, cv::LINE_AA);
+      break;
+    }
     case Marker::Diamond: {
       std::vector<cv::Point> t = {p + cv::Point(0, -s), p + cv::Point(s, 0), p + cv::Point(0, s),
                                   p + cv::Point(-s, 0)};
@@ -205,6 +224,35 @@ void Plot::drawMarker(cv::Point p, Marker m, cv::Scalar c, int s) {
       break;
     }
   }
+}
+
+// A text label beside its point; when it would overlap a label already placed (or leave the
+// axes box), the nearest free one of a few positions around the point is used instead.
+void Plot::drawText(const Item& it, std::vector<cv::Rect>* placed) {
+  int base = 0;
+  const cv::Size ts = cv::getTextSize(it.label, kFont, 0.42, 1, &base);
+  const cv::Point p = toPx(it.x[0], it.y[0]);
+  const cv::Point offs[] = {{6, -6},
+                            {6, ts.height + 8},
+                            {-ts.width - 6, -6},
+                            {-ts.width - 6, ts.height + 8},
+                            {6, -ts.height - 14},
+                            {-ts.width / 2, -ts.height - 14},
+                            {-ts.width / 2, 2 * ts.height + 12},
+                            {6, 2 * ts.height + 16}};
+  cv::Point best = p + offs[0];
+  for (const auto& o : offs) {
+    const cv::Point q = p + o;
+    const cv::Rect r(q.x - 1, q.y - ts.height - 1, ts.width + 2, ts.height + base + 2);
+    bool free = (r & box_) == r;
+    for (const auto& o2 : *placed) free = free && (r & o2).area() == 0;
+    if (free) {
+      best = q;
+      break;
+    }
+  }
+  placed->push_back({best.x - 1, best.y - ts.height - 1, ts.width + 2, ts.height + base + 2});
+  cv::putText(img_, it.label, best, kFont, 0.42, it.color, 1, cv::LINE_AA);
 }
 
 void Plot::drawAxes() {
@@ -281,6 +329,9 @@ void Plot::drawLegend() {
       drawMarker({(a.x + b.x) / 2, a.y}, it.marker, it.color, 6);
     else if (it.filled)
       cv::rectangle(img_, a - cv::Point(0, 5), b + cv::Point(0, 5), it.color, cv::FILLED);
+    else if (it.kind == Item::VLine)
+      drawPolyline({{(a.x + b.x) / 2, a.y - 6}, {(a.x + b.x) / 2, a.y + 6}}, it.color, 2, false,
+                   false);
     else
       drawPolyline({a, b}, it.color, std::max(1, std::min(it.thickness, 3)), it.dashed, false);
     cv::putText(img_, it.label, {r.x + 36, y}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
@@ -335,6 +386,10 @@ void Plot::draw() {
         drawPolyline({toPx(x0_, it.y[0]), toPx(x1_, it.y[0])}, it.color, it.thickness, it.dashed,
                      false);
         break;
+      case Item::VLine:
+        drawPolyline({toPx(it.x[0], y0_), toPx(it.x[0], y1_)}, it.color, it.thickness, it.dashed,
+                     false);
+        break;
       case Item::Circle: {
         const cv::Point c = toPx(it.x[0], it.y[0]);
         const int r = std::max(1, static_cast<int>(std::lround(it.r / (x1_ - x0_) * box_.width)));
@@ -363,10 +418,13 @@ void Plot::draw() {
         drawMarker(toPx(it.x[0], it.y[0]), it.marker, it.color, it.thickness);
         break;
       case Item::Text:
-        cv::putText(img_, it.label, toPx(it.x[0], it.y[0]) + cv::Point(6, -6), kFont, 0.42,
-                    it.color, 1, cv::LINE_AA);
-        break;
+        break;  // after everything else, placed so that labels do not overlap
     }
+  }
+  {
+    std::vector<cv::Rect> placed;
+    for (const auto& it : items_)
+      if (it.kind == Item::Text) drawText(it, &placed);
   }
   // Clear what spilled outside the box (items may exceed the range), then axes on top.
   const cv::Scalar white(255, 255, 255);

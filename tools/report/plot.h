@@ -9,7 +9,7 @@
 
 namespace ms::report {
 
-enum class Marker { Circle, Square, Triangle, Cross, Diamond };
+enum class Marker { Circle, Square, Triangle, Cross, Diamond, Star };
 
 class Plot {
  public:
@@ -20,6 +20,8 @@ class Plot {
   void setRange(double x0, double x1, double y0, double y1);
   void include(double x, double y);  // grow the auto range
   void equalAspect(bool on) { equal_ = on; }
+  /// Texts that would overlap one already placed are moved to a free spot nearby
+  /// (default on).
   /// Categorical y axis: tick labels at y = 0, 1, ...
   void yCategories(std::vector<std::string> names) { ycat_ = std::move(names); }
 
@@ -29,6 +31,8 @@ class Plot {
   void step(const std::vector<double>& x, const std::vector<double>& y, cv::Scalar color,
             int thickness = 2, const std::string& label = "");
   void hline(double y, cv::Scalar color, const std::string& label = "", bool dashed = true);
+  /// A vertical line at x (an event on a time axis: capture, collision).
+  void vline(double x, cv::Scalar color, const std::string& label = "", bool dashed = true);
   void circle(double cx, double cy, double r, cv::Scalar color, int thickness, bool filled,
               bool dashed = false, const std::string& label = "");
   void polygon(const std::vector<double>& x, const std::vector<double>& y, cv::Scalar color,
@@ -41,7 +45,7 @@ class Plot {
 
  private:
   struct Item {
-    enum Kind { Line, Step, HLine, Circle, Polygon, Mark, Text } kind = Line;
+    enum Kind { Line, Step, HLine, VLine, Circle, Polygon, Mark, Text } kind = Line;
     std::vector<double> x, y;
     cv::Scalar color;
     int thickness = 1;
@@ -57,6 +61,7 @@ class Plot {
                     bool closed);
   void drawMarker(cv::Point p, Marker m, cv::Scalar c, int size);
   void drawLegend();
+  void drawText(const Item& it, std::vector<cv::Rect>* placed);
   void drawAxes();
 
   cv::Mat& img_;

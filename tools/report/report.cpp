@@ -10,6 +10,7 @@
 
 #include "metrics.h"
 #include "ms/adaptive_nav/nav_law.h"
+#include "ms/capture.h"
 #include "ms/geometry.h"
 #include "ms/intercept/intercept_controller.h"
 #include "plot.h"
@@ -74,8 +75,84 @@ bool save(const cv::Mat& img, const std::string& path, std::vector<Figure>* out)
   return true;
 }
 
+// Time ticks along a path: a dot every second, a time label every `label_every` s.
+void timeTicks(Plot& p, const std::vector<ms::tools::BodySample>& b, cv::Scalar c, int dot,
+               const std::string& label, int label_every = 5) {
+  if (b.empty()) return;
+  double next = std::ceil(b.front().t - 1e-9);
+  bool first = true;
+  for (const auto& s : b) {
+    if (s.t + 1e-9 < next) continue;
+    const long sec = std::lround(next);
+    p.marker(s.x, s.y, Marker::Circle, c, dot, first ? label : "");
+    if (label_every > 0 && sec % label_every == 0 && sec > 0)
+      p.text(s.x, s.y, cv::format("%lds", sec), c);
+    first = false;
+    next = std::floor(s.t + 1e-9) + 1;
+  }
+}
+
+// What happened to a robot, for markers: ball captured / lost / regained (ms::ballCaptured,
+// the rule of the intercept_time_s and ball_lost metrics), collisions (contact episodes
+// with an obstacle, wall or robot, as the collisions metric counts them).
+struct Event {
+  enum Kind { Captured, Lost, Regained, Collision } kind;
+  double t, x, y;
+  std::string other;
+};
+
+std::vector<Event> robotEvents(const LogData& log, const std::string& robot) {
+  std::vector<Event> ev;
+  const auto& truth = log.bodies.at(robot);
+  for (const auto& ball : log.bodiesOfKind("ball")) {
+    const auto& bs = log.bodies.at(ball);
+    bool captured = false, held = false;
+    for (std::size_t i = 0; i < truth.size() && i < bs.size(); ++i) {
+      const Eigen::Vector2d p(truth[i].x, truth[i].y), v(truth[i].vx, truth[i].vy);
+      const Eigen::Vector2d bp(bs[i].x, bs[i].y), bv(bs[i].vx, bs[i].vy);
+      const double reach = truth[i].radius + bs[i].radius + ms::kCaptureMarginM;
+      if (!captured) {
+        if (ms::ballCaptured(p, v, truth[i].radius, bp, bv, bs[i].radius)) {
+          captured = held = true;
+          ev.push_back({Event::Captured, truth[i].t, bs[i].x, bs[i].y, ball});
+        }
+        continue;
+      }
+      const double d = (bp - p).norm();
+      if (held && d > reach + 0.1) {
+        held = false;
+        ev.push_back({Event::Lost, truth[i].t, bs[i].x, bs[i].y, ball});
+      } else if (!held && d <= reach) {
+        held = true;
+        ev.push_back({Event::Regained, truth[i].t, bs[i].x, bs[i].y, ball});
+      }
+    }
+  }
+  std::set<std::string> touching;
+  for (std::size_t i = 0; i < log.contacts.size(); ++i) {
+    std::set<std::string> now;
+    for (const auto& c : log.contacts[i]) {
+      const std::string other = c.a == robot ? c.b : c.b == robot ? c.a : "";
+      if (other.empty()) continue;
+      auto k = log.kind.find(other);
+      if (k == log.kind.end() ||
+          (k->second != "obstacle" && k->second != "wall" && k->second != "robot"))
+        continue;
+      if (!touching.count(other) && !now.count(other))
+        ev.push_back(
+            {Event::Collision, i < log.sim_t.size() ? log.sim_t[i] : c.t, c.x, c.y, other});
+      now.insert(other);
+    }
+    touching = now;
+  }
+  std::sort(ev.begin(), ev.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
+  return ev;
+}
+
+const cv::Scalar kCapture(40, 160, 40), kLost(0, 110, 230), kCollision(0, 0, 230);
+
 void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string& dir,
-                std::vector<Figure>* out) {
+                std::vector<Figure>* out, std::vector<std::string>* not_drawn) {
   cv::Mat img(kTrajH, kTrajW, CV_8UC3, cv::Scalar(255, 255, 255));
   Plot p(img, {0, 0, kTrajW, kTrajH}, title(log, spec, "top-down trajectory"), "x (m)", "y (m)");
   p.equalAspect(true);
@@ -89,7 +166,7 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
               false, false, "");
   }
   // Obstacles (filled) and their safety outlines (dashed), moving ones with their path.
-  bool first_obs = true, first_safe = true;
+  bool first_obs = true, first_safe = true, first_moving = true, any_box = false;
   for (const auto& t : ms::tools::obstacleTracks(log, spec)) {
     const auto& b = log.bodies.at(t.name);
     if (b.empty()) continue;
@@ -97,9 +174,13 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
       std::vector<double> x, y;
       for (const auto& s : b) x.push_back(s.x), y.push_back(s.y);
       p.line(x, y, cv::Scalar(110, 110, 110), 1, "", true);
+      timeTicks(p, b, cv::Scalar(110, 110, 110), 3,
+                first_moving ? "moving obstacle, every 1 s" : "");
+      first_moving = false;
     }
     const auto shape = ms::tools::shapeAt(t, t.moving ? b.back() : b.front());
     const std::string lab = first_obs ? "obstacle" : "";
+    any_box = any_box || shape.isBox();
     if (shape.isBox()) {
       const auto poly = ms::tools::inflatedPolygon(shape, 0.0, 4);
       std::vector<double> x, y;
@@ -148,6 +229,9 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
       if (b[i].t + 1e-9 < next && i + 1 != b.size()) continue;
       p.circle(b[i].x, b[i].y, b[i].radius > 0 ? b[i].radius : 0.11, kBall, 1, false, false,
                first ? cv::format("ball (r = %.2f m), every 1 s", b[i].radius) : "");
+      const long sec = std::lround(next);
+      if (i + 1 != b.size() && sec > 0 && sec % 5 == 0 && b[i].t + 1e-9 >= next)
+        p.text(b[i].x, b[i].y, cv::format("%lds", sec), kBall);
       first = false;
       next = std::floor(b[i].t + 1e-9) + 1;
     }
@@ -160,8 +244,37 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
         if (log.kind.count(c.a) && log.kind.at(c.a) != "robot" && log.kind.count(c.b) &&
             log.kind.at(c.b) != "robot")
           continue;
-        p.marker(c.x, c.y, Marker::Cross, cv::Scalar(0, 0, 230), 8, first ? "contact" : "");
+        p.marker(c.x, c.y, Marker::Cross, kCollision, 6, first ? "contact" : "");
         first = false;
+      }
+  }
+  // Events: collisions (start of each contact episode, with its time), ball captured /
+  // lost / regained.
+  {
+    bool first_col = true, first_cap = true, first_lost = true;
+    int labels = 0;
+    for (const auto& r : robotsOf(log))
+      for (const auto& e : robotEvents(log, r)) {
+        switch (e.kind) {
+          case Event::Collision:
+            p.marker(e.x, e.y, Marker::Cross, kCollision, 9, first_col ? "collision (start)" : "");
+            if (labels++ < 12) p.text(e.x, e.y, cv::format("hit %.1fs", e.t), kCollision);
+            first_col = false;
+            break;
+          case Event::Captured:
+          case Event::Regained:
+            p.marker(e.x, e.y, Marker::Star, kCapture, 11, first_cap ? "ball captured" : "");
+            p.text(e.x, e.y,
+                   cv::format("%s %.1fs", e.kind == Event::Captured ? "captured" : "regained", e.t),
+                   kCapture);
+            first_cap = false;
+            break;
+          case Event::Lost:
+            p.marker(e.x, e.y, Marker::Triangle, kLost, 8, first_lost ? "ball lost" : "");
+            p.text(e.x, e.y, cv::format("lost %.1fs", e.t), kLost);
+            first_lost = false;
+            break;
+        }
       }
   }
   // Robots: path, start, end footprint, goal, switching instants.
@@ -175,18 +288,7 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
     p.line(x, y, c, 2, r + " path");
     if (b.empty()) continue;
     // Time ticks along the path: a dot every second, labelled every 5 s.
-    {
-      double next = std::ceil(b.front().t);
-      bool first_tick = true;
-      for (const auto& s : b) {
-        if (s.t + 1e-9 < next) continue;
-        const long sec = std::lround(next);
-        p.marker(s.x, s.y, Marker::Circle, c, 3, first_tick ? r + " every 1 s" : "");
-        if (sec % 5 == 0 && sec > 0) p.text(s.x, s.y, cv::format("%lds", sec), c);
-        first_tick = false;
-        next = std::floor(s.t + 1e-9) + 1;
-      }
-    }
+    timeTicks(p, b, c, 3, r + " every 1 s");
     p.marker(b.front().x, b.front().y, Marker::Square, c, 9, "");
     p.circle(b.back().x, b.back().y, b.back().radius, c, 1, false);
     p.line({b.back().x, b.back().x + b.back().radius * std::cos(b.back().theta)},
@@ -201,6 +303,9 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
       for (const auto& rs : spec->robots)
         if (rs.name == r && rs.has_goal) goal = true, gx = rs.gx, gy = rs.gy;
     if (goal) p.marker(gx, gy, Marker::Cross, kBlack, 7, r + " goal");
+    if (!goal && not_drawn)
+      not_drawn->push_back("trajectory.png: " + r + " goal: no TASK with a goal in the log" +
+                           (spec ? " and none in the scenario" : " (and no --scenario)"));
     if (rl == log.robots.end()) continue;
     std::string prev = "\x01";
     for (const auto& a : rl->second.arbiter) {
@@ -235,12 +340,31 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
         p.text(it->x, it->y, phaseLabel(c->controller, c->phase), cv::Scalar(160, 40, 160));
     }
   }
+  if (not_drawn) {
+    if (log.sim_t.empty())
+      not_drawn->push_back(
+          "trajectory.png: obstacles, walls, contacts and the ball: the log has no SIM_STATUS "
+          "(ground truth only); robot paths are odometry (<robot>.STATE)");
+    if (robotsOf(log).empty())
+      not_drawn->push_back("trajectory.png: robots: no robot in SIM_STATUS and no <robot>.STATE");
+    if (safety <= 0 && !ms::tools::obstacleTracks(log, spec).empty())
+      not_drawn->push_back(
+          "trajectory.png: safety outlines: no safety radius (scenario metrics.safety_radius_m "
+          "or a task d_safe)" +
+          std::string(spec ? "" : "; run with --scenario FILE"));
+    if (!spec && !log.sim_t.empty() && !any_box && !ms::tools::obstacleTracks(log, spec).empty())
+      not_drawn->push_back(
+          "trajectory.png: obstacle shapes: drawn as their bounding circles (SIM_STATUS has no "
+          "box extents); run with --scenario FILE for the exact shapes");
+  }
   p.draw();
   save(img, dir + "/trajectory.png", out);
 }
 
 void velocities(const LogData& log, const ScenarioSpec* spec, const std::string& robot,
-                const std::string& dir, std::vector<Figure>* out) {
+                const std::string& dir, std::vector<Figure>* out,
+                std::vector<std::string>* not_drawn) {
+  const auto events = robotEvents(log, robot);
   cv::Mat img(kSeriesH, kSeriesW, CV_8UC3, cv::Scalar(255, 255, 255));
   const auto& b = log.bodies.at(robot);
   const ms::tools::RobotLog empty;
@@ -262,19 +386,42 @@ void velocities(const LogData& log, const ScenarioSpec* spec, const std::string&
   for (int i = 0; i < 3; ++i) {
     Plot p(img, {0, i * h, kSeriesW, h}, title(log, spec, robot + " " + names[i] + " (body frame)"),
            "sim time (s)", units[i]);
-    p.line(t, *truth[i], seriesColor(0), 2, "measured (ground truth)");
+    p.line(t, *truth[i], seriesColor(0), 2,
+           log.sim_t.empty() ? "measured (odometry, STATE)" : "measured (ground truth)");
     p.line(ta, *cmd[i], seriesColor(2), 1, "command (ACTUATION)");
+    bool fc = true, fk = true, fl = true;
+    for (const auto& e : events) {
+      if (e.kind == Event::Collision) {
+        p.vline(e.t, kCollision, fc ? "collision" : "");
+        fc = false;
+      } else if (e.kind == Event::Lost) {
+        p.vline(e.t, kLost, fl ? "ball lost" : "");
+        fl = false;
+      } else {
+        p.vline(e.t, kCapture, fk ? "ball captured" : "");
+        fk = false;
+      }
+    }
     p.draw();
   }
+  if (not_drawn && act.empty())
+    not_drawn->push_back("velocities_" + robot + ".png: commands: no " + robot +
+                         ".ACTUATION in the log");
   save(img, dir + "/velocities_" + robot + ".png", out);
 }
 
 void controllers(const LogData& log, const ScenarioSpec* spec, const std::string& dir,
-                 std::vector<Figure>* out) {
+                 std::vector<Figure>* out, std::vector<std::string>* not_drawn) {
   std::vector<std::string> robots;
   for (const auto& r : robotsOf(log))
-    if (log.robots.count(r) && !log.robots.at(r).arbiter.empty()) robots.push_back(r);
-  if (robots.empty()) return;
+    if (log.robots.count(r) && !log.robots.at(r).arbiter.empty())
+      robots.push_back(r);
+    else if (not_drawn)
+      not_drawn->push_back("controller.png: " + r + ": no " + r + ".ARBITER_STATUS in the log");
+  if (robots.empty()) {
+    if (not_drawn) not_drawn->push_back("controller.png: not written (no ARBITER_STATUS at all)");
+    return;
+  }
   // One controller for the whole run and a phase row to show: the phase row alone (a
   // constant active-controller row says nothing; its name is in the phase row's title).
   auto constantActive = [&](const std::string& r) {
@@ -412,11 +559,11 @@ LogData odometryAsBodies(const LogData& log) {
 }
 
 std::vector<Figure> writeFigures(const LogData& log, const ScenarioSpec* spec,
-                                 const std::string& dir) {
+                                 const std::string& dir, std::vector<std::string>* not_drawn) {
   std::vector<Figure> out;
-  trajectory(log, spec, dir, &out);
-  for (const auto& r : robotsOf(log)) velocities(log, spec, r, dir, &out);
-  controllers(log, spec, dir, &out);
+  trajectory(log, spec, dir, &out, not_drawn);
+  for (const auto& r : robotsOf(log)) velocities(log, spec, r, dir, &out, not_drawn);
+  controllers(log, spec, dir, &out, not_drawn);
   for (const auto& r : robotsOf(log))
     if (log.robots.count(r)) cart(log, spec, r, dir, &out);
   return out;

@@ -26,8 +26,11 @@ constexpr int kCtrlW = 1200, kCtrlRowH = 260;  // a row per robot, and one more 
 ms::tools::LogData odometryAsBodies(const ms::tools::LogData& log);
 
 /// Writes trajectory.png, velocities_<robot>.png, controller.png and, for robots with
-/// camera / sonar / blend data, cart_<robot>.png into out_dir. Returns what was written.
+/// camera / sonar / blend data, cart_<robot>.png into out_dir. Returns what was written;
+/// `not_drawn` (optional) receives one line per thing the log did not allow to draw
+/// ("FIGURE: WHAT: why").
 std::vector<Figure> writeFigures(const ms::tools::LogData& log, const ms::tools::ScenarioSpec* spec,
-                                 const std::string& out_dir);
+                                 const std::string& out_dir,
+                                 std::vector<std::string>* not_drawn = nullptr);
 
 }  // namespace ms::report
