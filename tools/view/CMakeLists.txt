@@ -10,5 +10,5 @@ add_custom_command(
   VERBATIM)
 add_executable(ms-view view.cpp world.cpp ${MS_VIEW_PAGE_H})
 target_include_directories(ms-view PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
-target_link_libraries(ms-view PRIVATE ms_lcmjson ms::common CLI11::CLI11 PkgConfig::HTTPLIB
+target_link_libraries(ms-view PRIVATE ms_lcmjson ms_scenario_lib ms::common CLI11::CLI11 PkgConfig::HTTPLIB
                       opencv_core opencv_imgproc opencv_imgcodecs)

@@ -12,6 +12,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <lcm/lcm-cpp.hpp>
 #include <thread>
 
@@ -21,6 +23,7 @@
 #include "ms/lcmlog.h"
 #include "ms/node.h"
 #include "page.h"
+#include "scenario_file.h"
 #include "world.h"
 
 namespace {
@@ -171,6 +174,10 @@ int main(int argc, char** argv) {
   app.add_flag("--paused", paused, "replay: start paused");
   app.add_option("--start", start, "replay: start at this sim time, s");
   app.add_option("--speed", speed, "replay: speed factor")->check(CLI::Range(0.01, 100.0));
+  std::string scenario;
+  app.add_option("--scenario", scenario,
+                 "scenario file: obstacle shapes (boxes as boxes; SIM_STATUS has only a bounding "
+                 "radius). Replay default: the scenario_file of report.json beside LOG");
   try {
     app.parse(argc, argv);
     if (live == !log.empty()) throw CLI::ValidationError("give either a LOG to replay or --live");
@@ -179,6 +186,38 @@ int main(int argc, char** argv) {
   }
 
   ms::view::World world;
+  {
+    // Obstacle shapes from the scenario file (given, or the run's own beside the log).
+    bool given = !scenario.empty();
+    if (!given && !log.empty()) {
+      const auto rj = std::filesystem::path(log).parent_path() / "report.json";
+      std::ifstream f(rj);
+      if (f) try {
+          const auto j = nlohmann::json::parse(f);
+          if (j.contains("scenario_file") && j["scenario_file"].is_string())
+            scenario = j["scenario_file"].get<std::string>();
+        } catch (const std::exception&) {
+          // not a report.json we can read: circles, as without one
+        }
+    }
+    if (!scenario.empty()) {
+      try {
+        const auto spec = ms::tools::loadScenario(scenario);
+        std::vector<ms::view::World::Shape> shapes;
+        for (const auto& o : spec.obstacles) {
+          ms::view::World::Shape sh;
+          sh.box = o.shape == "box";
+          sh.lx = o.lx, sh.ly = o.ly, sh.r = o.r;
+          shapes.push_back(sh);
+        }
+        world.setObstacleShapes(shapes);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "ms-view: %s%s\n", e.what(),
+                     given ? "" : " (obstacles drawn as their bounding circles)");
+        if (given) return 2;
+      }
+    }
+  }
   std::unique_ptr<Player> player;
   if (!live) {
     player = std::make_unique<Player>(log, &world);

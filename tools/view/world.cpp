@@ -66,6 +66,14 @@ double num(double v) {
   return std::isfinite(v) ? v : 0.0;
 }
 
+// A number field of a decoded message (ms_lcmjson writes NaN / inf as strings): NaN when
+// absent or not a number.
+double jnum(const Json& j, const char* key) {
+  if (!j.is_object()) return NAN;
+  auto it = j.find(key);
+  return it != j.end() && it->is_number() ? it->get<double>() : NAN;
+}
+
 }  // namespace
 
 World::Robot& World::robot(const std::string& name) {
@@ -97,7 +105,11 @@ bool World::apply(const std::string& channel, const void* data, int size) {
       done_ = m.done;
       missed_ = m.missed_deadlines;
       bodies_ = Json::array();
+      std::size_t n_obst = 0, k_obst = 0;
+      for (const auto& b : m.bodies) n_obst += b.kind == "obstacle";
+      const bool shapes = !shapes_.empty() && shapes_.size() == n_obst;
       for (const auto& b : m.bodies) {
+        const std::size_t k = b.kind == "obstacle" ? k_obst++ : 0;
         if (!finite(b.x) || !finite(b.y)) continue;
         bodies_.push_back({{"name", b.name},
                            {"kind", b.kind},
@@ -105,6 +117,10 @@ bool World::apply(const std::string& channel, const void* data, int size) {
                            {"y", b.y},
                            {"theta", num(b.theta)},
                            {"r", num(b.radius)}});
+        if (shapes && b.kind == "obstacle" && shapes_[k].box) {
+          bodies_.back()["lx"] = shapes_[k].lx;
+          bodies_.back()["ly"] = shapes_[k].ly;
+        }
         if (b.kind == "robot") {
           Robot& r = robot(b.name);
           r.radius = b.radius > 0 ? b.radius : r.radius;
@@ -201,7 +217,10 @@ bool World::apply(const std::string& channel, const void* data, int size) {
     motionstack::node_status_t m;
     if ((ok = decodeMsg(data, size, &m)))
       robot(rname).nodes[m.node] = {
-          {"received", m.received}, {"rejected", m.rejected}, {"last_reject", m.last_reject}};
+          {"received", m.received},           {"rejected", m.rejected},
+          {"last_reject", m.last_reject},     {"ticks_fired", m.ticks_fired},
+          {"ticks_dropped", m.ticks_dropped}, {"inputs_late", m.inputs_late},
+          {"sync_mode", m.sync_mode},         {"warning", m.warning}};
   } else if (per_robot && tn == "ball_state_t") {
     motionstack::ball_state_t m;
     if ((ok = decodeMsg(data, size, &m)) && finite(m.x) && finite(m.y))
@@ -250,6 +269,11 @@ bool World::apply(const std::string& channel, const void* data, int size) {
   return ok;
 }
 
+void World::setObstacleShapes(std::vector<Shape> shapes) {
+  std::lock_guard<std::mutex> lk(mu_);
+  shapes_ = std::move(shapes);
+}
+
 void World::reset() {
   std::lock_guard<std::mutex> lk(mu_);
   robots_.clear();
@@ -293,6 +317,39 @@ bool World::jpeg(const std::string& name, std::vector<uint8_t>* out) const {
     const int stride = static_cast<int>(r.img.size() / r.img_h);
     cv::Mat rgb(r.img_h, r.img_w, CV_8UC3, const_cast<uint8_t*>(r.img.data()), stride);
     cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+    // The vision module's output on the image it came from (FEATURES, pixel coordinates):
+    // occluder regions (magenta box, thick left/right borders: the ones D_occ / D_bord are
+    // measured to), then the target points (green found, red not visible).
+    const Json& f = r.features;
+    if (f.is_object()) {
+      const cv::Scalar occ(255, 0, 255), seen(0, 220, 0), lost(0, 0, 255);
+      if (f.contains("occluders") && f["occluders"].is_array())
+        for (const auto& o : f["occluders"]) {
+          const double ul = jnum(o, "u_left"), ur = jnum(o, "u_right"), vt = jnum(o, "v_top"),
+                       vb = jnum(o, "v_bottom");
+          if (!finite(ul) || !finite(ur) || !finite(vt) || !finite(vb)) continue;
+          const cv::Point a(static_cast<int>(ul), static_cast<int>(vt)),
+              b(static_cast<int>(ur), static_cast<int>(vb));
+          cv::rectangle(bgr, a, b, occ, 1);
+          cv::line(bgr, {a.x, a.y}, {a.x, b.y}, occ, 3);
+          cv::line(bgr, {b.x, a.y}, {b.x, b.y}, occ, 3);
+        }
+      if (f.contains("u") && f.contains("v") && f["u"].is_array() && f["v"].is_array()) {
+        const auto& u = f["u"];
+        const auto& v = f["v"];
+        const Json vis = f.contains("visible") ? f["visible"] : Json::array();
+        for (std::size_t i = 0; i < u.size() && i < v.size(); ++i) {
+          if (!u[i].is_number() || !v[i].is_number()) continue;
+          const double x = u[i].get<double>(), y = v[i].get<double>();
+          if (!finite(x) || !finite(y)) continue;
+          const bool ok = i < vis.size() && vis[i].is_boolean() && vis[i].get<bool>();
+          cv::circle(bgr, {static_cast<int>(x), static_cast<int>(y)}, 6, ok ? seen : lost, 2);
+          cv::putText(bgr, std::to_string(i + 1),
+                      {static_cast<int>(x) + 7, static_cast<int>(y) - 7}, cv::FONT_HERSHEY_SIMPLEX,
+                      0.45, ok ? seen : lost, 1);
+        }
+      }
+    }
   }
   return cv::imencode(".jpg", bgr, *out, {cv::IMWRITE_JPEG_QUALITY, 80});
 }

@@ -24,6 +24,13 @@ class World {
   double time() const;
   /// Latest camera image of `robot` as JPEG; false if none.
   bool jpeg(const std::string& robot, std::vector<uint8_t>* out) const;
+  /// Obstacle shapes in SIM_STATUS order (from the scenario file: SIM_STATUS carries only a
+  /// bounding radius). Used when the counts match: boxes are then drawn as boxes.
+  struct Shape {
+    bool box = false;
+    double lx = 0, ly = 0, r = 0;
+  };
+  void setObstacleShapes(std::vector<Shape> shapes);
   /// Robots seen so far.
   std::vector<std::string> robots() const;
   long messages() const;
@@ -65,6 +72,7 @@ class World {
 
   mutable std::mutex mu_;
   std::map<std::string, Robot> robots_;
+  std::vector<Shape> shapes_;
   lcmjson::Json bodies_ = lcmjson::Json::array();
   lcmjson::Json contacts_ = lcmjson::Json::array();
   lcmjson::Json procman_;
