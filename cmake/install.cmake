@@ -31,6 +31,38 @@ add_custom_target(ms_lcmtypes_python ALL DEPENDS ${MS_PY_FILES})
 install(DIRECTORY ${MS_PY_OUT}/motionstack DESTINATION ${MS_PYTHON_DIR} COMPONENT dev
         FILES_MATCHING PATTERN "*.py")
 
+# Java: a jar of the types (lcm-gen --java, javac against Debian's lcm.jar, liblcm-java),
+# installed as share/java/motionstack.jar (the Debian place for jars). Built when a JDK and
+# lcm.jar are there (tools/setup-deps.sh installs both); skipped with a line otherwise.
+find_package(Java 1.8 COMPONENTS Development QUIET)
+find_file(MS_LCM_JAR lcm.jar PATHS /usr/share/java /usr/local/share/java NO_DEFAULT_PATH)
+set(MS_JAVA_JAR "")
+if(Java_JAVAC_EXECUTABLE AND Java_JAR_EXECUTABLE AND MS_LCM_JAR)
+  set(MS_JAVA_OUT ${CMAKE_BINARY_DIR}/lcmtypes/java)
+  set(MS_JAVA_JAR ${CMAKE_BINARY_DIR}/lcmtypes/motionstack.jar)
+  set(MS_JAVA_FILES)
+  foreach(f ${MS_LCM_FILES})
+    get_filename_component(n ${f} NAME_WE)
+    list(APPEND MS_JAVA_FILES ${MS_JAVA_OUT}/src/motionstack/${n}.java)
+  endforeach()
+  add_custom_command(
+    OUTPUT ${MS_JAVA_JAR}
+    COMMAND ${CMAKE_COMMAND} -E rm -rf ${MS_JAVA_OUT}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${MS_JAVA_OUT}/src ${MS_JAVA_OUT}/classes
+    COMMAND ${LCM_GEN} --java --jpath ${MS_JAVA_OUT}/src ${MS_LCM_FILES}
+    COMMAND ${Java_JAVAC_EXECUTABLE} -nowarn -encoding UTF-8 -cp ${MS_LCM_JAR}
+            -d ${MS_JAVA_OUT}/classes ${MS_JAVA_FILES}
+    COMMAND ${Java_JAR_EXECUTABLE} cf ${MS_JAVA_JAR} -C ${MS_JAVA_OUT}/classes .
+    DEPENDS ${MS_LCM_FILES}
+    COMMENT "lcm-gen --java + javac: motionstack.jar"
+    VERBATIM)
+  add_custom_target(ms_lcmtypes_java ALL DEPENDS ${MS_JAVA_JAR})
+  install(FILES ${MS_JAVA_JAR} DESTINATION ${CMAKE_INSTALL_DATADIR}/java COMPONENT dev)
+else()
+  message(STATUS "motionstack.jar not built: needs javac, jar (default-jdk-headless) and "
+                 "/usr/share/java/lcm.jar (liblcm-java)")
+endif()
+
 # --- libraries -----------------------------------------------------------------------
 # Their include directories become build-tree-only, and the installed headers are found
 # under the prefix (common's ms/*.h in include/, a law library's headers in
@@ -87,10 +119,11 @@ install(TARGETS ${MS_EXPORTED} EXPORT motionstackTargets
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT motionstackTargets NAMESPACE motionstack:: DESTINATION ${MS_CMAKE_DIR}
         COMPONENT dev)
+set(MS_JAVA_DIR ${CMAKE_INSTALL_DATADIR}/java)
 configure_package_config_file(${CMAKE_SOURCE_DIR}/cmake/motionstackConfig.cmake.in
                               ${CMAKE_BINARY_DIR}/motionstackConfig.cmake
                               INSTALL_DESTINATION ${MS_CMAKE_DIR}
-                              PATH_VARS MS_SHARE_DIR MS_PYTHON_DIR)
+                              PATH_VARS MS_SHARE_DIR MS_PYTHON_DIR MS_JAVA_DIR)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/motionstackConfigVersion.cmake
                                  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/motionstackConfig.cmake
@@ -135,3 +168,11 @@ if(EXISTS ${CMAKE_SOURCE_DIR}/robots)
 endif()
 install(DIRECTORY ${CMAKE_SOURCE_DIR}/sim/scenarios/ DESTINATION ${MS_SHARE_DIR}/scenarios
         COMPONENT runtime FILES_MATCHING PATTERN "*.yaml")
+# Driver parameter files, at the same relative place as in the tree: the hardware launch
+# files name them as ${share_dir}/modules/drivers/<driver>/params/<file> (${share_dir} is
+# PREFIX/share/motionstack for an installed ms-launch, the source tree for a built one).
+file(GLOB MS_DRIVER_PARAMS LIST_DIRECTORIES true ${CMAKE_SOURCE_DIR}/modules/drivers/*/params)
+foreach(d ${MS_DRIVER_PARAMS})
+  file(RELATIVE_PATH rel ${CMAKE_SOURCE_DIR} ${d})
+  install(DIRECTORY ${d}/ DESTINATION ${MS_SHARE_DIR}/${rel} COMPONENT runtime)
+endforeach()

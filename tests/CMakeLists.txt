@@ -28,6 +28,7 @@ function(ms_add_gtest name)
   cmake_parse_arguments(A "" "" "LIBS;LABELS" ${ARGN})
   add_executable(${name} ${A_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE ms_test_harness GTest::gtest_main ${A_LIBS})
+  ms_test_helper(${name})  # build/test-bin: build/bin holds the user tools only
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 30 PROPERTIES LABELS "${A_LABELS}")
 endfunction()
 

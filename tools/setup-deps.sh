@@ -1,7 +1,7 @@
 # Sourced by tools/test and tools/demo: installs the Debian packages motionstack needs.
 MS_DEBS=(
   build-essential cmake ninja-build pkg-config ccache
-  liblcm-dev liblcm-bin liblcm-java libglib2.0-dev
+  liblcm-dev liblcm-bin liblcm-java default-jdk-headless libglib2.0-dev
   libeigen3-dev libopencv-dev libode-dev libyaml-cpp-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libssl-dev
   libcli11-dev nlohmann-json3-dev libcpp-httplib-dev chromium

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "harness.h"
@@ -102,4 +103,79 @@ TEST(Report, UnreadableLogIsAnError) {
   EXPECT_EQ(*code, 1);
   EXPECT_NE(readFile(dir + "/o").find("missing.lcm: cannot open"), std::string::npos)
       << readFile(dir + "/o");
+}
+
+namespace {
+int countColour(const cv::Mat& img, cv::Vec3b bgr, int tol = 30) {
+  int n = 0;
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const auto p = img.at<cv::Vec3b>(y, x);
+      n += std::abs(p[0] - bgr[0]) <= tol && std::abs(p[1] - bgr[1]) <= tol &&
+           std::abs(p[2] - bgr[2]) <= tol;
+    }
+  return n;
+}
+}  // namespace
+
+// Issue 16: the figures mark the ball's capture and loss and the collisions (the synthetic
+// robot catches the ball at about 3.2 s, it is kicked away at 3.6 s, the robot touches a wall
+// at 3.0 s), and ms-report says what the log did not allow it to draw, in its output and in
+// metrics.json. The old figures had no capture/loss marker and said nothing.
+TEST(Report, CaptureAndCollisionMarkersAndWhatCouldNotBeDrawn) {
+  const std::string dir = tempDir("report_marks");
+  synth::writeScene(dir + "/log.lcm", "marks");
+  ProcessGroup pg(ms::isolatedUrl());
+  pid_t pid = pg.spawn(bin("ms-report"), {dir + "/log.lcm", "--out", dir + "/out"}, dir + "/r.out");
+  auto code = pg.wait(pid, 60);
+  ASSERT_TRUE(code && *code == 0) << readFile(dir + "/r.out");
+  const cv::Mat traj = cv::imread(dir + "/out/trajectory.png");
+  ASSERT_FALSE(traj.empty());
+  EXPECT_GT(countColour(traj, {40, 160, 40}), 40) << "no 'ball captured' star (green)";
+  EXPECT_GT(countColour(traj, {0, 110, 230}, 20), 20) << "no 'ball lost' triangle (orange)";
+  const cv::Mat vel = cv::imread(dir + "/out/velocities_omni1.png");
+  ASSERT_FALSE(vel.empty());
+  EXPECT_GT(countColour(vel, {40, 160, 40}), 100) << "no capture line on the velocity panels";
+  EXPECT_GT(countColour(vel, {0, 0, 230}, 20), 100) << "no collision line on the velocity panels";
+  // Without --scenario: the safety outlines and the exact obstacle shapes are not drawn, and
+  // it says so.
+  const std::string out = readFile(dir + "/r.out");
+  EXPECT_NE(out.find("not drawn: trajectory.png: safety outlines: no safety radius"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("not drawn: trajectory.png: obstacle shapes: drawn as their bounding circles"),
+            std::string::npos)
+      << out;
+  auto m = nlohmann::json::parse(readFile(dir + "/out/metrics.json"));
+  ASSERT_TRUE(m["not_drawn"].is_array()) << m.dump();
+  EXPECT_EQ(m["not_drawn"].size(), 2u) << m["not_drawn"].dump();
+
+  // A log with ground truth only (no TASK, ACTUATION, ARBITER_STATUS): no goal, no commands,
+  // no controller figure, each said once.
+  {
+    synth::Writer w(dir + "/truth.lcm");
+    for (int k = 0; k < 20; ++k) {
+      motionstack::sim_status_t s{};
+      s.utime = k * 20000;
+      s.tick = k;
+      s.sim_time = k * 0.02;
+      s.scenario = "truth_only";
+      s.bodies.push_back(synth::body("omni1", "robot", 0.05 * k, 0, 0, 2.5, 0, 0.25));
+      s.n_bodies = 1;
+      w.write("SIM_STATUS", s, 1700000000000000LL + k * 20000);
+    }
+  }
+  pid = pg.spawn(bin("ms-report"), {dir + "/truth.lcm", "--out", dir + "/out2"}, dir + "/t.out");
+  code = pg.wait(pid, 60);
+  ASSERT_TRUE(code && *code == 0) << readFile(dir + "/t.out");
+  const std::string t = readFile(dir + "/t.out");
+  for (const char* want :
+       {"not drawn: trajectory.png: omni1 goal: no TASK in the log (and no --scenario)",
+        "not drawn: velocities_omni1.png: commands: no omni1.ACTUATION in the log",
+        "not drawn: controller.png: omni1: no omni1.ARBITER_STATUS in the log",
+        "not drawn: controller.png: not written (no ARBITER_STATUS at all)"})
+    EXPECT_NE(t.find(want), std::string::npos) << want << "\n" << t;
+  m = nlohmann::json::parse(readFile(dir + "/out2/metrics.json"));
+  EXPECT_EQ(m["not_drawn"].size(), 4u) << m["not_drawn"].dump();
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out2/controller.png"));
 }

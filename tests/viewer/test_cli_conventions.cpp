@@ -96,7 +96,8 @@ namespace {
 enum : unsigned { U = 1, R = 2, P = 4, kAll = U | R | P };
 struct HelpCase {
   const char* exe;
-  unsigned uses;  // which common options it uses
+  unsigned uses;              // which common options it uses
+  const char* sub = nullptr;  // a subcommand to give before the refused option
 };
 const HelpCase kHelp[] = {
     // Modules (ms::Module): bus, robot prefix and parameter file.
@@ -165,10 +166,10 @@ TEST(CliConventions, HelpListsOnlyTheCommonOptionsAToolUses) {
     if (!std::filesystem::is_directory(d)) continue;
     for (const auto& e : std::filesystem::directory_iterator(d)) {
       const std::string n = e.path().filename().string();
-      if (n.rfind("ms-", 0) == 0)
-        EXPECT_TRUE(known.count(n)) << n
-                                    << " is not in kHelp: add it with the common options "
-                                       "it uses (and omit() the others)";
+      if (n.rfind("ms-", 0) != 0) continue;
+      EXPECT_TRUE(known.count(n)) << n
+                                  << " is not in kHelp: add it with the common options "
+                                     "it uses (and omit() the others)";
     }
   }
   int checked = 0;
@@ -188,7 +189,9 @@ TEST(CliConventions, HelpListsOnlyTheCommonOptionsAToolUses) {
           << ":\n"
           << h.out;
       if (uses) continue;
-      const ToolRun r = runTool(pg, c.exe, {kCommon[i], "x"}, dir + "/refused.out");
+      std::vector<std::string> args = {kCommon[i], "x"};
+      if (c.sub) args.insert(args.begin(), c.sub);
+      const ToolRun r = runTool(pg, c.exe, args, dir + "/refused.out");
       EXPECT_EQ(r.code, 2) << c.exe << " " << kCommon[i] << " x: " << r.out;
       EXPECT_NE(r.out.find(kCommon[i]), std::string::npos) << c.exe << ": " << r.out;
     }

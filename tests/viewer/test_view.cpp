@@ -14,6 +14,9 @@
 #include <regex>
 #include <thread>
 
+#include "motionstack/image_features_t.hpp"
+#include "motionstack/image_t.hpp"
+#include "motionstack/node_status_t.hpp"
 #include "motionstack/robot_state_t.hpp"
 #include "motionstack/sim_status_t.hpp"
 #include "motionstack/task_t.hpp"
@@ -310,4 +313,152 @@ TEST(View, OperatorPublishesTasksOnlyWhenEnabledAndUsageErrors) {
   ToolRun m = runTool(pg, "ms-view", {dir + "/missing.lcm"}, dir + "/m.out");
   EXPECT_EQ(m.code, 2);
   EXPECT_NE(m.out.find("cannot open"), std::string::npos) << m.out;
+}
+
+// Issue 16 leftovers, on a synthetic log: a box obstacle is drawn as a box (its shape from
+// --scenario: SIM_STATUS carries only the bounding radius; before, a box was its bounding
+// circle), the camera JPEG carries the vision module's FEATURES (points, occluder borders),
+// and the node panel shows the synchronizer's fired / dropped / late counts and warning.
+TEST(View, BoxesCameraOverlayAndNodeHealth) {
+  const std::string dir = tempDir("view_overlay");
+  const double bx = 1.0, by = 0.5, blx = 0.8, bly = 0.2;  // the box obstacle
+  const std::string log = dir + "/synth.lcm";
+  {
+    lcm::LogFile f(log, "w");
+    ASSERT_TRUE(f.good());
+    int64_t seq = 0;
+    auto put = [&](const std::string& ch, const auto& msg, int64_t ts) {
+      std::vector<uint8_t> buf(msg.getEncodedSize());
+      msg.encode(buf.data(), 0, static_cast<int>(buf.size()));
+      lcm::LogEvent ev;
+      ev.eventnum = seq++;
+      ev.timestamp = ts;
+      ev.channel = ch;
+      ev.datalen = static_cast<int32_t>(buf.size());
+      ev.data = buf.data();
+      f.writeEvent(&ev);
+    };
+    for (int k = 1; k <= 3; ++k) {
+      const int64_t ut = k * 100000;
+      motionstack::sim_status_t s{};
+      s.utime = ut;
+      s.tick = k;
+      s.sim_time = ut * 1e-6;
+      s.scenario = "overlay";
+      auto body = [](std::string n, std::string kind, double x, double y, double r) {
+        motionstack::body_state_t b{};
+        b.name = std::move(n), b.kind = std::move(kind), b.x = x, b.y = y, b.radius = r;
+        return b;
+      };
+      s.bodies = {body("cart1", "robot", -1.5, -1.0, 0.2),
+                  body("box0", "obstacle", bx, by, std::hypot(blx, bly) / 2),
+                  body("cyl0", "obstacle", -1.0, 0.8, 0.3)};
+      s.n_bodies = 3;
+      put("SIM_STATUS", s, ut);
+      motionstack::robot_state_t st{};
+      st.utime = ut;
+      st.robot = "cart1";
+      st.x = -1.5, st.y = -1.0;
+      put("cart1.STATE", st, ut);
+    }
+    motionstack::image_t im{};
+    im.utime = 300000;
+    im.width = 320, im.height = 240, im.stride = 320 * 3;
+    im.pixel_format = motionstack::image_t::RGB8;
+    im.data.assign(320 * 240 * 3, 128);
+    im.size = static_cast<int32_t>(im.data.size());
+    put("cart1.IMAGE", im, 300000);
+    motionstack::image_features_t fe{};
+    fe.utime = 300000;
+    fe.robot = "cart1";
+    fe.n_points = 4;
+    fe.u = {60, 120, 60, 120};
+    fe.v = {60, 60, 180, 180};
+    fe.x = fe.y = fe.Z = {0, 0, 0, 0};
+    fe.visible = {true, true, false, true};
+    fe.target_visible = false;
+    motionstack::occluder_t oc{};
+    oc.u_left = 200, oc.u_right = 260, oc.v_top = 40, oc.v_bottom = 200, oc.depth = 1;
+    fe.occluders = {oc};
+    fe.n_occluders = 1;
+    put("cart1.FEATURES", fe, 300000);
+    motionstack::node_status_t ns{};
+    ns.utime = 300000;
+    ns.node = "ms-vision";
+    ns.received = 40, ns.rejected = 1, ns.ticks_fired = 10, ns.ticks_dropped = 3,
+    ns.inputs_late = 2;
+    ns.sync_mode = "exact";
+    ns.warning = "DEPTH utime never equals an IMAGE utime";
+    put("cart1.NODE_STATUS", ns, 300000);
+  }
+  std::ofstream(dir + "/s.yaml")
+      << "name: overlay\nduration_s: 1\nrobots:\n  - {name: cart1, model: diffdrive, pose: "
+         "[-1.5, -1.0, 0]}\nobstacles:\n  - {name: box0, shape: box, pose: ["
+      << bx << ", " << by << ", 0.0], size: [" << blx << ", " << bly
+      << ", 0.5]}\n  - {name: cyl0, shape: cylinder, pose: [-1.0, 0.8, 0.0], size: [0.3, 0.5]}\n";
+
+  ProcessGroup pg(ms::isolatedUrl());
+  const int port = startView(pg, {log, "--paused", "--start", "0.3", "--scenario", dir + "/s.yaml"},
+                             dir + "/view.out");
+  ASSERT_GT(port, 0);
+  const json st = getState(port);
+  ASSERT_TRUE(st.contains("bodies")) << st.dump();
+  int boxes = 0, circles = 0;
+  for (const auto& b : st["bodies"]) {
+    if (b["kind"] != "obstacle") continue;
+    if (b.contains("lx")) {
+      ++boxes;
+      EXPECT_DOUBLE_EQ(b["lx"].get<double>(), blx);
+      EXPECT_DOUBLE_EQ(b["ly"].get<double>(), bly);
+    } else {
+      ++circles;
+    }
+  }
+  EXPECT_EQ(boxes, 1) << st["bodies"].dump();
+  EXPECT_EQ(circles, 1);
+  const auto& node = st["robots"]["cart1"]["nodes"]["ms-vision"];
+  EXPECT_EQ(node["ticks_fired"], 10) << node.dump();
+  EXPECT_EQ(node["ticks_dropped"], 3);
+  EXPECT_EQ(node["inputs_late"], 2);
+  EXPECT_EQ(node["warning"], "DEPTH utime never equals an IMAGE utime");
+
+  // The camera image with the overlay.
+  httplib::Client c("127.0.0.1", port);
+  auto r = c.Get("/api/image?robot=cart1");
+  ASSERT_TRUE(r && r->status == 200);
+  const cv::Mat jpg =
+      cv::imdecode(std::vector<uint8_t>(r->body.begin(), r->body.end()), cv::IMREAD_COLOR);
+  ASSERT_EQ(jpg.cols, 320);
+  auto near = [&](int u, int v, cv::Vec3b rgb) { return colourNear(jpg, u, v, rgb, 60); };
+  EXPECT_TRUE(near(60 + 6, 60, {0, 220, 0})) << "visible point ring: " << pixelAt(jpg, 66, 60);
+  EXPECT_TRUE(near(60 + 6, 180, {255, 0, 0})) << "lost point ring: " << pixelAt(jpg, 66, 180);
+  EXPECT_TRUE(near(200, 120, {255, 0, 255})) << "occluder left border: " << pixelAt(jpg, 200, 120);
+  EXPECT_TRUE(near(260, 120, {255, 0, 255})) << "occluder right border";
+  EXPECT_TRUE(near(20, 120, {128, 128, 128})) << "image elsewhere: " << pixelAt(jpg, 20, 120);
+
+  if (chromium().empty())
+    GTEST_SKIP() << "chromium is not installed (apt-get install chromium): browser check skipped";
+  const std::string url = "http://127.0.0.1:" + std::to_string(port) + "/?frames=2";
+  std::string text;
+  const std::string dom = runChromium(pg, dir, url, "--dump-dom");
+  EXPECT_EQ(errorsText(dom), "") << "the page logged an error";
+  EXPECT_NE(dom.find("dropped 3"), std::string::npos) << "node health: dropped ticks";
+  EXPECT_NE(dom.find("DEPTH utime never equals an IMAGE utime"), std::string::npos);
+  auto a = statusAttrs(dom, &text);
+  ASSERT_FALSE(a.empty());
+  const std::string png = dir + "/view.png";
+  runChromium(pg, dir, url, "--screenshot=" + png);
+  const cv::Mat img = cv::imread(png);
+  ASSERT_FALSE(img.empty());
+  const double s = std::stod(a["scale"]), x0 = std::stod(a["cx"]) + std::stod(a["ox"]),
+               y0 = std::stod(a["cy"]) + std::stod(a["oy"]);
+  auto X = [&](double x) { return x0 + s * x; };
+  auto Y = [&](double y) { return y0 - s * y; };
+  // Inside the box, near its end: obstacle colour.
+  EXPECT_TRUE(colourNear(img, X(bx + 0.3), Y(by), kObstacleBrown))
+      << pixelAt(img, X(bx + 0.3), Y(by));
+  // Inside the bounding circle but off the box's long side: not obstacle (a circle would be).
+  EXPECT_FALSE(colourNear(img, X(bx), Y(by + 0.25), kObstacleBrown, 20))
+      << "box drawn as its bounding circle: " << pixelAt(img, X(bx), Y(by + 0.25));
+  EXPECT_TRUE(colourNear(img, X(-1.0), Y(0.8), kObstacleBrown)) << "the cylinder";
 }

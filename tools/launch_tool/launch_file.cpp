@@ -109,6 +109,21 @@ std::string selfDir() {
   return p.parent_path().string();
 }
 
+std::string dataDir() {
+  const std::string self = selfDir();
+  if (!self.empty()) {
+    const fs::path share = fs::path(self).parent_path() / "share" / "motionstack";
+    std::error_code ec;
+    if (fs::is_directory(share / "robots", ec) || fs::is_directory(share / "launch", ec))
+      return share.lexically_normal().string();
+  }
+#ifdef MS_SOURCE_DIR
+  return MS_SOURCE_DIR;
+#else
+  return "";
+#endif
+}
+
 namespace {
 
 std::string loc(const Params& p) {
@@ -153,9 +168,7 @@ LaunchSpec loadLaunchFile(const std::string& file, const LoadOptions& opt) {
     vars["bin_dir"] = opt.bin_dir;
     vars["lcm_url"] = opt.lcm_url;
     vars["log_dir"] = opt.log_dir;
-#ifdef MS_SOURCE_DIR
-    vars["source_dir"] = MS_SOURCE_DIR;
-#endif
+    vars["source_dir"] = vars["share_dir"] = dataDir();
     for (const auto& [k, v] : opt.set)
       if (k.empty()) throw LaunchError("--set needs KEY=VALUE");
     if (root.has("vars")) {

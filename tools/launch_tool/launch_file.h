@@ -72,5 +72,10 @@ LaunchSpec loadLaunchFile(const std::string& file, const LoadOptions& opt);
 
 /// Directory of the running executable (/proc/self/exe).
 std::string selfDir();
+/// The motionstack data directory (robots/, launch/, scenarios/, driver params): PREFIX/
+/// share/motionstack when the running executable is an installed one (PREFIX/bin/ms-*),
+/// else the source tree it was built from. Launch files see it as ${share_dir} and
+/// ${source_dir} (the same value), so a stack file works from the tree and from a prefix.
+std::string dataDir();
 
 }  // namespace ms::launch

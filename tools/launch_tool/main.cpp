@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
   cli.option("--log-dir", "DIR", "per-process logs (default /tmp/ms-launch/NAME-TIME-PID)",
              &log_dir);
   cli.flag("--quiet", "do not echo child output on the console (log files only)", &quiet);
+  bool print = false;
+  cli.flag("--print", "print the resolved processes (executable, arguments) and exit", &print);
   cli.parse(argc, argv);
 
   ms::launch::LoadOptions lo;
@@ -56,6 +58,14 @@ int main(int argc, char** argv) {
   } catch (const ms::launch::LaunchError& e) {
     std::fprintf(stderr, "ms-launch: error: %s\nms-launch: nothing started\n", e.what());
     return 2;
+  }
+  if (print) {
+    for (const auto& p : spec.processes) {
+      std::printf("%s: %s", p.name.c_str(), p.exe.c_str());
+      for (const auto& a : p.args) std::printf(" %s", a.c_str());
+      std::printf("\n");
+    }
+    return 0;
   }
   ms::launch::RunOptions ro;
   ro.lcm_url = lo.lcm_url;

@@ -1,15 +1,13 @@
 // Seed 000 Fig. 10-style dribbling figure; see dribble_figure.h.
 #include "dribble_figure.h"
 
-#include <memory>
-
-#include "log_reader.h"
-
 #include <cmath>
 #include <lcm/lcm-cpp.hpp>
 #include <map>
+#include <memory>
 #include <opencv2/imgcodecs.hpp>
 
+#include "log_reader.h"
 #include "metrics.h"
 #include "motionstack/controller_cmd_t.hpp"
 #include "plot.h"

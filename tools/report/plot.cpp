@@ -206,6 +206,10 @@ void Plot::drawMarker(cv::Point p, Marker m, cv::Scalar c, int s) {
       cv::fillConvexPoly(img_, t, c, cv::LINE_AA);
       break;
     }
+    case Marker::Ring:  // a time tick on a path: visible on a line of the same colour
+      cv::circle(img_, p, s / 2 + 1, cv::Scalar(255, 255, 255), cv::FILLED, cv::LINE_AA);
+      cv::circle(img_, p, s / 2 + 1, c, 2, cv::LINE_AA);
+      break;
     case Marker::Star: {
       std::vector<cv::Point> t;
       for (int k = 0; k < 10; ++k) {
@@ -227,7 +231,8 @@ void Plot::drawMarker(cv::Point p, Marker m, cv::Scalar c, int s) {
 }
 
 // A text label beside its point; when it would overlap a label already placed (or leave the
-// axes box), the nearest free one of a few positions around the point is used instead.
+// axes box), the first free one of a few positions around the point is used instead, and
+// when none is free the label is left out.
 void Plot::drawText(const Item& it, std::vector<cv::Rect>* placed) {
   int base = 0;
   const cv::Size ts = cv::getTextSize(it.label, kFont, 0.42, 1, &base);
@@ -240,7 +245,7 @@ void Plot::drawText(const Item& it, std::vector<cv::Rect>* placed) {
                             {-ts.width / 2, -ts.height - 14},
                             {-ts.width / 2, 2 * ts.height + 12},
                             {6, 2 * ts.height + 16}};
-  cv::Point best = p + offs[0];
+  cv::Point best(-1, -1);
   for (const auto& o : offs) {
     const cv::Point q = p + o;
     const cv::Rect r(q.x - 1, q.y - ts.height - 1, ts.width + 2, ts.height + base + 2);
@@ -251,6 +256,7 @@ void Plot::drawText(const Item& it, std::vector<cv::Rect>* placed) {
       break;
     }
   }
+  if (best.x < 0) return;  // no free place: an unreadable pile-up is worse than no label
   placed->push_back({best.x - 1, best.y - ts.height - 1, ts.width + 2, ts.height + base + 2});
   cv::putText(img_, it.label, best, kFont, 0.42, it.color, 1, cv::LINE_AA);
 }
@@ -316,15 +322,19 @@ void Plot::drawLegend() {
   int w = 0, base = 0;
   for (const auto* it : labelled)
     w = std::max(w, cv::getTextSize(it->label, kFont, 0.45, 1, &base).width);
-  const int row = 18, h = row * static_cast<int>(labelled.size()) + 8;
-  // Outside the data: in the strip draw() reserved right of the axes box.
-  const cv::Rect r(box_.x + box_.width + 10, box_.y, w + 42, h);
+  const int row = 18;
+  const int cols = legend_below_ ? legend_cols_ : 1, colw = legend_below_ ? legend_colw_ : w + 42;
+  const int rows = (static_cast<int>(labelled.size()) + cols - 1) / cols, h = row * rows + 8;
+  // Outside the data: in the strip draw() reserved right of (or under) the axes box.
+  const cv::Rect r = legend_below_ ? cv::Rect(box_.x, box_.y + box_.height + 50, cols * colw, h)
+                                   : cv::Rect(box_.x + box_.width + 10, box_.y, w + 42, h);
   cv::rectangle(img_, r, cv::Scalar(255, 255, 255), cv::FILLED);
   cv::rectangle(img_, r, cv::Scalar(180, 180, 180), 1);
   for (std::size_t i = 0; i < labelled.size(); ++i) {
     const Item& it = *labelled[i];
-    const int y = r.y + 14 + row * static_cast<int>(i);
-    const cv::Point a(r.x + 6, y - 4), b(r.x + 30, y - 4);
+    const int ci = static_cast<int>(i) % cols, ri = static_cast<int>(i) / cols;
+    const int y = r.y + 14 + row * ri, x0 = r.x + ci * colw;
+    const cv::Point a(x0 + 6, y - 4), b(x0 + 30, y - 4);
     if (it.kind == Item::Mark)
       drawMarker({(a.x + b.x) / 2, a.y}, it.marker, it.color, 6);
     else if (it.filled)
@@ -334,7 +344,7 @@ void Plot::drawLegend() {
                    false);
     else
       drawPolyline({a, b}, it.color, std::max(1, std::min(it.thickness, 3)), it.dashed, false);
-    cv::putText(img_, it.label, {r.x + 36, y}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
+    cv::putText(img_, it.label, {x0 + 36, y}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
   }
 }
 
@@ -345,7 +355,16 @@ void Plot::draw() {
     for (const auto& it : items_)
       if (!it.label.empty() && it.kind != Item::Text)
         w = std::max(w, cv::getTextSize(it.label, kFont, 0.45, 1, &base).width);
-    if (w > 0) box_.width = std::max(box_.width / 2, box_.width - (w + 56));
+    int n = 0;
+    for (const auto& it : items_) n += !it.label.empty() && it.kind != Item::Text;
+    if (w > 0 && legend_below_) {
+      legend_colw_ = w + 48;
+      legend_cols_ = std::max(1, box_.width / legend_colw_);
+      const int rows = (n + legend_cols_ - 1) / legend_cols_;
+      box_.height = std::max(box_.height / 2, box_.height - (rows * 18 + 8 + 14));
+    } else if (w > 0) {
+      box_.width = std::max(box_.width / 2, box_.width - (w + 56));
+    }
   }
   if (!fixed_) {
     const double px = (x1_ - x0_) * 0.04 + (x1_ == x0_ ? 0.5 : 0);

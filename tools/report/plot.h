@@ -9,7 +9,7 @@
 
 namespace ms::report {
 
-enum class Marker { Circle, Square, Triangle, Cross, Diamond, Star };
+enum class Marker { Circle, Square, Triangle, Cross, Diamond, Star, Ring };
 
 class Plot {
  public:
@@ -20,6 +20,9 @@ class Plot {
   void setRange(double x0, double x1, double y0, double y1);
   void include(double x, double y);  // grow the auto range
   void equalAspect(bool on) { equal_ = on; }
+  /// The legend in a strip under the axes instead of right of them (for equal-aspect maps,
+  /// which then keep the full width).
+  void legendBelow(bool on) { legend_below_ = on; }
   /// Texts that would overlap one already placed are moved to a free spot nearby
   /// (default on).
   /// Categorical y axis: tick labels at y = 0, 1, ...
@@ -68,7 +71,8 @@ class Plot {
   cv::Rect area_, box_;
   std::string title_, xlabel_, ylabel_;
   double x0_ = 0, x1_ = 1, y0_ = 0, y1_ = 1;
-  bool fixed_ = false, any_ = false, equal_ = false;
+  bool fixed_ = false, any_ = false, equal_ = false, legend_below_ = false;
+  int legend_cols_ = 1, legend_colw_ = 0;
   std::vector<std::string> ycat_;
   std::vector<Item> items_;
 };

@@ -61,6 +61,8 @@ std::string phaseLabel(const std::string& controller, double v) {
     return ms::intercept::phaseName(static_cast<ms::intercept::Phase>(i));
   if (controller == "ADAPTIVE_NAV" && i >= 0 && i <= 2 && i == v)
     return ms::adaptive_nav::modeName(static_cast<ms::adaptive_nav::Mode>(i));
+  // ms-adaptive-nav reports mode -1 when it does not drive (no RANGES3_FUSED, or done).
+  if (controller == "ADAPTIVE_NAV" && v == -1) return "stopped";
   return cv::format("%g", v);
 }
 
@@ -84,7 +86,7 @@ void timeTicks(Plot& p, const std::vector<ms::tools::BodySample>& b, cv::Scalar 
   for (const auto& s : b) {
     if (s.t + 1e-9 < next) continue;
     const long sec = std::lround(next);
-    p.marker(s.x, s.y, Marker::Circle, c, dot, first ? label : "");
+    p.marker(s.x, s.y, Marker::Ring, c, dot, first ? label : "");
     if (label_every > 0 && sec % label_every == 0 && sec > 0)
       p.text(s.x, s.y, cv::format("%lds", sec), c);
     first = false;
@@ -151,11 +153,29 @@ std::vector<Event> robotEvents(const LogData& log, const std::string& robot) {
 
 const cv::Scalar kCapture(40, 160, 40), kLost(0, 110, 230), kCollision(0, 0, 230);
 
+// The events as vertical lines on a time axis (legend entry once per kind).
+void eventLines(Plot& p, const std::vector<Event>& events) {
+  bool fc = true, fk = true, fl = true;
+  for (const auto& e : events) {
+    if (e.kind == Event::Collision) {
+      p.vline(e.t, kCollision, fc ? "collision" : "");
+      fc = false;
+    } else if (e.kind == Event::Lost) {
+      p.vline(e.t, kLost, fl ? "ball lost" : "");
+      fl = false;
+    } else {
+      p.vline(e.t, kCapture, fk ? "ball captured" : "");
+      fk = false;
+    }
+  }
+}
+
 void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string& dir,
                 std::vector<Figure>* out, std::vector<std::string>* not_drawn) {
   cv::Mat img(kTrajH, kTrajW, CV_8UC3, cv::Scalar(255, 255, 255));
   Plot p(img, {0, 0, kTrajW, kTrajH}, title(log, spec, "top-down trajectory"), "x (m)", "y (m)");
   p.equalAspect(true);
+  p.legendBelow(true);
   double safety = spec && spec->safety_radius_m >= 0 ? spec->safety_radius_m : -1;
   if (safety < 0 && spec)
     for (const auto& r : spec->robots)
@@ -288,7 +308,7 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
     p.line(x, y, c, 2, r + " path");
     if (b.empty()) continue;
     // Time ticks along the path: a dot every second, labelled every 5 s.
-    timeTicks(p, b, c, 3, r + " every 1 s");
+    timeTicks(p, b, c, 7, r + " every 1 s");
     p.marker(b.front().x, b.front().y, Marker::Square, c, 9, "");
     p.circle(b.back().x, b.back().y, b.back().radius, c, 1, false);
     p.line({b.back().x, b.back().x + b.back().radius * std::cos(b.back().theta)},
@@ -303,7 +323,10 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
       for (const auto& rs : spec->robots)
         if (rs.name == r && rs.has_goal) goal = true, gx = rs.gx, gy = rs.gy;
     if (goal) p.marker(gx, gy, Marker::Cross, kBlack, 7, r + " goal");
-    if (!goal && not_drawn)
+    // No goal to draw is worth saying only when no task came at all (an intercept or stop
+    // task has none by nature).
+    const bool any_task = rl != log.robots.end() && !rl->second.tasks.empty();
+    if (!goal && !any_task && not_drawn)
       not_drawn->push_back("trajectory.png: " + r + " goal: no TASK with a goal in the log" +
                            (spec ? " and none in the scenario" : " (and no --scenario)"));
     if (rl == log.robots.end()) continue;
@@ -330,14 +353,19 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
     for (std::size_t i = 1; i < ph.size(); ++i)
       if (ph[i].controller == ph[i - 1].controller && ph[i].phase != ph[i - 1].phase)
         changes.push_back(&ph[i]);
+    // A label per change, except close to the previous label (a mode that toggles for a
+    // while would pile its labels up; the diamonds still mark every change).
+    double lx = NAN, ly = NAN;
     for (const auto* c : changes) {
       auto it = std::lower_bound(b.begin(), b.end(), c->t,
                                  [](const ms::tools::BodySample& s, double t) { return s.t < t; });
       if (it == b.end()) continue;
       p.marker(it->x, it->y, Marker::Diamond, cv::Scalar(160, 40, 160), 5,
                c == changes.front() ? "phase / mode change" : "");
-      if (changes.size() <= 12)
+      if (changes.size() <= 16 && !(std::hypot(it->x - lx, it->y - ly) < 0.3)) {
         p.text(it->x, it->y, phaseLabel(c->controller, c->phase), cv::Scalar(160, 40, 160));
+        lx = it->x, ly = it->y;
+      }
     }
   }
   if (not_drawn) {
@@ -389,19 +417,7 @@ void velocities(const LogData& log, const ScenarioSpec* spec, const std::string&
     p.line(t, *truth[i], seriesColor(0), 2,
            log.sim_t.empty() ? "measured (odometry, STATE)" : "measured (ground truth)");
     p.line(ta, *cmd[i], seriesColor(2), 1, "command (ACTUATION)");
-    bool fc = true, fk = true, fl = true;
-    for (const auto& e : events) {
-      if (e.kind == Event::Collision) {
-        p.vline(e.t, kCollision, fc ? "collision" : "");
-        fc = false;
-      } else if (e.kind == Event::Lost) {
-        p.vline(e.t, kLost, fl ? "ball lost" : "");
-        fl = false;
-      } else {
-        p.vline(e.t, kCapture, fk ? "ball captured" : "");
-        fk = false;
-      }
-    }
+    eventLines(p, events);
     p.draw();
   }
   if (not_drawn && act.empty())
@@ -456,6 +472,7 @@ void controllers(const LogData& log, const ScenarioSpec* spec, const std::string
              "");
       p.yCategories(cats);
       p.step(t, y, seriesColor(static_cast<int>(i)), 3, "active controller");
+      eventLines(p, robotEvents(log, robots[i]));
       for (std::size_t k = 0; k < tw.size(); ++k)
         p.marker(tw[k], yw[k], Marker::Diamond, cv::Scalar(0, 0, 220), 4,
                  k == 0 ? "watchdog on" : "");
@@ -476,8 +493,12 @@ void controllers(const LogData& log, const ScenarioSpec* spec, const std::string
       if (std::find(vals.begin(), vals.end(), key) == vals.end()) vals.push_back(key);
     }
     std::sort(vals.begin(), vals.end());
+    std::set<std::string> ctrls;
+    for (const auto& x : ph) ctrls.insert(x.controller);
     std::vector<std::string> names;
-    for (const auto& v : vals) names.push_back(v.second);
+    // One controller: its name is in the title, the rows are its phases alone.
+    for (const auto& v : vals)
+      names.push_back(ctrls.size() == 1 ? v.second.substr(v.second.find(' ') + 1) : v.second);
     q.yCategories(names);
     std::vector<double> pt, pv;
     for (const auto& x : ph) {
@@ -487,6 +508,7 @@ void controllers(const LogData& log, const ScenarioSpec* spec, const std::string
       pv.push_back(static_cast<double>(std::find(vals.begin(), vals.end(), key) - vals.begin()));
     }
     q.step(pt, pv, seriesColor(3), 2, "phase / mode");
+    eventLines(q, robotEvents(log, robots[i]));
     q.draw();
   }
   save(img, dir + "/controller.png", out);

@@ -88,7 +88,8 @@ void stopChild(Child& c, int sig, double grace_s) {
 std::string findFile(const std::string& f, const std::string& scenario_dir) {
   if (f.empty()) return "";
   if (fs::path(f).is_absolute()) return f;
-  for (const std::string& base : {std::string("."), std::string(MS_SOURCE_DIR), scenario_dir}) {
+  // The data directory: the source tree, or PREFIX/share/motionstack when installed.
+  for (const std::string& base : {std::string("."), ms::launch::dataDir(), scenario_dir}) {
     const fs::path p = fs::path(base) / f;
     if (fs::is_regular_file(p)) return fs::absolute(p).lexically_normal().string();
   }
@@ -235,6 +236,8 @@ int main(int argc, char** argv) {
   if (check_only) {
     long n = 0;
     for (const auto& [r, procs] : stack_procs) n += static_cast<long>(procs.size());
+    for (const auto& [r, st] : stacks)
+      std::printf("ms-scenario: %s: stack %s\n", r.c_str(), st.c_str());
     std::printf("ms-scenario: %s: ok (%zu robots, %ld processes); nothing started\n",
                 scenario_file.c_str(), spec.robots.size(), n);
     return kPass;

@@ -6,3 +6,6 @@ find_package(motionstack 0.1 REQUIRED)
 add_executable(outside main.cpp)
 target_link_libraries(outside PRIVATE motionstack::common motionstack::lcmtypes
                       motionstack::ball_estimator)
+# For the install test: where the package says its Java types and data files are.
+file(WRITE ${CMAKE_BINARY_DIR}/paths.txt
+     "jar=${motionstack_JAR}\nshare=${motionstack_SHARE_DIR}\n")
