@@ -93,7 +93,7 @@ TEST(CliConventions, LoggerShortForceAndLaunchUnknownSet) {
 // not use must be absent from --help and refused (exit 2 naming it). Every ms-* executable
 // in build/bin must be in the table, so a new tool is classified when it is added.
 namespace {
-enum : unsigned { U = 1, R = 2, P = 4, kAll = U | R | P };
+enum : unsigned { U = 1, R = 2, P = 4, kAll = U | R | P, kNotACliTool = 8 };
 struct HelpCase {
   const char* exe;
   unsigned uses;              // which common options it uses
@@ -131,9 +131,10 @@ const HelpCase kHelp[] = {
     {"ms-task", U | R},
     {"ms-sim-responder", U | R},
     {"ms-compare-truth", 0},
-    {"ms-log", 0},
-    {"ms-topic", U},
+    {"ms-log", 0, "info"},
+    {"ms-topic", U, "list"},
     {"ms-view", U},
+    {"ms-bench-diffdrive", kNotACliTool},  // a Google Benchmark binary (its own flags)
     // Test helpers (build/test-bin).
     {"ms-test-echo", U | R},
     {"ms-test-fakesim", U | R},
@@ -174,6 +175,7 @@ TEST(CliConventions, HelpListsOnlyTheCommonOptionsAToolUses) {
   }
   int checked = 0;
   for (const auto& c : kHelp) {
+    if (c.uses == kNotACliTool) continue;
     if (!std::filesystem::exists(bin(c.exe))) {
       std::printf("%s not built in this tree: skipped\n", c.exe);
       continue;

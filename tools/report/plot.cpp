@@ -258,6 +258,8 @@ void Plot::drawText(const Item& it, std::vector<cv::Rect>* placed) {
   }
   if (best.x < 0) return;  // no free place: an unreadable pile-up is worse than no label
   placed->push_back({best.x - 1, best.y - ts.height - 1, ts.width + 2, ts.height + base + 2});
+  // A white halo first: the label stays readable over a path or a grid line.
+  cv::putText(img_, it.label, best, kFont, 0.42, cv::Scalar(255, 255, 255), 3, cv::LINE_AA);
   cv::putText(img_, it.label, best, kFont, 0.42, it.color, 1, cv::LINE_AA);
 }
 
@@ -365,6 +367,10 @@ void Plot::draw() {
     } else if (w > 0) {
       box_.width = std::max(box_.width / 2, box_.width - (w + 56));
     }
+  }
+  if (!fixed_ && y1_ - y0_ < min_yspan_) {
+    const double c = (y0_ + y1_) / 2;
+    y0_ = c - min_yspan_ / 2, y1_ = c + min_yspan_ / 2;
   }
   if (!fixed_) {
     const double px = (x1_ - x0_) * 0.04 + (x1_ == x0_ ? 0.5 : 0);

@@ -23,6 +23,8 @@ class Plot {
   /// The legend in a strip under the axes instead of right of them (for equal-aspect maps,
   /// which then keep the full width).
   void legendBelow(bool on) { legend_below_ = on; }
+  /// The auto y range spans at least `s` (noise of 1e-6 rad/s is not drawn full height).
+  void minYSpan(double s) { min_yspan_ = s; }
   /// Texts that would overlap one already placed are moved to a free spot nearby
   /// (default on).
   /// Categorical y axis: tick labels at y = 0, 1, ...
@@ -73,6 +75,7 @@ class Plot {
   double x0_ = 0, x1_ = 1, y0_ = 0, y1_ = 1;
   bool fixed_ = false, any_ = false, equal_ = false, legend_below_ = false;
   int legend_cols_ = 1, legend_colw_ = 0;
+  double min_yspan_ = 0;
   std::vector<std::string> ycat_;
   std::vector<Item> items_;
 };

@@ -327,7 +327,7 @@ void trajectory(const LogData& log, const ScenarioSpec* spec, const std::string&
     // task has none by nature).
     const bool any_task = rl != log.robots.end() && !rl->second.tasks.empty();
     if (!goal && !any_task && not_drawn)
-      not_drawn->push_back("trajectory.png: " + r + " goal: no TASK with a goal in the log" +
+      not_drawn->push_back("trajectory.png: " + r + " goal: no TASK in the log" +
                            (spec ? " and none in the scenario" : " (and no --scenario)"));
     if (rl == log.robots.end()) continue;
     std::string prev = "\x01";
@@ -414,6 +414,7 @@ void velocities(const LogData& log, const ScenarioSpec* spec, const std::string&
   for (int i = 0; i < 3; ++i) {
     Plot p(img, {0, i * h, kSeriesW, h}, title(log, spec, robot + " " + names[i] + " (body frame)"),
            "sim time (s)", units[i]);
+    p.minYSpan(0.1);  // m/s, rad/s: below that it is noise, drawn flat
     p.line(t, *truth[i], seriesColor(0), 2,
            log.sim_t.empty() ? "measured (odometry, STATE)" : "measured (ground truth)");
     p.line(ta, *cmd[i], seriesColor(2), 1, "command (ACTUATION)");
