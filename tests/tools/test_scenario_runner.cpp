@@ -204,7 +204,11 @@ TEST_F(RunnerTest, DeadModuleFailsTheRunUnlessAllowed) {
          "  - {name: echo, command: ms-test-echo, args: [--robot, \"${robot}\"]}\n"
          "  - {name: dier, command: sh, args: [-c, \"sleep 0.02; exit 7\"], status: false}\n";
   auto yaml = [&] {
-    std::string y = scenario("  outcome: {equals: success}\n", 3.0);
+    // A goal 30 m away (tens of seconds of sim time, ~1 s wall for the stand-in sim): the
+    // death 20 ms after the start happens during the run also when a loaded machine starts
+    // `sh` late (with a goal 3 m away, ~0.1 s wall, the run could end first).
+    std::string y = scenario("  outcome: {equals: success}\n", 30.0);
+    y = std::regex_replace(y, std::regex("duration_s: 5"), "duration_s: 120");
     return std::regex_replace(y, std::regex("stack: [^\n]*"), "stack: " + dir + "/dies.yaml");
   };
   EXPECT_EQ(run(yaml()), 3) << out();
@@ -264,6 +268,26 @@ TEST_F(RunnerTest, RealSimulatorLockStepRunWithReportAndFailingExpect) {
   EXPECT_NE(out().find("FAILED: final_position_error_m = 2 > max 0.05"), std::string::npos)
       << out();
   for (pid_t p : recordedPids(dir + "/out")) EXPECT_FALSE(pidAlive(p)) << p;
+}
+
+// Issue 16.4: two stacks answering one robot (here two arbiters on one URL) are reported by
+// the arbiters' NODE_STATUS and by ms-scenario at the end of the run; one arbiter is not.
+TEST_F(RunnerTest, SecondActuationPublisherIsReportedByTheRunner) {
+  auto yaml = [&](const std::string& stack) {
+    return "name: runner_twins\nduration_s: 10.0\nseed: 3\nphysics_hz: 1000\n"
+           "field: {x_min: -3, x_max: 3, y_min: -2, y_max: 2, walls: true}\n"
+           "robots:\n  - name: dd1\n    model: diffdrive\n    pose: [-1.0, 0.0, 0.0]\n"
+           "    control_period_s: 0.02\n    stack: " +
+           src(stack) +
+           "\n    task: {task: stop}\n"
+           "end: {type: duration}\n";
+  };
+  EXPECT_EQ(run(yaml("tests/tools/data/arbiter_stack.yaml"), {"--no-plots"}, true), 0) << out();
+  EXPECT_EQ(out().find("another process publishes"), std::string::npos) << out();
+  EXPECT_EQ(run(yaml("tests/tools/data/two_arbiters_stack.yaml"), {"--no-plots"}, true), 0)
+      << out();
+  EXPECT_NE(out().find("(dd1) warned in"), std::string::npos) << out();
+  EXPECT_NE(out().find("another process publishes dd1.ACTUATION"), std::string::npos) << out();
 }
 #endif
 
