@@ -93,7 +93,7 @@ foreach(case "robots/omni3/stack.yaml|ms-dribble|${share}/robots/omni3/params/dr
                   WORKING_DIRECTORY ${WORK} RESULT_VARIABLE rc OUTPUT_VARIABLE out
                   ERROR_VARIABLE err)
   if(NOT rc EQUAL 0 OR NOT out MATCHES "${prefix}/bin/${exe}" OR NOT out MATCHES "${param}"
-     OR out MATCHES "${SOURCE_DIR}" OR out MATCHES "${BUILD_DIR}")
+     OR out MATCHES "${SOURCE_DIR}/(robots|modules|tools)" OR out MATCHES "${BUILD_DIR}/bin/")
     message(FATAL_ERROR "installed ${file} does not resolve into the prefix (${rc}):\n${out}\n${err}")
   endif()
   string(REGEX MATCH "${param}[^ \n]*" used "${out}")

@@ -364,8 +364,8 @@ void Plot::draw() {
       legend_cols_ = std::max(1, box_.width / legend_colw_);
       const int rows = (n + legend_cols_ - 1) / legend_cols_;
       box_.height = std::max(box_.height / 2, box_.height - (rows * 18 + 8 + 14));
-    } else if (w > 0) {
-      box_.width = std::max(box_.width / 2, box_.width - (w + 56));
+    } else if (w > 0 || legend_min_w_ > 0) {
+      box_.width = std::max(box_.width / 2, box_.width - (std::max(w, legend_min_w_) + 56));
     }
   }
   if (!fixed_ && y1_ - y0_ < min_yspan_) {
@@ -377,6 +377,7 @@ void Plot::draw() {
     const double py = (y1_ - y0_) * 0.06 + (y1_ == y0_ ? 0.5 : 0);
     x0_ -= px, x1_ += px, y0_ -= py, y1_ += py;
   }
+  if (xfix_ && xr1_ > xr0_) x0_ = xr0_, x1_ = xr1_;
   if (!ycat_.empty()) {
     y0_ = -0.5;
     y1_ = static_cast<double>(ycat_.size()) - 0.5;

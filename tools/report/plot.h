@@ -23,6 +23,10 @@ class Plot {
   /// The legend in a strip under the axes instead of right of them (for equal-aspect maps,
   /// which then keep the full width).
   void legendBelow(bool on) { legend_below_ = on; }
+  /// A fixed x range with an automatic y range (stacked panels sharing one time axis).
+  void xRange(double x0, double x1) { xfix_ = true, xr0_ = x0, xr1_ = x1; }
+  /// Reserve at least `px` for the legend strip (stacked panels keep the same axes width).
+  void legendWidth(int px) { legend_min_w_ = px; }
   /// The auto y range spans at least `s` (noise of 1e-6 rad/s is not drawn full height).
   void minYSpan(double s) { min_yspan_ = s; }
   /// Texts that would overlap one already placed are moved to a free spot nearby
@@ -76,6 +80,9 @@ class Plot {
   bool fixed_ = false, any_ = false, equal_ = false, legend_below_ = false;
   int legend_cols_ = 1, legend_colw_ = 0;
   double min_yspan_ = 0;
+  bool xfix_ = false;
+  double xr0_ = 0, xr1_ = 1;
+  int legend_min_w_ = 0;
   std::vector<std::string> ycat_;
   std::vector<Item> items_;
 };

@@ -81,14 +81,19 @@ bool save(const cv::Mat& img, const std::string& path, std::vector<Figure>* out)
 void timeTicks(Plot& p, const std::vector<ms::tools::BodySample>& b, cv::Scalar c, int dot,
                const std::string& label, int label_every = 5) {
   if (b.empty()) return;
-  double next = std::ceil(b.front().t - 1e-9);
+  double next = std::ceil(b.front().t - 1e-9), lx = NAN, ly = NAN;
   bool first = true;
   for (const auto& s : b) {
     if (s.t + 1e-9 < next) continue;
     const long sec = std::lround(next);
     p.marker(s.x, s.y, Marker::Ring, c, dot, first ? label : "");
-    if (label_every > 0 && sec % label_every == 0 && sec > 0)
+    // A label every label_every s, but not on top of the previous one (a robot standing
+    // still would stack them).
+    if (label_every > 0 && sec % label_every == 0 && sec > 0 &&
+        !(std::hypot(s.x - lx, s.y - ly) < 0.3)) {
       p.text(s.x, s.y, cv::format("%lds", sec), c);
+      lx = s.x, ly = s.y;
+    }
     first = false;
     next = std::floor(s.t + 1e-9) + 1;
   }
@@ -524,22 +529,34 @@ void cart(const LogData& log, const ScenarioSpec* spec, const std::string& robot
   if (!blend && rl.features.empty() && rl.closest.empty()) return;
   cv::Mat img(kSeriesH, kSeriesW, CV_8UC3, cv::Scalar(255, 255, 255));
   const int h = kSeriesH / 3;
+  // One time axis for the three panels (same range, same legend strip width).
+  double t0 = INFINITY, t1 = -INFINITY;
+  for (const auto& s : rl.arbiter) t0 = std::min(t0, s.t), t1 = std::max(t1, s.t);
+  for (const auto& f : rl.features) t0 = std::min(t0, f.t), t1 = std::max(t1, f.t);
+  for (const auto& c : rl.closest) t0 = std::min(t0, c.t), t1 = std::max(t1, c.t);
+  if (!(t1 > t0)) t0 = 0, t1 = 1;
+  auto shared = [&](Plot& p) {
+    p.xRange(t0, t1);
+    p.legendWidth(300);
+  };
   {
     Plot p(img, {0, 0, kSeriesW, h}, title(log, spec, robot + " blending weights mu (eqs. 14-15)"),
            "sim time (s)", "mu (-)");
+    shared(p);
     std::vector<double> t, a, b, c;
     for (const auto& s : rl.arbiter)
       t.push_back(s.t), a.push_back(s.mu_occ), b.push_back(s.mu_coll), c.push_back(s.mu_o2a);
-    p.setRange(t.empty() ? 0 : t.front(), t.empty() ? 1 : std::max(t.back(), t.front() + 1e-3),
-               -0.05, 1.05);
+    p.include(t0, -0.05), p.include(t1, 1.05);
+    // mu_o2a often equals mu_coll (mu_occ = 0): mu_coll thick underneath, mu_o2a thin on top.
     p.line(t, a, seriesColor(0), 2, "mu_occ");
-    p.line(t, b, seriesColor(1), 2, "mu_coll");
+    p.line(t, b, seriesColor(1), 5, "mu_coll");
     p.line(t, c, seriesColor(2), 2, "mu_o2a");
     p.draw();
   }
   {
     Plot p(img, {0, h, kSeriesW, h}, title(log, spec, robot + " image distances"), "sim time (s)",
            "distance (px)");
+    shared(p);
     std::vector<double> t, d, tb, db;
     for (const auto& f : rl.features) {
       t.push_back(f.t);
@@ -556,6 +573,7 @@ void cart(const LogData& log, const ScenarioSpec* spec, const std::string& robot
   {
     Plot p(img, {0, 2 * h, kSeriesW, h}, title(log, spec, robot + " closest obstacle d_ob (sonar)"),
            "sim time (s)", "d_ob (m)");
+    shared(p);
     std::vector<double> t, d;
     for (const auto& c : rl.closest) t.push_back(c.t), d.push_back(c.valid ? c.d_ob : NAN);
     p.line(t, d, seriesColor(1), 2, "d_ob");
