@@ -31,6 +31,7 @@
 #include "motionstack/sim_status_t.hpp"
 #include "motionstack/task_t.hpp"
 #include "ms/auth.h"
+#include "ms/bus.h"
 #include "ms/cli.h"
 #include "ms/lcm_url.h"
 #include "ms/node.h"
@@ -255,6 +256,8 @@ int main(int argc, char** argv) {
   out_dir = fs::absolute(out_dir).lexically_normal().string();
   const std::string log_path = out_dir + "/log.lcm";
   const std::string url = ms::isolatedUrl();
+  // Debian's lcm-logger records one port: run everything on it (no channel placement).
+  if (logger_cmd == "lcm-logger") setenv("MS_LCM_PLACEMENT", "flat", 1);
   struct sigaction sa {};
   sa.sa_handler = onSignal;
   sigemptyset(&sa.sa_mask);
@@ -273,7 +276,7 @@ int main(int argc, char** argv) {
       return kRunError;
     }
   }
-  lcm::LCM lcm(url);
+  ms::Bus lcm(url);
   if (!lcm.good()) {
     std::fprintf(stderr, "ms-scenario: error: cannot open LCM on %s (multicast route?)\n",
                  url.c_str());
@@ -337,10 +340,14 @@ int main(int argc, char** argv) {
   // 1. The logger, and proof that it records (a probe message reaches the file).
   fs::remove(log_path, ec);
   fs::remove(out_dir + "/logs/pids.txt", ec);
+  // ms-logger listens on the world port and the run's robots' ports only (--robots): 1 + 2
+  // per robot LCM instances instead of one per port of the block.
+  std::string robots_csv;
+  for (const auto& r : spec.robots) robots_csv += (robots_csv.empty() ? "" : ",") + r.name;
   if (!spawn(logger, logger_exe,
              logger_cmd == "lcm-logger"
                  ? std::vector<std::string>{"-f", "--flush-interval=100", log_path}
-                 : std::vector<std::string>{"--force", log_path},
+                 : std::vector<std::string>{"--force", "--robots", robots_csv, log_path},
              out_dir + "/logs/logger.log"))
     return kRunError;
   {
@@ -369,7 +376,7 @@ int main(int argc, char** argv) {
     if (b > a) wo.allowed.insert(allow_exit.substr(a, b - a));
   }
   struct Watcher {
-    lcm::LCM* lcm;
+    ms::Bus* lcm;
     const ms::auth::Key* key;
     int64_t task_seq = 0;
     ms::tools::ModuleWatch watch;
