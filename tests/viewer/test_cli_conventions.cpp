@@ -130,6 +130,7 @@ const HelpCase kHelp[] = {
     {"ms-lcm-ping", U},
     {"ms-task", U | R},
     {"ms-sim-responder", U | R},
+    {"ms-bus-url", U | R},  // the URLs of a base URL and a robot
     {"ms-compare-truth", 0},
     {"ms-log", 0, "info"},
     {"ms-topic", U, "list"},

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
               "$LCM_DEFAULT_URL): world (SIM_STATUS, PROCMAN_STATUS), robot R's control\n"
               "channels (R.STATE, R.TASK, R.ACTUATION, R.CMD_*, ...) and R's heavy channels\n"
               "(R.IMAGE, R.DEPTH, R.SCAN). MS_LCM_PLACEMENT=flat puts everything on the base.");
+  cli.omit({"--params"});  // not used: not offered
   cli.option("--lane", "world|robot|heavy", "print only this URL", &lane);
   cli.option("--channel", "NAME", "print only the URL of this channel", &channel);
   cli.parse(argc, argv);
