@@ -168,3 +168,59 @@ TEST(OmniFusion, OccludedTrackKeptSeenThroughDropped) {
     out = tr.update(k * 0.02, castScan(none, pose, 360, 0.25, 8.0), pose);
   EXPECT_TRUE(out.empty());
 }
+
+// A mover going to and fro (instant reversal, as the simulator's loop paths do): the
+// velocity estimate must follow the reversal within a few scans (the alpha-beta filter
+// of the first version still reported the old direction 0.2 s after it, so posture took
+// a mover driving at the robot for one driving away) and a new track must have its
+// velocity when it is first published.
+TEST(OmniFusion, MoverReversalAndNewTrackVelocity) {
+  for (const double speed : {0.5, 2.4}) {
+    rf::OmniTracker tr;
+    const rf::Pose2 pose{0, 0, 0};
+    const Vector2d a(1.5, -1.5), e(0, 1);  // along +y, reverses at t = 1 s
+    auto at = [&](double t) {
+      return t < 1.0 ? Vector2d(a + e * speed * t) : Vector2d(a + e * speed * (2.0 - t));
+    };
+    std::vector<rf::Track> out;
+    for (int k = 0; k < 80; ++k) {
+      const double t = k * 0.02;
+      World w;
+      w.circles = {{at(t), 0.25}};
+      out = tr.update(t, castScan(w, pose, 360, 0.25, 8.0, 0.003, k + 1), pose);
+      if (k == 2) {  // first published scan (confirm_hits = 3)
+        ASSERT_EQ(out.size(), 1u);
+        EXPECT_LT((out[0].v - e * speed).norm(), 0.25 * speed + 0.1) << out[0].v.transpose();
+      }
+      if (k == 45) {  // 40 ms before the reversal
+        ASSERT_EQ(out.size(), 1u);
+        EXPECT_LT((out[0].v - e * speed).norm(), 0.05 + 0.05 * speed) << out[0].v.transpose();
+      }
+      if (k == 55) {  // 100 ms after it
+        ASSERT_EQ(out.size(), 1u);
+        EXPECT_LT((out[0].v + e * speed).norm(), 0.1 + 0.1 * speed)
+            << "speed " << speed << ": " << out[0].v.transpose();
+        EXPECT_LT((out[0].p - at(t)).norm(), 0.03);
+      }
+    }
+  }
+}
+
+TEST(OmniFusion, LineFitCutsAtManoeuvre) {
+  std::vector<std::pair<double, Vector2d>> h;
+  for (int k = 0; k < 8; ++k) {  // 5 points forward, then 3 back
+    const double t = 0.1 * k;
+    h.push_back({t, Vector2d(k <= 4 ? t : 0.8 - t, 0.0)});
+  }
+  Vector2d p, v;
+  const int n = rf::lineFitTrack(&h, 0.01, &p, &v);
+  EXPECT_LE(n, 4);
+  EXPECT_NEAR(v.x(), -1.0, 1e-9);
+  EXPECT_NEAR(p.x(), 0.1, 1e-9);
+  // A straight run keeps every point.
+  std::vector<std::pair<double, Vector2d>> s;
+  for (int k = 0; k < 8; ++k) s.push_back({0.1 * k, Vector2d(0.5 * 0.1 * k, 1.0)});
+  EXPECT_EQ(rf::lineFitTrack(&s, 0.01, &p, &v), 8);
+  EXPECT_NEAR(v.x(), 0.5, 1e-9);
+  EXPECT_NEAR(v.y(), 0.0, 1e-9);
+}

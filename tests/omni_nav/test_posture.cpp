@@ -357,3 +357,34 @@ TEST(PostureController, TrackingAvoidsObstacleOnTheCircleAndRejoins) {
   EXPECT_GT(min_clear, 0.05);
   EXPECT_LT(late_err, 0.01);
 }
+
+// Campaign world moving_002 (seed 1) at t = 3.22 s: a 0.46 m/s mover crosses the robot's
+// way. Detouring, the speed is capped at sqrt(a_lat d_safe) = 0.86 m/s; a direction that
+// is tangent to the mover at the nominal 1.8 m/s is not at 0.86 m/s (eq. 26: the relative
+// velocity must be tangent), and the robot drove into the mover. On the ideal plant with
+// the mover on its straight line, the robot must keep clear of it.
+TEST(PostureController, DetourAtTheDrivenSpeedKeepsClearOfAMover) {
+  mp::Config cfg;
+  mp::Controller c(cfg);
+  ASSERT_EQ(c.setTask(stabilize(5.134, -0.965, 0.109)), "");
+  mp::StateIn s;
+  s.x = 1.102;
+  s.y = 0.888;
+  s.theta = 0.107;
+  s.vx = 0.832;
+  s.vy = 0.052;
+  const Vector2d m0(1.865, 0.119), mv(-0.074, 0.456);
+  double min_clear = 1e9;
+  for (int k = 0; k < 150; ++k) {
+    const Vector2d m = m0 + mv * (k * cfg.T);
+    std::vector<mp::ObstacleIn> obs = {{1, 0.179, -0.192, 0.2, 0, 0},
+                                       {2, 0.038, 0.401, 0.2, 0, 0},
+                                       {3, m.x(), m.y(), 0.25, mv.x(), mv.y()}};
+    const auto o = c.step(s, obs);
+    plantStep(&s, o, cfg.T);
+    const Vector2d m1 = m0 + mv * ((k + 1) * cfg.T);
+    min_clear = std::min(min_clear, (Vector2d(s.x, s.y) - m1).norm() - 0.25 - cfg.robot_radius);
+  }
+  EXPECT_GT(min_clear, 0.05);
+  std::printf("mover crossing: min clearance %.3f m\n", min_clear);
+}

@@ -50,9 +50,7 @@ std::string Controller::setTask(const TaskIn& t) {
     return fail_reason_;
   };
   const double r = cfg_.robot_radius;
-  auto inField = [&](double x, double y) {
-    return cfg_.field.contains(x, y, r);
-  };
+  auto inField = [&](double x, double y) { return cfg_.field.contains(x, y, r); };
   if (t.has_goal || t.task == "stabilize") {
     if (!t.has_goal) return reject("no goal");
     if (!allFinite({t.goal_x, t.goal_y, t.goal_theta})) return reject("non-finite goal");
@@ -65,9 +63,8 @@ std::string Controller::setTask(const TaskIn& t) {
   {
     // Task parameters of this controller (a misspelt one must not run another experiment).
     static const std::vector<std::string> kStabilize = {"d_safe"};
-    static const std::vector<std::string> kTrack = {"d_safe", "traj",  "cx",   "cy",
-                                                    "radius", "period", "phase", "dir",
-                                                    "n_wp",   "theta_mode"};
+    static const std::vector<std::string> kTrack = {"d_safe", "traj",  "cx",  "cy",   "radius",
+                                                    "period", "phase", "dir", "n_wp", "theta_mode"};
     const auto& known = t.task == "track" ? kTrack : kStabilize;
     for (const auto& kv : t.params) {
       const std::string& k = kv.first;
@@ -164,6 +161,36 @@ Output Controller::finish(const StateIn& s, Eigen::Vector2d u, double omega, Out
   return out;
 }
 
+double Controller::detourSpeed(double dsafe_min) const {
+  return std::sqrt(cfg_.detour_lat_acc * dsafe_min);
+}
+
+// The tangent directions of a static obstacle do not depend on the speed, but those of
+// a moving one do (eq. 26: the relative velocity must be tangent). The speed is capped
+// while detouring, so a direction planned at the nominal speed and then driven slower can
+// be unsafe for a mover (measured: the campaign's moving worlds, a robot planned at
+// 1.8 m/s and driven at 0.86 m/s into a 0.5 m/s mover). Plan again at the driven speed.
+avoid::Result Controller::planAtDetourSpeed(const Eigen::Vector2d& p, const Eigen::Vector2d& v,
+                                            const Eigen::Vector2d& goal,
+                                            const std::vector<avoid::Obstacle>& obs,
+                                            double dsafe_min) {
+  const avoid::Memory before = mem_;
+  avoid::Result r = avoid::plan(p, v, goal, obs, cfg_.avoid, &mem_);
+  const double sp = detourSpeed(dsafe_min);
+  bool moving = false;
+  for (const auto& o : obs) moving = moving || o.v.norm() > cfg_.avoid.moving_speed_min;
+  if (r.status != avoid::Status::Detour || !moving || v.norm() <= sp) return r;
+  mem_ = before;
+  const Eigen::Vector2d vs = v * (sp / v.norm());
+  avoid::Result rs = avoid::plan(p, vs, goal, obs, cfg_.avoid, &mem_);
+  if (rs.status == avoid::Status::Clear) {  // safe at the driven speed as it is
+    rs.status = avoid::Status::Detour;
+    rs.dir = vs / sp;
+    rs.gamma = 0;
+  }
+  return rs;
+}
+
 Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacles) {
   Output out;
   const Eigen::Vector2d p(s.x, s.y), v_meas(s.vx, s.vy);
@@ -198,10 +225,9 @@ Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacl
     Eigen::Vector2d u_nom = clampNorm(-stabGain(cfg_.stab_pole, cfg_.T) * e, cfg_.v_max);
     u = u_nom;
     out.diag.push_back({"side_in", static_cast<double>(mem_.side)});  // detour side memory
-    const auto r = avoid::plan(p, u_nom, g, obs, cfg_.avoid, &mem_);
+    const auto r = planAtDetourSpeed(p, u_nom, g, obs, dsafe_min);
     if (r.status == avoid::Status::Detour) {
-      const double sp = std::min(u_nom.norm(), std::sqrt(cfg_.detour_lat_acc * dsafe_min));
-      u = sp * r.dir;
+      u = std::min(u_nom.norm(), detourSpeed(dsafe_min)) * r.dir;
       out.info = "stabilize: detour gamma=" + std::to_string(r.gamma) + " around obstacle " +
                  std::to_string(r.tangent_id) + " (cluster " + std::to_string(r.cluster_size) +
                  (r.moving ? ", moving)" : ")");
@@ -243,9 +269,9 @@ Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacl
     if (!obs.empty() && u.norm() > 1e-6) {
       const Eigen::Vector2d look =
           p + u.normalized() * std::max(e.norm(), u.norm() * cfg_.track_lookahead_s);
-      const auto a = avoid::plan(p, u, look, obs, cfg_.avoid, &mem_);
+      const auto a = planAtDetourSpeed(p, u, look, obs, dsafe_min);
       if (a.status == avoid::Status::Detour) {
-        u = std::min(u.norm(), std::sqrt(cfg_.detour_lat_acc * dsafe_min)) * a.dir;
+        u = std::min(u.norm(), detourSpeed(dsafe_min)) * a.dir;
         out.info = "track: detour gamma=" + std::to_string(a.gamma);
       } else if (a.status == avoid::Status::Unreachable) {
         u.setZero();

@@ -125,6 +125,50 @@ struct Detector {
 
 }  // namespace
 
+int lineFitTrack(std::vector<std::pair<double, Eigen::Vector2d>>* hist, double tol,
+                 Eigen::Vector2d* p, Eigen::Vector2d* v) {
+  auto& h = *hist;
+  if (h.empty()) return 0;
+  std::size_t first = 0;
+  for (;;) {
+    const std::size_t n = h.size() - first;
+    if (n < 2) {
+      *p = h.back().second;
+      v->setZero();
+      break;
+    }
+    const double t_ref = h.back().first;
+    double st = 0, stt = 0;
+    Eigen::Vector2d sp = Eigen::Vector2d::Zero(), stp = Eigen::Vector2d::Zero();
+    for (std::size_t i = first; i < h.size(); ++i) {
+      const double t = h[i].first - t_ref;
+      st += t;
+      stt += t * t;
+      sp += h[i].second;
+      stp += t * h[i].second;
+    }
+    const double dn = static_cast<double>(n), den = dn * stt - st * st;
+    if (!(den > 1e-12)) {  // same time stamps: no velocity
+      *p = h.back().second;
+      v->setZero();
+      break;
+    }
+    const Eigen::Vector2d b = (dn * stp - st * sp) / den, a = (sp - b * st) / dn;
+    double worst = 0;
+    for (std::size_t i = first; i < h.size(); ++i)
+      worst = std::max(worst, (a + b * (h[i].first - t_ref) - h[i].second).norm());
+    if (n > 2 && worst > tol) {  // a manoeuvre inside the window: keep the newer points
+      ++first;
+      continue;
+    }
+    *p = a;
+    *v = b;
+    break;
+  }
+  h.erase(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(first));
+  return static_cast<int>(h.size());
+}
+
 std::vector<ScanPoint> scanPoints(const ScanIn& scan, const Pose2& pose) {
   std::vector<ScanPoint> pts;
   const std::size_t n = std::min(scan.angles.size(), scan.ranges.size());
@@ -256,9 +300,16 @@ std::vector<Track> OmniTracker::update(double t, const ScanIn& scan, const Pose2
     t_used[pr.t] = c_used[pr.c] = true;
     Track& tr = tracks_[pr.t];
     const Circle& z = circles[pr.c];
-    const Eigen::Vector2d res = z.c - tr.p;
-    tr.p += cfg_.alpha * res;  // alpha-beta filter
-    if (dt > 0) tr.v += (cfg_.beta / dt) * res;
+    if (cfg_.v_window >= 2) {
+      // Line fit over the last v_window centres, cut back at a manoeuvre.
+      tr.hist.push_back({t, z.c});
+      if (static_cast<int>(tr.hist.size()) > cfg_.v_window) tr.hist.erase(tr.hist.begin());
+      lineFitTrack(&tr.hist, cfg_.v_fit_tol, &tr.p, &tr.v);
+    } else {
+      const Eigen::Vector2d res = z.c - tr.p;
+      tr.p += cfg_.alpha * res;  // alpha-beta filter
+      if (dt > 0) tr.v += (cfg_.beta / dt) * res;
+    }
     if (tr.v.norm() > cfg_.v_max) tr.v *= cfg_.v_max / tr.v.norm();
     if (!z.known_radius || tr.hits == 0) tr.r += cfg_.radius_gain * (z.r - tr.r);
     ++tr.hits;
@@ -310,6 +361,7 @@ std::vector<Track> OmniTracker::update(double t, const ScanIn& scan, const Pose2
     tr.p = circles[j].c;
     tr.r = circles[j].r;
     tr.hits = 1;
+    tr.hist.push_back({t, tr.p});
     tracks_.push_back(tr);
   }
   std::vector<Track> out;

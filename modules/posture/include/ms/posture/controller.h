@@ -141,6 +141,10 @@ class Controller {
   enum class Mode { Idle, Stabilize, Track, Failed };
   std::vector<avoid::Obstacle> toAvoid(const std::vector<ObstacleIn>& obs) const;
   Output finish(const StateIn& s, Eigen::Vector2d u, double omega, Output out);
+  double detourSpeed(double dsafe_min) const;
+  avoid::Result planAtDetourSpeed(const Eigen::Vector2d& p, const Eigen::Vector2d& v,
+                                  const Eigen::Vector2d& goal,
+                                  const std::vector<avoid::Obstacle>& obs, double dsafe_min);
 
   Config cfg_;
   Mode mode_ = Mode::Idle;

@@ -9,9 +9,14 @@
 //      arc is too short or the fit is out of the plausible radius range; clusters longer
 //      than max_extent (field walls) are not obstacles and are dropped;
 //   4. tracking: predicted tracks associated to circles by greedy nearest neighbour in a
-//      gate, alpha-beta filter on the centre (velocity), low-pass on the radius; a track
-//      not seen is kept while occluded (the beam toward it is shorter) and dropped after a
-//      few scans when the beam sees through where it should be.
+//      gate; centre and velocity from a least-squares line over the last `v_window`
+//      measured centres, the window cut back to the points after a manoeuvre (a mover
+//      that turns or reverses: the older points leave the line by more than
+//      `v_fit_tol`), so a reversing mover's velocity flips within a few scans; the
+//      alpha-beta filter of the first version with v_window = 0 (it took ~0.4 s to
+//      follow a reversal); low-pass on the radius; a track not seen is kept while
+//      occluded (the beam toward it is shorter) and dropped after a few scans when the
+//      beam sees through where it should be.
 #pragma once
 
 #include <Eigen/Dense>
@@ -51,8 +56,10 @@ struct OmniConfig {
   double default_radius = 0.22;  // m: known-radius fallback
   double max_extent = 1.3;       // m: longer clusters are walls, not obstacles
   double gate = 0.5;             // m: association gate
-  double alpha = 0.5;            // alpha-beta gains (per scan)
+  double alpha = 0.5;            // alpha-beta gains (per scan; v_window = 0 only)
   double beta = 0.02;
+  int v_window = 8;         // measured centres in the velocity line fit (0: alpha-beta filter)
+  double v_fit_tol = 0.01;  // m: a centre farther from the window's line is a manoeuvre
   double radius_gain = 0.2;
   double v_deadband = 0.15;       // m/s: slower estimates are published as 0 (and not predicted)
   int confirm_hits = 3;           // scans before a track is published
@@ -76,6 +83,8 @@ struct OmniConfig {
     a("gate", gate, "association gate, m");
     a("alpha", alpha, "alpha-beta gain");
     a("beta", beta, "alpha-beta gain");
+    a("v_window", v_window, "centres in the velocity line fit (0: alpha-beta filter)");
+    a("v_fit_tol", v_fit_tol, "a centre farther from the window's line is a manoeuvre, m");
     a("radius_gain", radius_gain, "");
     a("v_deadband", v_deadband, "slower estimates are published as 0, m/s");
     a("confirm_hits", confirm_hits, "scans before a track is published");
@@ -91,6 +100,8 @@ struct OmniConfig {
     c.require(min_points >= 3, "min_points", "must be >= 3");
     c.require(r_max > r_min && r_min > 0, "r_max", "must be > r_min > 0");
     c.require(gate > 0, "gate", "must be > 0");
+    c.require(v_window == 0 || v_window >= 2, "v_window", "must be 0 or >= 2");
+    c.require(v_fit_tol > 0, "v_fit_tol", "must be > 0");
   }
 };
 
@@ -116,7 +127,15 @@ struct Track {
   Eigen::Vector2d p = Eigen::Vector2d::Zero(), v = Eigen::Vector2d::Zero();
   double r = 0;
   int hits = 0, missed = 0, missed_occluded = 0;
+  std::vector<std::pair<double, Eigen::Vector2d>> hist;  // (t, measured centre), oldest first
 };
+
+/// Least-squares line through the (t, centre) points: position at the last point's time
+/// and velocity. The oldest points are dropped (down to 2) while one of them is farther
+/// than tol from the line (a manoeuvre); hist is cut to the points kept. Returns the
+/// number of points used (1: velocity zero).
+int lineFitTrack(std::vector<std::pair<double, Eigen::Vector2d>>* hist, double tol,
+                 Eigen::Vector2d* p, Eigen::Vector2d* v);
 
 /// World-frame points of the returns, in beam order, with their beam index.
 struct ScanPoint {
