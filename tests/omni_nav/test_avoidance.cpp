@@ -256,3 +256,100 @@ TEST(Avoidance, ClearPathUnchanged) {
   EXPECT_NEAR(r.dir.x(), 1.0, 1e-12);
   EXPECT_NEAR(r.gamma, 0.0, 1e-12);
 }
+
+namespace {
+
+// Closed loop on a point robot with an acceleration limit and a command delay of one
+// period, against constant-velocity movers: least clearance (distance - d_safe).
+double closedLoopClearance(Vector2d p, Vector2d v, const Vector2d& goal,
+                           std::vector<av::Obstacle> obs, const av::Config& cfg, double v_cruise,
+                           double seconds, bool dynamics) {
+  const double T = 0.02, a_max = 2.4;
+  av::Memory mem;
+  Vector2d cmd_prev = v;
+  double least = 1e9;
+  for (int k = 0; k < static_cast<int>(seconds / T); ++k) {
+    Vector2d v_des = goal - p;
+    if (v_des.norm() > v_cruise) v_des *= v_cruise / v_des.norm();
+    av::Dynamics dyn;
+    dyn.v_now = v;
+    dyn.a_max = a_max;
+    dyn.v_max = 1.8;
+    const av::Result r = dynamics ? av::plan(p, v_des, goal, obs, cfg, &mem, dyn)
+                                  : av::plan(p, v_des, goal, obs, cfg, &mem);
+    Vector2d cmd = r.status == av::Status::Clear ? v_des
+                   : r.speed >= 0                ? Vector2d(r.speed * r.dir)
+                                                 : Vector2d(v_des.norm() * r.dir);
+    Vector2d dv = cmd - cmd_prev;  // acceleration limit
+    if (dv.norm() > a_max * T) dv *= a_max * T / dv.norm();
+    v = cmd_prev;  // the command of the last period is what moves the robot now
+    cmd_prev += dv;
+    p += v * T;
+    for (auto& o : obs) {
+      o.c += o.v * T;
+      least = std::min(least, (o.c - p).norm() - o.d_safe);
+    }
+  }
+  return least;
+}
+
+}  // namespace
+
+// A mover faster than the robot (2.4 m/s vs 1.8) comes at it head-on: with the dynamics
+// (speeds too, the acceleration limit and the delay on the predicted path) the robot keeps
+// out of its safety circle in closed loop (the seed's constant-speed law just grazes it
+// here: 0.000 m on this ideal plant).
+TEST(Avoidance, DynamicsEscapeAFasterCrossingMover) {
+  av::Config cfg;
+  cfg.moving_speed_min = 0.2;
+  const Vector2d p(0, 0), v(1.5, 0), goal(6, 0);
+  // Head-on, slightly off the robot's line, closing at 3.9 m/s.
+  std::vector<av::Obstacle> obs = {ob(5.0, 0.15, 0.62, 1, -2.4, 0.0)};
+  const double with = closedLoopClearance(p, v, goal, obs, cfg, 1.8, 4.0, true);
+  const double without = closedLoopClearance(p, v, goal, obs, cfg, 1.8, 4.0, false);
+  EXPECT_GT(with, -0.01) << "without dynamics: " << without;
+  std::printf("faster head-on mover: least clearance %.3f m with dynamics, %.3f m without\n", with,
+              without);
+}
+
+// A robot standing at its goal, a mover driving straight at it: it must step aside (the
+// seed's law has no speed to keep: v_des = 0).
+TEST(Avoidance, DynamicsStepAsideAtTheGoal) {
+  av::Config cfg;
+  cfg.moving_speed_min = 0.2;
+  const Vector2d p(0, 0), goal(0, 0);
+  std::vector<av::Obstacle> obs = {ob(4.0, 0.1, 0.62, 1, -1.5, 0.0)};
+  const double with = closedLoopClearance(p, Vector2d::Zero(), goal, obs, cfg, 1.8, 4.0, true);
+  EXPECT_GT(with, -0.01);
+}
+
+// The mirror of a receding mover (Config::reversal_s): close behind a mover in its lane
+// is not clear, since it may come back; with reversal_s = 0 it is.
+TEST(Avoidance, RecedingMoverMayComeBack) {
+  av::Config cfg;
+  cfg.moving_speed_min = 0.2;
+  av::Dynamics dyn;
+  dyn.v_now = {0.5, 0};
+  const Vector2d p(0, 0), goal(0, 3);
+  std::vector<av::Obstacle> obs = {ob(0.75, 0, 0.62, 1, 1.5, 0.0)};  // going away along +x
+  cfg.reversal_s = 0.0;
+  EXPECT_GE(av::dynCheck(p, Vector2d(0.5, 0), goal, obs, cfg, dyn).clearance, 0.0);
+  cfg.reversal_s = 0.5;
+  EXPECT_LT(av::dynCheck(p, Vector2d(0.5, 0), goal, obs, cfg, dyn).clearance, 0.0);
+  const av::Result r = av::plan(p, Vector2d(0, 1.0), goal, obs, cfg, nullptr, dyn);
+  EXPECT_TRUE(r.moving);
+  EXPECT_GE(r.speed, 0.0);
+}
+
+// Without movers the dynamics overload is the seed's plan().
+TEST(Avoidance, DynamicsWithoutMoversIsThePlainPlan) {
+  av::Config cfg;
+  std::vector<av::Obstacle> obs = {ob(2, 0.1, 0.6, 1), ob(2.5, -0.8, 0.6, 2)};
+  av::Dynamics dyn;
+  dyn.v_now = {1, 0};
+  const av::Result a = av::plan({0, 0}, {1.5, 0}, {5, 0}, obs, cfg, nullptr, dyn);
+  const av::Result b = av::plan({0, 0}, {1.5, 0}, {5, 0}, obs, cfg, nullptr);
+  EXPECT_EQ(a.status, b.status);
+  EXPECT_NEAR(a.gamma, b.gamma, 1e-12);
+  EXPECT_LT(a.speed, 0.0);
+}

@@ -281,6 +281,171 @@ bool goalEnclosed(const Eigen::Vector2d& p, const Eigen::Vector2d& goal,
   return false;
 }
 
+DynCheck dynCheck(const Eigen::Vector2d& p, const Eigen::Vector2d& v_cand,
+                  const Eigen::Vector2d& goal, const std::vector<Obstacle>& obstacles,
+                  const Config& cfg, const Dynamics& dyn) {
+  DynCheck out;
+  const double dist_goal = (goal - p).norm();
+  out.clearance = std::numeric_limits<double>::infinity();
+  out.t_enter = std::numeric_limits<double>::infinity();
+  const double dt = cfg.dyn_step_s;
+  const int steps = static_cast<int>(std::ceil(cfg.dyn_horizon_s / dt - 1e-9));
+  const Eigen::Vector2d dv = v_cand - dyn.v_now;
+  const double t_acc = dyn.a_max > 0 ? dv.norm() / dyn.a_max : 0.0;
+  // A candidate toward the goal (within 30 deg) stops there: the robot would not drive
+  // through its goal. Others are followed for the whole horizon.
+  const bool to_goal = v_cand.norm() > 1e-9 && dist_goal > 1e-6 &&
+                       v_cand.normalized().dot((goal - p) / dist_goal) > 0.866;
+  Eigen::Vector2d q = p;
+  double travelled = 0;
+  auto velAt = [&](double t) -> Eigen::Vector2d {
+    if (t <= dyn.delay_s) return dyn.v_now;
+    const double tau = t - dyn.delay_s;
+    if (tau >= t_acc || t_acc <= 0) return v_cand;
+    return dyn.v_now + dv * (tau / t_acc);
+  };
+  for (int k = 1; k <= steps; ++k) {
+    const double t = k * dt;
+    const Eigen::Vector2d step = velAt(t - 0.5 * dt) * dt;
+    if (!to_goal || travelled + step.norm() <= dist_goal) {
+      q += step;
+      travelled += step.norm();
+    }
+    for (const auto& o : obstacles) {
+      const bool mover = o.v.norm() > cfg.moving_speed_min;
+      const Eigen::Vector2d c_t = mover ? Eigen::Vector2d(o.c + o.v * t) : o.c;
+      double d = (c_t - q).norm() - o.d_safe;
+      // A receding mover may come back (a to-and-fro path, a player turning): its mirror.
+      if (mover && t <= cfg.reversal_s) d = std::min(d, (o.c - o.v * t - q).norm() - o.d_safe);
+      out.clearance = std::min(out.clearance, d);
+      if (d < 0 && t < out.t_enter) out.t_enter = t;
+    }
+  }
+  return out;
+}
+
+namespace {
+
+// Section V.B with the robot's dynamics (see Dynamics): headings x speeds, each checked on
+// the predicted path; the safe candidate closest to the desired velocity (and to the
+// current one), else the one with the largest predicted clearance.
+Result dynamicSearch(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des,
+                     const Eigen::Vector2d& goal, const std::vector<Obstacle>& obstacles,
+                     const Result& r_static, const Config& cfg, const Dynamics& dyn, int prefer) {
+  const double speed = v_des.norm(), dist_goal = (goal - p).norm();
+  const double phi0 = angleOf(v_des);
+  std::vector<double> heads = {phi0, angleOf(r_static.dir)};
+  if (dyn.v_now.norm() > 1e-3) heads.push_back(angleOf(dyn.v_now));
+  std::vector<double> speeds = {0.0, speed};
+  for (int k = 1; k <= cfg.dyn_speed_levels; ++k)
+    speeds.push_back(dyn.v_max * k / cfg.dyn_speed_levels);
+  for (const auto& o : obstacles) {
+    const Eigen::Vector2d d = o.c - p;
+    const double beta = betaAngle(o.d_safe, d.norm());
+    for (double sgn : {1.0, -1.0}) {
+      const double xi = wrapAngle(angleOf(d) + sgn * (beta + 1e-3));
+      heads.push_back(xi);  // static tangent
+      for (double sp : {speed, dyn.v_max}) {
+        double h[2];
+        const int nh = headingsForRelative(xi, o.v, sp, h);  // eq. 26
+        for (int i = 0; i < nh; ++i) heads.push_back(h[i]);
+      }
+    }
+  }
+  for (int i = 0; i < cfg.heading_samples; ++i)
+    heads.push_back(wrapAngle(phi0 + 2.0 * kPi * i / std::max(1, cfg.heading_samples)));
+  const double kTolClear = -cfg.dyn_buffer;  // safe: predicted clearance >= the buffer
+  bool found = false;
+  double best_cost = std::numeric_limits<double>::infinity();
+  double best_clear = -std::numeric_limits<double>::infinity(), best_clear_cost = 0;
+  Eigen::Vector2d best_v = Eigen::Vector2d::Zero(), fallback_v = Eigen::Vector2d::Zero();
+  DynCheck best_dc, fallback_dc;
+  for (double sp : speeds) {
+    for (double h : heads) {
+      const Eigen::Vector2d v = sp * unit(h);
+      double cost = (v - v_des).norm() + cfg.dyn_w_now * (v - dyn.v_now).norm();
+      if (prefer != 0 && sp > 0 && wrapAngle(h - phi0) * prefer < 0)
+        cost += cfg.side_hysteresis * std::max(speed, 0.1);
+      if (found && cost >= best_cost) continue;
+      const DynCheck dc = dynCheck(p, v, goal, obstacles, cfg, dyn);
+      if (dc.clearance >= -kTolClear) {
+        found = true;
+        best_cost = cost;
+        best_v = v;
+        best_dc = dc;
+      } else if (!found && (dc.clearance > best_clear + 1e-9 ||
+                            (dc.clearance > best_clear - 1e-9 && cost < best_clear_cost))) {
+        best_clear = dc.clearance;
+        best_clear_cost = cost;
+        fallback_v = v;
+        fallback_dc = dc;
+      }
+      if (sp == 0.0) break;  // one heading is enough for standing still
+    }
+  }
+  const Eigen::Vector2d v = found ? best_v : fallback_v;
+  Result m;
+  m.moving = true;
+  m.first_id = r_static.first_id;
+  m.status = Status::Detour;
+  m.speed = v.norm();
+  m.dir = m.speed > 1e-9 ? Eigen::Vector2d(v / m.speed) : unit(phi0);
+  m.gamma = wrapAngle(angleOf(m.dir) - phi0);
+  m.endpoint = p + dist_goal * m.dir;
+  m.clearance = found ? best_dc.clearance : fallback_dc.clearance;
+  m.reason = found ? "moving (dynamics): closest safe velocity"
+                   : "moving (dynamics): no safe velocity, largest clearance";
+  return m;
+}
+
+}  // namespace
+
+Result plan(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des, const Eigen::Vector2d& goal,
+            const std::vector<Obstacle>& all, const Config& cfg, Memory* mem, const Dynamics& dyn) {
+  // Movers that can be met within the horizon decide whether the dynamics matter.
+  std::vector<Obstacle> near;
+  bool movers = false;
+  const double reach_v = dyn.v_max + dyn.v_now.norm();
+  for (const auto& o : all) {
+    const double gap = (o.c - p).norm() - o.d_safe;
+    const double vo = o.v.norm();
+    if (gap < (reach_v + vo) * cfg.dyn_horizon_s) {
+      near.push_back(o);
+      movers = movers || vo > cfg.moving_speed_min;
+    }
+  }
+  const int prefer = mem ? mem->side : 0;
+  Result r = plan(p, v_des, goal, all, cfg, mem);
+  if (!movers) return r;
+  if (r.status == Status::Unreachable) {
+    // A mover over the goal covers it for a while only: unreachable for the statics?
+    std::vector<Obstacle> statics;
+    for (const auto& o : all)
+      if (o.v.norm() <= cfg.moving_speed_min) statics.push_back(o);
+    if (goalEnclosed(p, goal, statics)) return r;
+    if (mem) mem->side = prefer;
+    r = plan(p, v_des, goal, statics, cfg, mem);
+    if (r.status == Status::Unreachable) return r;
+  }
+  const double speed = v_des.norm();
+  // The static result (the tangent of the cluster procedure, or the desired velocity when
+  // clear), driven with the dynamics: safe for the movers (and their mirrors) over the
+  // horizon? Static obstacles are the cluster procedure's business here.
+  if (!r.moving) {
+    std::vector<Obstacle> mv;
+    for (const auto& o : near)
+      if (o.v.norm() > cfg.moving_speed_min) mv.push_back(o);
+    const DynCheck dc = dynCheck(p, speed * r.dir, goal, mv, cfg, dyn);
+    if (dc.clearance >= 0) {
+      r.clearance = dc.clearance;
+      return r;
+    }
+  }
+  Result m = dynamicSearch(p, v_des, goal, near, r, cfg, dyn, prefer);
+  if (mem) mem->side = m.speed > 1e-9 ? (m.gamma >= 0 ? 1 : -1) : prefer;
+  return m;
+}
+
 Result plan(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des, const Eigen::Vector2d& goal,
             const std::vector<Obstacle>& all, const Config& cfg, Memory* mem) {
   const double speed = v_des.norm();

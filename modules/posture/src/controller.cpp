@@ -170,19 +170,30 @@ double Controller::detourSpeed(double dsafe_min) const {
 // while detouring, so a direction planned at the nominal speed and then driven slower can
 // be unsafe for a mover (measured: the campaign's moving worlds, a robot planned at
 // 1.8 m/s and driven at 0.86 m/s into a 0.5 m/s mover). Plan again at the driven speed.
-avoid::Result Controller::planAtDetourSpeed(const Eigen::Vector2d& p, const Eigen::Vector2d& v,
+avoid::Result Controller::planAtDetourSpeed(const StateIn& st, const Eigen::Vector2d& v,
                                             const Eigen::Vector2d& goal,
                                             const std::vector<avoid::Obstacle>& obs,
                                             double dsafe_min) {
+  const Eigen::Vector2d p(st.x, st.y);
+  avoid::Dynamics dyn;
+  dyn.v_now = {st.vx, st.vy};
+  dyn.a_max = cfg_.a_max;
+  dyn.v_max = cfg_.v_max;
+  dyn.delay_s = cfg_.avoid_delay_s;
+  auto planOnce = [&](const Eigen::Vector2d& vd) {
+    return cfg_.avoid_dynamics ? avoid::plan(p, vd, goal, obs, cfg_.avoid, &mem_, dyn)
+                               : avoid::plan(p, vd, goal, obs, cfg_.avoid, &mem_);
+  };
   const avoid::Memory before = mem_;
-  avoid::Result r = avoid::plan(p, v, goal, obs, cfg_.avoid, &mem_);
+  avoid::Result r = planOnce(v);
+  if (r.speed >= 0) return r;  // chosen with the dynamics: speed included
   const double sp = detourSpeed(dsafe_min);
   bool moving = false;
   for (const auto& o : obs) moving = moving || o.v.norm() > cfg_.avoid.moving_speed_min;
   if (r.status != avoid::Status::Detour || !moving || v.norm() <= sp) return r;
   mem_ = before;
   const Eigen::Vector2d vs = v * (sp / v.norm());
-  avoid::Result rs = avoid::plan(p, vs, goal, obs, cfg_.avoid, &mem_);
+  avoid::Result rs = planOnce(vs);
   if (rs.status == avoid::Status::Clear) {  // safe at the driven speed as it is
     rs.status = avoid::Status::Detour;
     rs.dir = vs / sp;
@@ -225,12 +236,13 @@ Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacl
     Eigen::Vector2d u_nom = clampNorm(-stabGain(cfg_.stab_pole, cfg_.T) * e, cfg_.v_max);
     u = u_nom;
     out.diag.push_back({"side_in", static_cast<double>(mem_.side)});  // detour side memory
-    const auto r = planAtDetourSpeed(p, u_nom, g, obs, dsafe_min);
+    const auto r = planAtDetourSpeed(s, u_nom, g, obs, dsafe_min);
     if (r.status == avoid::Status::Detour) {
-      u = std::min(u_nom.norm(), detourSpeed(dsafe_min)) * r.dir;
+      u = (r.speed >= 0 ? r.speed : std::min(u_nom.norm(), detourSpeed(dsafe_min))) * r.dir;
       out.info = "stabilize: detour gamma=" + std::to_string(r.gamma) + " around obstacle " +
                  std::to_string(r.tangent_id) + " (cluster " + std::to_string(r.cluster_size) +
-                 (r.moving ? ", moving)" : ")");
+                 (r.moving ? ", moving" : "") +
+                 (r.speed >= 0 ? ", speed " + std::to_string(r.speed) + ")" : ")");
     } else if (r.status == avoid::Status::Unreachable) {
       u.setZero();
       out.status = kFailed;
@@ -239,6 +251,7 @@ Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacl
       out.info = "stabilize";
     }
     out.diag.push_back({"gamma", r.gamma});
+    out.diag.push_back({"avoid_clear", r.clearance});
     out.diag.push_back({"avoid", static_cast<double>(r.status)});
     // First-order orientation law (discrete-exact pole).
     const double eth = wrapAngle(s.theta - task_.goal_theta);
@@ -269,9 +282,9 @@ Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacl
     if (!obs.empty() && u.norm() > 1e-6) {
       const Eigen::Vector2d look =
           p + u.normalized() * std::max(e.norm(), u.norm() * cfg_.track_lookahead_s);
-      const auto a = planAtDetourSpeed(p, u, look, obs, dsafe_min);
+      const auto a = planAtDetourSpeed(s, u, look, obs, dsafe_min);
       if (a.status == avoid::Status::Detour) {
-        u = std::min(u.norm(), detourSpeed(dsafe_min)) * a.dir;
+        u = (a.speed >= 0 ? a.speed : std::min(u.norm(), detourSpeed(dsafe_min))) * a.dir;
         out.info = "track: detour gamma=" + std::to_string(a.gamma);
       } else if (a.status == avoid::Status::Unreachable) {
         u.setZero();

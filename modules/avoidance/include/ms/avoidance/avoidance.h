@@ -61,6 +61,17 @@ struct Config {
   double side_hysteresis = 0.2;    // cost bonus for keeping last cycle's detour side
   int heading_samples = 72;        // moving case: extra uniform headings tried
   int max_iterations = 0;          // cluster procedure cap (0 = 4 * obstacles + 8)
+  // Moving obstacles with the robot's dynamics (plan() with a Dynamics argument only; the
+  // seed keeps the speed and turns the velocity instantly): the horizon of the sampled
+  // check, its step, the speeds tried (fractions of Dynamics::v_max, plus the desired
+  // speed and standing still), the weight of the change from the current velocity, and
+  // how long a receding mover is assumed able to come back (0: never).
+  double dyn_horizon_s = 2.0;
+  double dyn_step_s = 0.05;
+  int dyn_speed_levels = 4;
+  double dyn_w_now = 0.3;
+  double dyn_buffer = 0.03;  // m: a candidate is safe with this predicted clearance left
+  double reversal_s = 0.0;
   template <class A>
   void visit(A& a) {
     a("c1", c1, "eq. 25 weight of the path length (c2 = 1 - c1)");
@@ -69,6 +80,12 @@ struct Config {
     a("side_hysteresis", side_hysteresis, "cost bonus for keeping the last detour side");
     a("heading_samples", heading_samples, "moving case: extra uniform headings tried");
     a("max_iterations", max_iterations, "cluster procedure cap (0 = 4 n + 8)");
+    a("dyn_horizon_s", dyn_horizon_s, "moving, with dynamics: sampled look-ahead, s");
+    a("dyn_step_s", dyn_step_s, "moving, with dynamics: sampling step, s");
+    a("dyn_speed_levels", dyn_speed_levels, "moving, with dynamics: speeds v_max k/n tried");
+    a("dyn_w_now", dyn_w_now, "moving, with dynamics: weight of |v - v_now| in the cost");
+    a("dyn_buffer", dyn_buffer, "moving, with dynamics: clearance a safe candidate keeps, m");
+    a("reversal_s", reversal_s, "a receding mover may come back within this time, s (0 off)");
   }
   template <class C>
   void check(C& c) const {
@@ -76,6 +93,11 @@ struct Config {
     c.require(horizon_s > 0, "horizon_s", "must be > 0");
     c.require(heading_samples >= 0 && max_iterations >= 0, "heading_samples",
               "heading_samples and max_iterations must be >= 0");
+    c.require(dyn_horizon_s > 0 && dyn_step_s > 0 && dyn_step_s <= dyn_horizon_s, "dyn_step_s",
+              "need 0 < dyn_step_s <= dyn_horizon_s");
+    c.require(dyn_speed_levels >= 1, "dyn_speed_levels", "must be >= 1");
+    c.require(dyn_w_now >= 0 && reversal_s >= 0, "reversal_s",
+              "dyn_w_now and reversal_s must be >= 0");
   }
 };
 
@@ -112,14 +134,46 @@ struct Result {
   int tangent_id = -1;   // obstacle the chosen direction is tangent to
   int cluster_size = 0;  // obstacles visited by the cluster procedure
   int iterations = 0;
-  bool moving = false;  // relative-velocity (eq. 26) branch used
-  std::string reason;   // why (Unreachable) / which branch
+  bool moving = false;   // relative-velocity (eq. 26) branch used
+  std::string reason;    // why (Unreachable) / which branch
+  double speed = -1;     // >= 0: the speed chosen with the robot's dynamics (else keep yours)
+  double clearance = 0;  // with dynamics: least predicted distance minus d_safe (m)
+};
+
+/// What the robot can do now, for plan()'s moving-obstacle branch: its current world
+/// velocity, acceleration limit, top speed and command delay. With it, the branch tries
+/// speeds as well as headings (braking, sidestepping at full speed) and checks each
+/// candidate on the robot's predicted path (delay, then a constant-acceleration change
+/// to the candidate velocity) against every obstacle moving on at its velocity, over
+/// Config::dyn_horizon_s; a departure from the seed, which keeps the speed V_R (eq. 26).
+struct Dynamics {
+  Eigen::Vector2d v_now = Eigen::Vector2d::Zero();
+  double a_max = 2.4;     // m/s^2
+  double v_max = 1.8;     // m/s
+  double delay_s = 0.04;  // s: command to motion
 };
 
 /// One control cycle: robot at p wants to move with world velocity v_des toward goal.
 /// A (near) zero v_des returns Clear with dir along goal - p.
 Result plan(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des, const Eigen::Vector2d& goal,
             const std::vector<Obstacle>& obstacles, const Config& cfg, Memory* mem = nullptr);
+/// The same with the robot's dynamics for the moving-obstacle branch (see Dynamics):
+/// when a mover makes the static result unsafe, the result carries the chosen speed
+/// (Result::speed) and the least predicted clearance. Without movers, identical to plan().
+Result plan(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des, const Eigen::Vector2d& goal,
+            const std::vector<Obstacle>& obstacles, const Config& cfg, Memory* mem,
+            const Dynamics& dyn);
+
+/// Predicted clearance of a candidate velocity (with dynamics): the least distance minus
+/// d_safe over the horizon (negative: the circle is entered) and the first time it is
+/// entered (infinity: never). A candidate toward the goal (within 30 deg) stops there.
+struct DynCheck {
+  double clearance = 0;
+  double t_enter = 0;
+};
+DynCheck dynCheck(const Eigen::Vector2d& p, const Eigen::Vector2d& v_cand,
+                  const Eigen::Vector2d& goal, const std::vector<Obstacle>& obstacles,
+                  const Config& cfg, const Dynamics& dyn);
 
 /// The static four-step cluster procedure of Section V.A on its own (all obstacles taken
 /// as static): direction phi0 + gamma. Used by plan().

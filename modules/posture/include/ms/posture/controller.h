@@ -33,6 +33,11 @@ struct Config {
   double robot_radius = 0.25;
   double obstacle_margin = 0.12;  // d_safe = robot_radius + obstacle r + margin
   bool avoidance = true;
+  // Moving obstacles with the robot's dynamics (avoid::Dynamics: speeds as well as
+  // headings, the command lag and acceleration limit, receding movers that may come back);
+  // false = the seed's eq. 26 at constant speed.
+  bool avoid_dynamics = true;
+  double avoid_delay_s = 0.04;     // command to motion, s
   double track_lookahead_s = 2.0;  // tracking: obstacles within this travel are avoided
   double done_tol_m = 0.008;
   double done_tol_rad = 0.03;
@@ -42,6 +47,7 @@ struct Config {
   static avoid::Config defaultAvoid() {
     avoid::Config a;
     a.moving_speed_min = 0.2;  // m/s: below this a perceived obstacle is static (noise)
+    a.reversal_s = 0.5;        // a receding mover may come back within 0.5 s
     return a;
   }
 
@@ -66,6 +72,9 @@ struct Config {
     a("robot_radius", robot_radius, "m");
     a("obstacle_margin", obstacle_margin, "d_safe = robot radius + obstacle r + margin, m");
     a("avoidance", avoidance, "tangent obstacle avoidance (seed 000 Sec. V) on/off");
+    a("avoid_dynamics", avoid_dynamics,
+      "movers: choose speed and heading with the robot's dynamics (false: seed's eq. 26)");
+    a("avoid_delay_s", avoid_delay_s, "command to motion delay for avoid_dynamics, s");
     a("track_lookahead_s", track_lookahead_s, "tracking: obstacles within this travel, s");
     a("done_tol_m", done_tol_m, "m");
     a("done_tol_rad", done_tol_rad, "rad");
@@ -142,7 +151,7 @@ class Controller {
   std::vector<avoid::Obstacle> toAvoid(const std::vector<ObstacleIn>& obs) const;
   Output finish(const StateIn& s, Eigen::Vector2d u, double omega, Output out);
   double detourSpeed(double dsafe_min) const;
-  avoid::Result planAtDetourSpeed(const Eigen::Vector2d& p, const Eigen::Vector2d& v,
+  avoid::Result planAtDetourSpeed(const StateIn& s, const Eigen::Vector2d& v,
                                   const Eigen::Vector2d& goal,
                                   const std::vector<avoid::Obstacle>& obs, double dsafe_min);
 
