@@ -388,3 +388,40 @@ TEST(PostureController, DetourAtTheDrivenSpeedKeepsClearOfAMover) {
   EXPECT_GT(min_clear, 0.05);
   std::printf("mover crossing: min clearance %.3f m\n", min_clear);
 }
+
+// The field boundary as an obstacle (issue 14): a cylinder 0.55 m from the north wall
+// (y = 4) lies across a way that runs north of its centre, so the cheaper tangent passes
+// between it and the wall, where the robot does not fit (0.55 m < 2 * 0.25 m + margin).
+// With walls the robot goes south of it and never touches the wall; without (the seed),
+// the tangent point is beyond the wall.
+TEST(PostureController, FieldWallIsAnObstacle) {
+  for (const bool walls : {true, false}) {
+    mp::Config cfg;
+    cfg.walls = walls;
+    mp::Controller c(cfg);
+    ASSERT_EQ(c.setTask(stabilize(3.0, 3.5, 0.0)), "");
+    const std::vector<mp::ObstacleIn> obs = {{1, 0.0, 3.25, 0.2, 0, 0}};
+    mp::StateIn s;
+    s.x = -3.0;
+    s.y = 3.5;
+    double max_y = -1e9, min_clear = 1e9;
+    int k = 0;
+    for (; k < 1000; ++k) {
+      const auto o = c.step(s, obs);
+      plantStep(&s, o, cfg.T);
+      max_y = std::max(max_y, s.y);
+      min_clear = std::min(min_clear, std::hypot(s.x - 0.0, s.y - 3.25) - 0.2 - cfg.robot_radius);
+      if (o.status == mp::kDone) break;
+    }
+    if (walls) {
+      EXPECT_LT(max_y, 4.0 - cfg.robot_radius) << "touches the north wall";
+      EXPECT_GT(min_clear, 0.05);
+      EXPECT_LT(k, 1000);
+      EXPECT_LT(std::hypot(s.x - 3.0, s.y - 3.5), cfg.done_tol_m);
+    } else {
+      EXPECT_GT(max_y, 4.0 - cfg.robot_radius) << "the seed's tangent passes the wall side";
+    }
+    std::printf("walls %d: highest y %.3f, min clearance %.3f, %d ticks\n", walls, max_y, min_clear,
+                k);
+  }
+}

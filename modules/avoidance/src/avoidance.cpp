@@ -186,6 +186,8 @@ Result clusterProcedure(const Eigen::Vector2d& p, double phi0, double speed,
       C[s] = endpointCost(L[s], L[0], L[1], side[s].gamma, cfg.c1);
       const int sign = s == 0 ? 1 : -1;
       if (prefer_side != 0 && sign != prefer_side) C[s] += cfg.side_hysteresis;
+      // Walls: a tangent point the robot cannot stand on is no way around.
+      if (cfg.walls && wallGap(side[s].P, cfg) < 0) C[s] += 1.0;
     }
     int best = C[0] <= C[1] ? 0 : 1;
     if (std::abs(C[0] - C[1]) <= 1e-12 && prefer_side < 0) best = 1;
@@ -281,6 +283,13 @@ bool goalEnclosed(const Eigen::Vector2d& p, const Eigen::Vector2d& goal,
   return false;
 }
 
+double wallGap(const Eigen::Vector2d& p, const Config& cfg) {
+  if (!cfg.walls) return std::numeric_limits<double>::infinity();
+  const double d = std::min(std::min(p.x() - cfg.wall_x_min, cfg.wall_x_max - p.x()),
+                            std::min(p.y() - cfg.wall_y_min, cfg.wall_y_max - p.y()));
+  return d - cfg.wall_clearance;
+}
+
 DynCheck dynCheck(const Eigen::Vector2d& p, const Eigen::Vector2d& v_cand,
                   const Eigen::Vector2d& goal, const std::vector<Obstacle>& obstacles,
                   const Config& cfg, const Dynamics& dyn) {
@@ -298,6 +307,8 @@ DynCheck dynCheck(const Eigen::Vector2d& p, const Eigen::Vector2d& v_cand,
                        v_cand.normalized().dot((goal - p) / dist_goal) > 0.866;
   Eigen::Vector2d q = p;
   double travelled = 0;
+  // Already closer to a wall than wall_clearance: only getting closer counts.
+  const double wall_now = std::min(0.0, wallGap(p, cfg));
   auto velAt = [&](double t) -> Eigen::Vector2d {
     if (t <= dyn.delay_s) return dyn.v_now;
     const double tau = t - dyn.delay_s;
@@ -310,6 +321,11 @@ DynCheck dynCheck(const Eigen::Vector2d& p, const Eigen::Vector2d& v_cand,
     if (!to_goal || travelled + step.norm() <= dist_goal) {
       q += step;
       travelled += step.norm();
+    }
+    if (cfg.walls) {  // the walls as one more safety boundary
+      const double dw = wallGap(q, cfg) - wall_now;
+      out.clearance = std::min(out.clearance, dw);
+      if (dw < 0 && t < out.t_enter) out.t_enter = t;
     }
     for (const auto& o : obstacles) {
       const bool mover = o.v.norm() > cfg.moving_speed_min;

@@ -24,6 +24,14 @@ std::string fmt(const char* f, double a, double b) {
 }  // namespace
 
 Controller::Controller(Config c) : cfg_(std::move(c)) {
+  if (cfg_.walls) {  // the avoidance keeps the same field boundary
+    cfg_.avoid.walls = true;
+    cfg_.avoid.wall_x_min = cfg_.field.x_min;
+    cfg_.avoid.wall_x_max = cfg_.field.x_max;
+    cfg_.avoid.wall_y_min = cfg_.field.y_min;
+    cfg_.avoid.wall_y_max = cfg_.field.y_max;
+    cfg_.avoid.wall_clearance = cfg_.robot_radius + cfg_.wall_margin;
+  }
   tg_ = trackGains(cfg_.track_lambda1, cfg_.track_lambda2, cfg_.T);
   tgt_ = trackGains(cfg_.track_theta_lambda, cfg_.track_theta_lambda, cfg_.T);
 }
@@ -159,6 +167,38 @@ Output Controller::finish(const StateIn& s, Eigen::Vector2d u, double omega, Out
   omega_prev_ = omega;
   out.diag.push_back({"wheel_scale", f});
   return out;
+}
+
+// Braking-distance guard toward the field boundary (as ms-intercept's toward its walls):
+// the speed along a wall's outward normal is limited to sqrt(2 a gap), the gap being what
+// is left of the margin after the command lag. A goal (or reference) closer to a wall than
+// the margin may be approached: the margin shrinks to the target's own gap.
+Eigen::Vector2d Controller::wallGuard(const StateIn& s, Eigen::Vector2d u,
+                                      const Eigen::Vector2d& target, Output* out) const {
+  if (!cfg_.walls) return u;
+  const FieldRect& f = cfg_.field;
+  const struct {
+    double gap, target_gap;
+    Eigen::Vector2d n;
+  } walls[4] = {{s.x - f.x_min, target.x() - f.x_min, {-1, 0}},
+                {f.x_max - s.x, f.x_max - target.x(), {1, 0}},
+                {s.y - f.y_min, target.y() - f.y_min, {0, -1}},
+                {f.y_max - s.y, f.y_max - target.y(), {0, 1}}};
+  const Eigen::Vector2d v(s.vx, s.vy);
+  bool guarded = false;
+  for (const auto& w : walls) {
+    const double margin =
+        std::min(cfg_.wall_margin, std::max(0.0, w.target_gap - cfg_.robot_radius - 0.01));
+    const double lag = std::max(0.0, v.dot(w.n)) * cfg_.wall_lag_s;
+    const double gap = std::max(0.0, w.gap - cfg_.robot_radius - margin - lag);
+    const double closing = u.dot(w.n), allowed = std::sqrt(2.0 * cfg_.wall_decel * gap);
+    if (closing > allowed) {
+      u -= (closing - allowed) * w.n;
+      guarded = true;
+    }
+  }
+  if (guarded) out->info += " (wall guard)";
+  return u;
 }
 
 double Controller::detourSpeed(double dsafe_min) const {
@@ -310,6 +350,7 @@ Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacl
   }
   out.diag.push_back({"ref_x", last_ref_.x()});
   out.diag.push_back({"ref_y", last_ref_.y()});
+  u = wallGuard(s, u, last_ref_, &out);
   return finish(s, u, omega, out);
 }
 

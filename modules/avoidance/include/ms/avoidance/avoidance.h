@@ -72,6 +72,13 @@ struct Config {
   double dyn_w_now = 0.3;
   double dyn_buffer = 0.03;  // m: a candidate is safe with this predicted clearance left
   double reversal_s = 0.0;
+  // Field walls (issue 14; off = the seed, whose field has no walls for the avoidance):
+  // an endpoint (tangent point) closer than wall_clearance to a wall is not a way (its
+  // side costs 1 more in eq. 25), and with dynamics the predicted path keeps
+  // wall_clearance from the walls like a safety circle.
+  bool walls = false;
+  double wall_x_min = -6, wall_x_max = 6, wall_y_min = -4, wall_y_max = 4;
+  double wall_clearance = 0.3;  // m: robot centre to wall (robot radius + margin)
   template <class A>
   void visit(A& a) {
     a("c1", c1, "eq. 25 weight of the path length (c2 = 1 - c1)");
@@ -86,6 +93,12 @@ struct Config {
     a("dyn_w_now", dyn_w_now, "moving, with dynamics: weight of |v - v_now| in the cost");
     a("dyn_buffer", dyn_buffer, "moving, with dynamics: clearance a safe candidate keeps, m");
     a("reversal_s", reversal_s, "a receding mover may come back within this time, s (0 off)");
+    a("walls", walls, "field walls as obstacles (endpoints, predicted paths)");
+    a("wall_x_min", wall_x_min, "m");
+    a("wall_x_max", wall_x_max, "m");
+    a("wall_y_min", wall_y_min, "m");
+    a("wall_y_max", wall_y_max, "m");
+    a("wall_clearance", wall_clearance, "robot centre to wall kept, m");
   }
   template <class C>
   void check(C& c) const {
@@ -96,6 +109,8 @@ struct Config {
     c.require(dyn_horizon_s > 0 && dyn_step_s > 0 && dyn_step_s <= dyn_horizon_s, "dyn_step_s",
               "need 0 < dyn_step_s <= dyn_horizon_s");
     c.require(dyn_speed_levels >= 1, "dyn_speed_levels", "must be >= 1");
+    c.require(wall_x_max > wall_x_min && wall_y_max > wall_y_min, "wall_x_max",
+              "the walls must enclose a field (max > min)");
     c.require(dyn_w_now >= 0 && reversal_s >= 0, "reversal_s",
               "dyn_w_now and reversal_s must be >= 0");
   }
@@ -163,6 +178,9 @@ Result plan(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des, const Eigen:
 Result plan(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des, const Eigen::Vector2d& goal,
             const std::vector<Obstacle>& obstacles, const Config& cfg, Memory* mem,
             const Dynamics& dyn);
+
+/// Distance from p to the nearest field wall less wall_clearance (infinity without walls).
+double wallGap(const Eigen::Vector2d& p, const Config& cfg);
 
 /// Predicted clearance of a candidate velocity (with dynamics): the least distance minus
 /// d_safe over the horizon (negative: the circle is entered) and the first time it is

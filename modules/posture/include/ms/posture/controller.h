@@ -37,7 +37,15 @@ struct Config {
   // headings, the command lag and acceleration limit, receding movers that may come back);
   // false = the seed's eq. 26 at constant speed.
   bool avoid_dynamics = true;
-  double avoid_delay_s = 0.04;     // command to motion, s
+  double avoid_delay_s = 0.04;  // command to motion, s
+  // The field boundary (`field`) as an obstacle (issue 14): the avoidance's endpoints and
+  // predicted paths keep robot_radius + wall_margin from it, and the command's speed
+  // toward a wall is limited to what can still be braked at wall_decel before the margin
+  // (v_n <= sqrt(2 a gap), gap taken after the command lag). false = the seed.
+  bool walls = true;
+  double wall_margin = 0.05;       // m, robot surface to wall
+  double wall_decel = 2.0;         // m/s^2
+  double wall_lag_s = 0.06;        // s
   double track_lookahead_s = 2.0;  // tracking: obstacles within this travel are avoided
   double done_tol_m = 0.008;
   double done_tol_rad = 0.03;
@@ -75,6 +83,10 @@ struct Config {
     a("avoid_dynamics", avoid_dynamics,
       "movers: choose speed and heading with the robot's dynamics (false: seed's eq. 26)");
     a("avoid_delay_s", avoid_delay_s, "command to motion delay for avoid_dynamics, s");
+    a("walls", walls, "the field boundary as an obstacle (avoidance + braking guard)");
+    a("wall_margin", wall_margin, "robot surface to wall kept, m");
+    a("wall_decel", wall_decel, "braking guard deceleration toward a wall, m/s^2");
+    a("wall_lag_s", wall_lag_s, "braking guard: command lag, s");
     a("track_lookahead_s", track_lookahead_s, "tracking: obstacles within this travel, s");
     a("done_tol_m", done_tol_m, "m");
     a("done_tol_rad", done_tol_rad, "rad");
@@ -150,6 +162,8 @@ class Controller {
   enum class Mode { Idle, Stabilize, Track, Failed };
   std::vector<avoid::Obstacle> toAvoid(const std::vector<ObstacleIn>& obs) const;
   Output finish(const StateIn& s, Eigen::Vector2d u, double omega, Output out);
+  Eigen::Vector2d wallGuard(const StateIn& s, Eigen::Vector2d u, const Eigen::Vector2d& target,
+                            Output* out) const;
   double detourSpeed(double dsafe_min) const;
   avoid::Result planAtDetourSpeed(const StateIn& s, const Eigen::Vector2d& v,
                                   const Eigen::Vector2d& goal,
