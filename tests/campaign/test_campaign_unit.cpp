@@ -277,7 +277,6 @@ TEST(CampaignWorlds, ScenarioFilesLoad) {
   for (const auto& fam : families())
     for (Rules rules : {Rules::Project, Rules::Paper})
       for (int i = 0; i < 4; ++i) {
-        if (rules == Rules::Paper && fam != "diffdrive" && fam != "cart") continue;
         const Sensing sensing = (fam == "intercept" || fam == "u_trap" || fam == "moving") && i % 2
                                     ? Sensing::Optical
                                     : Sensing::Ideal;
@@ -298,6 +297,20 @@ TEST(CampaignWorlds, ScenarioFilesLoad) {
           ss << pf.rdbuf();
           EXPECT_NE(ss.str().find("eta_avoid_scale: 1.0"), std::string::npos);
           EXPECT_NE(ss.str().find("hit_memory_s: 0.0"), std::string::npos);
+        }
+        const bool omni = fam == "intercept" || fam == "u_trap" || fam == "moving";
+        if (rules == Rules::Paper && omni) {  // seed 000: posture and intercept paper files
+          ASSERT_EQ(spec.robots[0].stack_params.count("posture_params"), 1u);
+          ASSERT_EQ(spec.robots[0].stack_params.count("intercept_params"), 1u);
+          std::ifstream pf(spec.robots[0].stack_params.at("posture_params"));
+          std::stringstream ss;
+          ss << pf.rdbuf();
+          EXPECT_NE(ss.str().find("avoid_dynamics: false"), std::string::npos);
+          EXPECT_NE(ss.str().find("walls: false"), std::string::npos);
+          std::ifstream pi(spec.robots[0].stack_params.at("intercept_params"));
+          std::stringstream si;
+          si << pi.rdbuf();
+          EXPECT_NE(si.str().find("walls: false"), std::string::npos);
         }
 #ifdef MS_HAVE_SIM_LIB
         EXPECT_NO_THROW(ms::sim::loadScenario(f)) << f;

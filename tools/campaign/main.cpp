@@ -132,10 +132,6 @@ int main(int argc, char** argv) {
       family != "dribble")
     return usage("unknown family '" + family + "'");
   if (only >= n) return usage("--only must be < --n");
-  if (rules_s == "paper" && family != "diffdrive" && family != "cart")
-    return usage(
-        "--rules paper exists for diffdrive and cart only: the omni stack takes no "
-        "parameter file for its seed departures yet (tools/campaign/README.md)");
   if (jobs <= 0) jobs = std::max(1u, std::thread::hardware_concurrency());
   const Rules rules = rules_s == "paper" ? Rules::Paper : Rules::Project;
   const Sensing sensing = sensing_s == "optical" ? Sensing::Optical : Sensing::Ideal;
