@@ -212,15 +212,65 @@ TEST(OmniFusion, LineFitCutsAtManoeuvre) {
     const double t = 0.1 * k;
     h.push_back({t, Vector2d(k <= 4 ? t : 0.8 - t, 0.0)});
   }
-  Vector2d p, v;
-  const int n = rf::lineFitTrack(&h, 0.01, &p, &v);
+  Vector2d p, v(0.3, 0.0);
+  const int n = rf::lineFitTrack(&h, 0.01, &p, &v, 3);
   EXPECT_LE(n, 4);
   EXPECT_NEAR(v.x(), -1.0, 1e-9);
   EXPECT_NEAR(p.x(), 0.1, 1e-9);
+  // A static centre that jumps by 3 cm (a split that changed): no 2-point velocity
+  // (1.5 m/s here); the velocity held, the latest centre taken.
+  std::vector<std::pair<double, Vector2d>> j;
+  for (int k = 0; k < 8; ++k) j.push_back({0.02 * k, Vector2d(k < 7 ? 0.0 : 0.03, 0.0)});
+  v.setZero();
+  rf::lineFitTrack(&j, 0.01, &p, &v);
+  EXPECT_EQ(v.norm(), 0.0);
+  EXPECT_NEAR(p.x(), 0.03, 1e-12);
   // A straight run keeps every point.
   std::vector<std::pair<double, Vector2d>> s;
   for (int k = 0; k < 8; ++k) s.push_back({0.1 * k, Vector2d(0.5 * 0.1 * k, 1.0)});
-  EXPECT_EQ(rf::lineFitTrack(&s, 0.01, &p, &v), 8);
+  EXPECT_EQ(rf::lineFitTrack(&s, 0.01, &p, &v, 3), 8);
   EXPECT_NEAR(v.x(), 0.5, 1e-9);
   EXPECT_NEAR(v.y(), 0.0, 1e-9);
+}
+
+// The optical profile (60 beams, 3 cm noise): the base of a U trap, five touching
+// cylinders (r 0.2 m, 0.45 m apart) seen from 0.7 m, looks straight within the noise and
+// was dropped as a wall (the campaign's optical u_trap: robots driving into the base).
+// With flat_as_circles every cylinder stays covered by a circle.
+TEST(OmniFusion, OpticalRowOfCylindersIsNotAWall) {
+  World w;
+  for (int j = -2; j <= 2; ++j) w.circles.push_back({Vector2d(0.45 * j, 0.0), 0.2});
+  const rf::Pose2 pose{0.1, 0.7, -1.0};
+  auto covered = [&](bool flat_as_circles, int* n_cover) {
+    rf::OmniConfig cfg;
+    cfg.range_sigma = 0.03;
+    cfg.fit_rms_max = 0.04;
+    cfg.flat_as_circles = flat_as_circles;
+    int all = 0;
+    *n_cover = 0;
+    for (unsigned seed = 1; seed <= 20; ++seed) {
+      const auto c = rf::detectCircles(castScan(w, pose, 60, 0.25, 6.0, 0.03, seed), pose, cfg);
+      int ok = 0;
+      for (const auto& [centre, r] : w.circles) {
+        // Near the robot (within 1.2 m: the cylinders that matter now).
+        if ((centre - Vector2d(pose.x, pose.y)).norm() > 1.2) {
+          ++ok;
+          continue;
+        }
+        bool hit = false;
+        for (const auto& d : c) hit = hit || (d.c - centre).norm() < 0.3;
+        ok += hit;
+      }
+      *n_cover += ok;
+      all += ok == static_cast<int>(w.circles.size());
+    }
+    return all;
+  };
+  int n_with = 0, n_without = 0;
+  const int with = covered(true, &n_with), without = covered(false, &n_without);
+  EXPECT_GE(with, 19) << "cylinders covered: " << n_with << " of 100";
+  std::printf(
+      "row of 5 at 0.7 m, 20 noisy optical scans: all near cylinders covered in %d "
+      "(flat_as_circles) vs %d (dropped as flat)\n",
+      with, without);
 }

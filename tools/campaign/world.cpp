@@ -292,9 +292,16 @@ std::string toYaml(const World& w, const std::string& source_dir) {
     y << "      scan: " << scan << "\n";
     y << "      state: {noise_xy: 0.002, noise_theta: 0.002, noise_v: 0.01, noise_omega: 0.01}\n";
     y << "    stack: robots/omni3/stack.yaml\n";
-    if (paper)  // seed 000's rules: posture_paper.yaml, intercept_paper.yaml
-      y << "    stack_params: {posture_params: " << rules_dir
-        << "/posture_paper.yaml, intercept_params: " << rules_dir << "/intercept_paper.yaml}\n";
+    // Seed 000's rules (posture_paper.yaml, intercept_paper.yaml); the optical profile's
+    // fusion parameters (the perception configured for its sensor).
+    std::string sp;
+    if (paper)
+      sp += "posture_params: " + rules_dir + "/posture_paper.yaml, intercept_params: " + rules_dir +
+            "/intercept_paper.yaml";
+    if (w.sensing == Sensing::Optical)
+      sp += std::string(sp.empty() ? "" : ", ") + "fusion_params: " + source_dir +
+            "/robots/omni3/params/range_fusion_optical.yaml";
+    if (!sp.empty()) y << "    stack_params: {" << sp << "}\n";
     if (w.family == "intercept")
       y << "    task: {task: intercept, params: {pure_tracking: 0}}\n";
     else

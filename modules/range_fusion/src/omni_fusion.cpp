@@ -57,13 +57,33 @@ struct Detector {
     return c;
   }
 
+  // flat_as_circles: a cluster that would be dropped as flat or long (a wall) is, inside
+  // the field, an obstacle all the same (a row of touching cylinders seen by 60 noisy
+  // beams is straight within the noise): a chain of known-radius circles along it, each
+  // over at most 2 default radii of returns.
+  void chain(const std::vector<int>& idx) {
+    std::vector<int> part;
+    for (int i : idx) {
+      if (!part.empty() && (pts[i].p - pts[part.front()].p).norm() > 2.0 * cfg.default_radius) {
+        out->push_back(knownFit(part));
+        part.clear();
+      }
+      part.push_back(i);
+    }
+    if (!part.empty()) out->push_back(knownFit(part));
+  }
+  // A flat or long cluster: dropped (a wall), or a chain of circles (flat_as_circles).
+  void flat(const std::vector<int>& idx) {
+    if (cfg.flat_as_circles) chain(idx);
+  }
+
   void process(const std::vector<int>& idx) {
     if (static_cast<int>(idx.size()) < cfg.min_points) return;
     const auto P = points(idx);
     const double extent = (P.front() - P.back()).norm();
     // Walls (and pieces of walls): long and straight.
     if ((extent > cfg.max_extent && lineRms(P) < 0.03) || (extent > 0.3 && lineRms(P) < 0.004))
-      return;
+      return flat(idx);
     if (cfg.known_radius <= 0) {
       Eigen::Vector2d c;
       double r = 0, rms = 0;
@@ -74,7 +94,7 @@ struct Detector {
       const bool fitted = fitCircle(P, &c, &r, &rms);
       // Flat: a straight line explains the returns about as well as the circle (a wall).
       const double lrms = lineRms(P);
-      if (fitted && lrms < 1.5 * std::max(rms, cfg.range_sigma)) return;
+      if (fitted && lrms < 1.5 * std::max(rms, cfg.range_sigma)) return flat(idx);
       if (fitted && r >= cfg.r_min && r <= cfg.r_max && rms <= cfg.fit_rms_max &&
           (c - o).norm() > mean_range) {
         out->push_back({c, r, static_cast<int>(idx.size()), false});
@@ -83,7 +103,7 @@ struct Detector {
       // Flat (a piece of wall between occluders): collinear, or a huge well-fitting circle.
       if (!fitted || (r > 3.0 * cfg.r_max && rms <= cfg.fit_rms_max) ||
           lineRms(P) < std::max(0.002, 0.5 * cfg.range_sigma))
-        return;
+        return flat(idx);
     } else if (extent <= 2.0 * cfg.known_radius + 0.05) {
       out->push_back(knownFit(idx));
       return;
@@ -119,22 +139,34 @@ struct Detector {
         return;
       }
     }
-    if (extent <= 2.0 * cfg.r_max) out->push_back(knownFit(idx));
+    if (extent <= 2.0 * cfg.r_max)
+      out->push_back(knownFit(idx));
+    else
+      flat(idx);
   }
 };
 
 }  // namespace
 
 int lineFitTrack(std::vector<std::pair<double, Eigen::Vector2d>>* hist, double tol,
-                 Eigen::Vector2d* p, Eigen::Vector2d* v) {
+                 Eigen::Vector2d* p, Eigen::Vector2d* v, int min_points) {
   auto& h = *hist;
   if (h.empty()) return 0;
   std::size_t first = 0;
+  const std::size_t n_min = static_cast<std::size_t>(std::max(3, min_points));
   for (;;) {
     const std::size_t n = h.size() - first;
-    if (n < 2) {
+    // A young track (nothing cut yet) fits all its centres: a new mover has its velocity
+    // when it is first published.
+    const std::size_t need =
+        first == 0 ? std::min(n_min, std::max<std::size_t>(2, h.size())) : n_min;
+    if (n < need) {
+      // Fewer than min_points centres on one line (just after a manoeuvre, or a centre
+      // that jumped: a touching cylinder split differently): the latest centre, the
+      // velocity held. A 2- or 3-point velocity of a jumping centre made static cylinders
+      // "movers" (campaign u_trap lines).
       *p = h.back().second;
-      v->setZero();
+      if (h.size() == 1) v->setZero();
       break;
     }
     const double t_ref = h.back().first;
@@ -157,7 +189,7 @@ int lineFitTrack(std::vector<std::pair<double, Eigen::Vector2d>>* hist, double t
     double worst = 0;
     for (std::size_t i = first; i < h.size(); ++i)
       worst = std::max(worst, (a + b * (h[i].first - t_ref) - h[i].second).norm());
-    if (n > 2 && worst > tol) {  // a manoeuvre inside the window: keep the newer points
+    if (worst > tol) {  // a manoeuvre inside the window: keep the newer points
       ++first;
       continue;
     }
@@ -304,7 +336,8 @@ std::vector<Track> OmniTracker::update(double t, const ScanIn& scan, const Pose2
       // Line fit over the last v_window centres, cut back at a manoeuvre.
       tr.hist.push_back({t, z.c});
       if (static_cast<int>(tr.hist.size()) > cfg_.v_window) tr.hist.erase(tr.hist.begin());
-      lineFitTrack(&tr.hist, cfg_.v_fit_tol, &tr.p, &tr.v);
+      lineFitTrack(&tr.hist, cfg_.v_fit_tol, &tr.p, &tr.v,
+                   std::min(cfg_.v_min_points, cfg_.v_window));
     } else {
       const Eigen::Vector2d res = z.c - tr.p;
       tr.p += cfg_.alpha * res;  // alpha-beta filter

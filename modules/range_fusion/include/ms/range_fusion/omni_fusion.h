@@ -55,11 +55,17 @@ struct OmniConfig {
   double known_radius = 0.0;     // m: > 0 always uses the known-radius fit
   double default_radius = 0.22;  // m: known-radius fallback
   double max_extent = 1.3;       // m: longer clusters are walls, not obstacles
-  double gate = 0.5;             // m: association gate
-  double alpha = 0.5;            // alpha-beta gains (per scan; v_window = 0 only)
+  // Flat or long clusters inside the field (the field walls are dropped before, by
+  // `field`) as chains of known-radius circles instead of dropped: a row of touching
+  // cylinders seen by 60 beams with 3 cm noise is straight within the noise (the optical
+  // profile, robots/omni3/params/range_fusion_optical.yaml).
+  bool flat_as_circles = false;
+  double gate = 0.5;   // m: association gate
+  double alpha = 0.5;  // alpha-beta gains (per scan; v_window = 0 only)
   double beta = 0.02;
   int v_window = 8;         // measured centres in the velocity line fit (0: alpha-beta filter)
   double v_fit_tol = 0.01;  // m: a centre farther from the window's line is a manoeuvre
+  int v_min_points = 5;     // centres on one line before a (new) velocity is taken
   double radius_gain = 0.2;
   double v_deadband = 0.15;       // m/s: slower estimates are published as 0 (and not predicted)
   int confirm_hits = 3;           // scans before a track is published
@@ -80,11 +86,13 @@ struct OmniConfig {
     a("known_radius", known_radius, "> 0: always the known-radius fit, m");
     a("default_radius", default_radius, "known-radius fallback, m");
     a("max_extent", max_extent, "longer clusters are walls, m");
+    a("flat_as_circles", flat_as_circles, "flat/long clusters: chains of circles, not dropped");
     a("gate", gate, "association gate, m");
     a("alpha", alpha, "alpha-beta gain");
     a("beta", beta, "alpha-beta gain");
     a("v_window", v_window, "centres in the velocity line fit (0: alpha-beta filter)");
     a("v_fit_tol", v_fit_tol, "a centre farther from the window's line is a manoeuvre, m");
+    a("v_min_points", v_min_points, "centres on one line before a new velocity is taken");
     a("radius_gain", radius_gain, "");
     a("v_deadband", v_deadband, "slower estimates are published as 0, m/s");
     a("confirm_hits", confirm_hits, "scans before a track is published");
@@ -102,6 +110,7 @@ struct OmniConfig {
     c.require(gate > 0, "gate", "must be > 0");
     c.require(v_window == 0 || v_window >= 2, "v_window", "must be 0 or >= 2");
     c.require(v_fit_tol > 0, "v_fit_tol", "must be > 0");
+    c.require(v_min_points >= 3, "v_min_points", "must be >= 3");
   }
 };
 
@@ -131,11 +140,12 @@ struct Track {
 };
 
 /// Least-squares line through the (t, centre) points: position at the last point's time
-/// and velocity. The oldest points are dropped (down to 2) while one of them is farther
-/// than tol from the line (a manoeuvre); hist is cut to the points kept. Returns the
-/// number of points used (1: velocity zero).
+/// and velocity. The oldest points are dropped while one of them is farther than tol from
+/// the line (a manoeuvre); hist is cut to the points kept. With fewer than 3 points on one
+/// line (at least 3): the latest centre, *v left as it is (zero for a single point).
+/// Returns the number of points kept.
 int lineFitTrack(std::vector<std::pair<double, Eigen::Vector2d>>* hist, double tol,
-                 Eigen::Vector2d* p, Eigen::Vector2d* v);
+                 Eigen::Vector2d* p, Eigen::Vector2d* v, int min_points = 5);
 
 /// World-frame points of the returns, in beam order, with their beam index.
 struct ScanPoint {
