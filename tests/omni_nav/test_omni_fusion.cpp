@@ -274,3 +274,22 @@ TEST(OmniFusion, OpticalRowOfCylindersIsNotAWall) {
       "(flat_as_circles) vs %d (dropped as flat)\n",
       with, without);
 }
+
+// A static obstacle whose measured centre jitters and jumps by 3 cm now and then (a
+// touching cylinder split differently): published static after v_static_s, never a mover.
+TEST(OmniFusion, JumpingStaticCentreIsNotAMover) {
+  rf::OmniTracker tr;
+  const rf::Pose2 pose{0, 0, 0};
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-0.015, 0.015);
+  double v_max_late = 0;
+  for (int k = 0; k < 100; ++k) {
+    World w;
+    const double jump = (k / 7) % 2 ? 0.03 : 0.0;
+    w.circles = {{Vector2d(1.5 + jump + U(rng), 0.5 + U(rng)), 0.2}};
+    const auto out = tr.update(k * 0.02, castScan(w, pose, 360, 0.25, 8.0, 0.003, k + 1), pose);
+    if (k >= 30)
+      for (const auto& o : out) v_max_late = std::max(v_max_late, o.v.norm());
+  }
+  EXPECT_EQ(v_max_late, 0.0);
+}

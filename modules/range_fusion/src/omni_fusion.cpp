@@ -157,9 +157,12 @@ int lineFitTrack(std::vector<std::pair<double, Eigen::Vector2d>>* hist, double t
   for (;;) {
     const std::size_t n = h.size() - first;
     // A young track (nothing cut yet) fits all its centres: a new mover has its velocity
-    // when it is first published.
-    const std::size_t need =
-        first == 0 ? std::min(n_min, std::max<std::size_t>(2, h.size())) : n_min;
+    // when it is first published. After a cut, at least 3 centres, and a window shorter
+    // than min_points must fit within half the tolerance (noise level): a centre that
+    // jumped once (a touching cylinder split differently) straddled by a short window
+    // fits within the tolerance and made static cylinders "movers" (campaign u_trap
+    // lines), while the 3 centres after a real reversal lie on a line.
+    const std::size_t need = first == 0 ? 2 : 3;
     if (n < need) {
       // Fewer than min_points centres on one line (just after a manoeuvre, or a centre
       // that jumped: a touching cylinder split differently): the latest centre, the
@@ -189,7 +192,8 @@ int lineFitTrack(std::vector<std::pair<double, Eigen::Vector2d>>* hist, double t
     double worst = 0;
     for (std::size_t i = first; i < h.size(); ++i)
       worst = std::max(worst, (a + b * (h[i].first - t_ref) - h[i].second).norm());
-    if (worst > tol) {  // a manoeuvre inside the window: keep the newer points
+    const double tol_n = n < n_min ? 0.5 * tol : tol;
+    if (worst > tol_n) {  // a manoeuvre inside the window: keep the newer points
       ++first;
       continue;
     }
@@ -338,6 +342,17 @@ std::vector<Track> OmniTracker::update(double t, const ScanIn& scan, const Pose2
       if (static_cast<int>(tr.hist.size()) > cfg_.v_window) tr.hist.erase(tr.hist.begin());
       lineFitTrack(&tr.hist, cfg_.v_fit_tol, &tr.p, &tr.v,
                    std::min(cfg_.v_min_points, cfg_.v_window));
+      // Static test over the last v_static_s (a reversing mover's centres spread over
+      // its way there and back; a static one's stay within the jitter).
+      tr.span.push_back({t, z.c});
+      while (tr.span.size() > 1 && tr.span.front().first < t - cfg_.v_static_s - 1e-9)
+        tr.span.erase(tr.span.begin());
+      if (cfg_.v_static_s > 0 &&
+          tr.span.back().first - tr.span.front().first >= 0.9 * cfg_.v_static_s) {
+        double extent = 0;
+        for (const auto& q : tr.span) extent = std::max(extent, (q.second - z.c).norm());
+        if (extent < cfg_.v_static_extent) tr.v.setZero();
+      }
     } else {
       const Eigen::Vector2d res = z.c - tr.p;
       tr.p += cfg_.alpha * res;  // alpha-beta filter

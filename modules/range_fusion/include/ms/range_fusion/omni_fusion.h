@@ -65,7 +65,12 @@ struct OmniConfig {
   double beta = 0.02;
   int v_window = 8;         // measured centres in the velocity line fit (0: alpha-beta filter)
   double v_fit_tol = 0.01;  // m: a centre farther from the window's line is a manoeuvre
-  int v_min_points = 5;     // centres on one line before a (new) velocity is taken
+  // A track whose centres of the last v_static_s all lie within v_static_extent of the
+  // latest one is static (v = 0): the centre of a touching cylinder jitters and jumps by
+  // centimetres with the cluster split, and a line fit over a few scans made it a "mover".
+  double v_static_s = 0.5;
+  double v_static_extent = 0.08;
+  int v_min_points = 5;  // shorter windows (>= 3 after a cut) must fit within v_fit_tol / 2
   double radius_gain = 0.2;
   double v_deadband = 0.15;       // m/s: slower estimates are published as 0 (and not predicted)
   int confirm_hits = 3;           // scans before a track is published
@@ -92,7 +97,9 @@ struct OmniConfig {
     a("beta", beta, "alpha-beta gain");
     a("v_window", v_window, "centres in the velocity line fit (0: alpha-beta filter)");
     a("v_fit_tol", v_fit_tol, "a centre farther from the window's line is a manoeuvre, m");
-    a("v_min_points", v_min_points, "centres on one line before a new velocity is taken");
+    a("v_static_s", v_static_s, "static test: centres of this last time span, s");
+    a("v_static_extent", v_static_extent, "static test: all within this of the latest, m");
+    a("v_min_points", v_min_points, "shorter windows must fit within v_fit_tol / 2");
     a("radius_gain", radius_gain, "");
     a("v_deadband", v_deadband, "slower estimates are published as 0, m/s");
     a("confirm_hits", confirm_hits, "scans before a track is published");
@@ -137,12 +144,14 @@ struct Track {
   double r = 0;
   int hits = 0, missed = 0, missed_occluded = 0;
   std::vector<std::pair<double, Eigen::Vector2d>> hist;  // (t, measured centre), oldest first
+  std::vector<std::pair<double, Eigen::Vector2d>> span;  // the last v_static_s of centres
 };
 
 /// Least-squares line through the (t, centre) points: position at the last point's time
 /// and velocity. The oldest points are dropped while one of them is farther than tol from
-/// the line (a manoeuvre); hist is cut to the points kept. With fewer than 3 points on one
-/// line (at least 3): the latest centre, *v left as it is (zero for a single point).
+/// the line (a manoeuvre; windows shorter than min_points: half of tol); hist is cut to the
+/// points kept. With fewer than 3 points on one line after a cut (2 for a young track):
+/// the latest centre, *v left as it is (zero for a single point).
 /// Returns the number of points kept.
 int lineFitTrack(std::vector<std::pair<double, Eigen::Vector2d>>* hist, double tol,
                  Eigen::Vector2d* p, Eigen::Vector2d* v, int min_points = 5);
