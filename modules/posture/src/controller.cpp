@@ -24,6 +24,14 @@ std::string fmt(const char* f, double a, double b) {
 }  // namespace
 
 Controller::Controller(Config c) : cfg_(std::move(c)) {
+  if (cfg_.walls) {  // the avoidance keeps the same field boundary
+    cfg_.avoid.walls = true;
+    cfg_.avoid.wall_x_min = cfg_.field.x_min;
+    cfg_.avoid.wall_x_max = cfg_.field.x_max;
+    cfg_.avoid.wall_y_min = cfg_.field.y_min;
+    cfg_.avoid.wall_y_max = cfg_.field.y_max;
+    cfg_.avoid.wall_clearance = cfg_.robot_radius + cfg_.wall_margin;
+  }
   tg_ = trackGains(cfg_.track_lambda1, cfg_.track_lambda2, cfg_.T);
   tgt_ = trackGains(cfg_.track_theta_lambda, cfg_.track_theta_lambda, cfg_.T);
 }
@@ -50,9 +58,7 @@ std::string Controller::setTask(const TaskIn& t) {
     return fail_reason_;
   };
   const double r = cfg_.robot_radius;
-  auto inField = [&](double x, double y) {
-    return cfg_.field.contains(x, y, r);
-  };
+  auto inField = [&](double x, double y) { return cfg_.field.contains(x, y, r); };
   if (t.has_goal || t.task == "stabilize") {
     if (!t.has_goal) return reject("no goal");
     if (!allFinite({t.goal_x, t.goal_y, t.goal_theta})) return reject("non-finite goal");
@@ -65,9 +71,8 @@ std::string Controller::setTask(const TaskIn& t) {
   {
     // Task parameters of this controller (a misspelt one must not run another experiment).
     static const std::vector<std::string> kStabilize = {"d_safe"};
-    static const std::vector<std::string> kTrack = {"d_safe", "traj",  "cx",   "cy",
-                                                    "radius", "period", "phase", "dir",
-                                                    "n_wp",   "theta_mode"};
+    static const std::vector<std::string> kTrack = {"d_safe", "traj",  "cx",  "cy",   "radius",
+                                                    "period", "phase", "dir", "n_wp", "theta_mode"};
     const auto& known = t.task == "track" ? kTrack : kStabilize;
     for (const auto& kv : t.params) {
       const std::string& k = kv.first;
@@ -164,6 +169,79 @@ Output Controller::finish(const StateIn& s, Eigen::Vector2d u, double omega, Out
   return out;
 }
 
+// Braking-distance guard toward the field boundary (as ms-intercept's toward its walls):
+// the speed along a wall's outward normal is limited to sqrt(2 a gap), the gap being what
+// is left of the margin after the command lag. A goal (or reference) closer to a wall than
+// the margin may be approached: the margin shrinks to the target's own gap.
+Eigen::Vector2d Controller::wallGuard(const StateIn& s, Eigen::Vector2d u,
+                                      const Eigen::Vector2d& target, Output* out) const {
+  if (!cfg_.walls) return u;
+  const FieldRect& f = cfg_.field;
+  const struct {
+    double gap, target_gap;
+    Eigen::Vector2d n;
+  } walls[4] = {{s.x - f.x_min, target.x() - f.x_min, {-1, 0}},
+                {f.x_max - s.x, f.x_max - target.x(), {1, 0}},
+                {s.y - f.y_min, target.y() - f.y_min, {0, -1}},
+                {f.y_max - s.y, f.y_max - target.y(), {0, 1}}};
+  const Eigen::Vector2d v(s.vx, s.vy);
+  bool guarded = false;
+  for (const auto& w : walls) {
+    const double margin =
+        std::min(cfg_.wall_margin, std::max(0.0, w.target_gap - cfg_.robot_radius - 0.01));
+    const double lag = std::max(0.0, v.dot(w.n)) * cfg_.wall_lag_s;
+    const double gap = std::max(0.0, w.gap - cfg_.robot_radius - margin - lag);
+    const double closing = u.dot(w.n), allowed = std::sqrt(2.0 * cfg_.wall_decel * gap);
+    if (closing > allowed) {
+      u -= (closing - allowed) * w.n;
+      guarded = true;
+    }
+  }
+  if (guarded) out->info += " (wall guard)";
+  return u;
+}
+
+double Controller::detourSpeed(double dsafe_min) const {
+  return std::sqrt(cfg_.detour_lat_acc * dsafe_min);
+}
+
+// The tangent directions of a static obstacle do not depend on the speed, but those of
+// a moving one do (eq. 26: the relative velocity must be tangent). The speed is capped
+// while detouring, so a direction planned at the nominal speed and then driven slower can
+// be unsafe for a mover (measured: the campaign's moving worlds, a robot planned at
+// 1.8 m/s and driven at 0.86 m/s into a 0.5 m/s mover). Plan again at the driven speed.
+avoid::Result Controller::planAtDetourSpeed(const StateIn& st, const Eigen::Vector2d& v,
+                                            const Eigen::Vector2d& goal,
+                                            const std::vector<avoid::Obstacle>& obs,
+                                            double dsafe_min) {
+  const Eigen::Vector2d p(st.x, st.y);
+  avoid::Dynamics dyn;
+  dyn.v_now = {st.vx, st.vy};
+  dyn.a_max = cfg_.a_max;
+  dyn.v_max = cfg_.v_max;
+  dyn.delay_s = cfg_.avoid_delay_s;
+  auto planOnce = [&](const Eigen::Vector2d& vd) {
+    return cfg_.avoid_dynamics ? avoid::plan(p, vd, goal, obs, cfg_.avoid, &mem_, dyn)
+                               : avoid::plan(p, vd, goal, obs, cfg_.avoid, &mem_);
+  };
+  const avoid::Memory before = mem_;
+  avoid::Result r = planOnce(v);
+  if (r.speed >= 0) return r;  // chosen with the dynamics: speed included
+  const double sp = detourSpeed(dsafe_min);
+  bool moving = false;
+  for (const auto& o : obs) moving = moving || o.v.norm() > cfg_.avoid.moving_speed_min;
+  if (r.status != avoid::Status::Detour || !moving || v.norm() <= sp) return r;
+  mem_ = before;
+  const Eigen::Vector2d vs = v * (sp / v.norm());
+  avoid::Result rs = planOnce(vs);
+  if (rs.status == avoid::Status::Clear) {  // safe at the driven speed as it is
+    rs.status = avoid::Status::Detour;
+    rs.dir = vs / sp;
+    rs.gamma = 0;
+  }
+  return rs;
+}
+
 Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacles) {
   Output out;
   const Eigen::Vector2d p(s.x, s.y), v_meas(s.vx, s.vy);
@@ -198,13 +276,13 @@ Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacl
     Eigen::Vector2d u_nom = clampNorm(-stabGain(cfg_.stab_pole, cfg_.T) * e, cfg_.v_max);
     u = u_nom;
     out.diag.push_back({"side_in", static_cast<double>(mem_.side)});  // detour side memory
-    const auto r = avoid::plan(p, u_nom, g, obs, cfg_.avoid, &mem_);
+    const auto r = planAtDetourSpeed(s, u_nom, g, obs, dsafe_min);
     if (r.status == avoid::Status::Detour) {
-      const double sp = std::min(u_nom.norm(), std::sqrt(cfg_.detour_lat_acc * dsafe_min));
-      u = sp * r.dir;
+      u = (r.speed >= 0 ? r.speed : std::min(u_nom.norm(), detourSpeed(dsafe_min))) * r.dir;
       out.info = "stabilize: detour gamma=" + std::to_string(r.gamma) + " around obstacle " +
                  std::to_string(r.tangent_id) + " (cluster " + std::to_string(r.cluster_size) +
-                 (r.moving ? ", moving)" : ")");
+                 (r.moving ? ", moving" : "") +
+                 (r.speed >= 0 ? ", speed " + std::to_string(r.speed) + ")" : ")");
     } else if (r.status == avoid::Status::Unreachable) {
       u.setZero();
       out.status = kFailed;
@@ -213,6 +291,7 @@ Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacl
       out.info = "stabilize";
     }
     out.diag.push_back({"gamma", r.gamma});
+    out.diag.push_back({"avoid_clear", r.clearance});
     out.diag.push_back({"avoid", static_cast<double>(r.status)});
     // First-order orientation law (discrete-exact pole).
     const double eth = wrapAngle(s.theta - task_.goal_theta);
@@ -243,9 +322,9 @@ Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacl
     if (!obs.empty() && u.norm() > 1e-6) {
       const Eigen::Vector2d look =
           p + u.normalized() * std::max(e.norm(), u.norm() * cfg_.track_lookahead_s);
-      const auto a = avoid::plan(p, u, look, obs, cfg_.avoid, &mem_);
+      const auto a = planAtDetourSpeed(s, u, look, obs, dsafe_min);
       if (a.status == avoid::Status::Detour) {
-        u = std::min(u.norm(), std::sqrt(cfg_.detour_lat_acc * dsafe_min)) * a.dir;
+        u = (a.speed >= 0 ? a.speed : std::min(u.norm(), detourSpeed(dsafe_min))) * a.dir;
         out.info = "track: detour gamma=" + std::to_string(a.gamma);
       } else if (a.status == avoid::Status::Unreachable) {
         u.setZero();
@@ -271,6 +350,7 @@ Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacl
   }
   out.diag.push_back({"ref_x", last_ref_.x()});
   out.diag.push_back({"ref_y", last_ref_.y()});
+  u = wallGuard(s, u, last_ref_, &out);
   return finish(s, u, omega, out);
 }
 

@@ -9,9 +9,14 @@
 //      arc is too short or the fit is out of the plausible radius range; clusters longer
 //      than max_extent (field walls) are not obstacles and are dropped;
 //   4. tracking: predicted tracks associated to circles by greedy nearest neighbour in a
-//      gate, alpha-beta filter on the centre (velocity), low-pass on the radius; a track
-//      not seen is kept while occluded (the beam toward it is shorter) and dropped after a
-//      few scans when the beam sees through where it should be.
+//      gate; centre and velocity from a least-squares line over the last `v_window`
+//      measured centres, the window cut back to the points after a manoeuvre (a mover
+//      that turns or reverses: the older points leave the line by more than
+//      `v_fit_tol`), so a reversing mover's velocity flips within a few scans; the
+//      alpha-beta filter of the first version with v_window = 0 (it took ~0.4 s to
+//      follow a reversal); low-pass on the radius; a track not seen is kept while
+//      occluded (the beam toward it is shorter) and dropped after a few scans when the
+//      beam sees through where it should be.
 #pragma once
 
 #include <Eigen/Dense>
@@ -50,9 +55,22 @@ struct OmniConfig {
   double known_radius = 0.0;     // m: > 0 always uses the known-radius fit
   double default_radius = 0.22;  // m: known-radius fallback
   double max_extent = 1.3;       // m: longer clusters are walls, not obstacles
-  double gate = 0.5;             // m: association gate
-  double alpha = 0.5;            // alpha-beta gains (per scan)
+  // Flat or long clusters inside the field (the field walls are dropped before, by
+  // `field`) as chains of known-radius circles instead of dropped: a row of touching
+  // cylinders seen by 60 beams with 3 cm noise is straight within the noise (the optical
+  // profile, robots/omni3/params/range_fusion_optical.yaml).
+  bool flat_as_circles = false;
+  double gate = 0.5;   // m: association gate
+  double alpha = 0.5;  // alpha-beta gains (per scan; v_window = 0 only)
   double beta = 0.02;
+  int v_window = 8;         // measured centres in the velocity line fit (0: alpha-beta filter)
+  double v_fit_tol = 0.01;  // m: a centre farther from the window's line is a manoeuvre
+  // A track whose centres of the last v_static_s all lie within v_static_extent of the
+  // latest one is static (v = 0): the centre of a touching cylinder jitters and jumps by
+  // centimetres with the cluster split, and a line fit over a few scans made it a "mover".
+  double v_static_s = 0.5;
+  double v_static_extent = 0.08;
+  int v_min_points = 5;  // shorter windows (>= 3 after a cut) must fit within v_fit_tol / 2
   double radius_gain = 0.2;
   double v_deadband = 0.15;       // m/s: slower estimates are published as 0 (and not predicted)
   int confirm_hits = 3;           // scans before a track is published
@@ -73,9 +91,15 @@ struct OmniConfig {
     a("known_radius", known_radius, "> 0: always the known-radius fit, m");
     a("default_radius", default_radius, "known-radius fallback, m");
     a("max_extent", max_extent, "longer clusters are walls, m");
+    a("flat_as_circles", flat_as_circles, "flat/long clusters: chains of circles, not dropped");
     a("gate", gate, "association gate, m");
     a("alpha", alpha, "alpha-beta gain");
     a("beta", beta, "alpha-beta gain");
+    a("v_window", v_window, "centres in the velocity line fit (0: alpha-beta filter)");
+    a("v_fit_tol", v_fit_tol, "a centre farther from the window's line is a manoeuvre, m");
+    a("v_static_s", v_static_s, "static test: centres of this last time span, s");
+    a("v_static_extent", v_static_extent, "static test: all within this of the latest, m");
+    a("v_min_points", v_min_points, "shorter windows must fit within v_fit_tol / 2");
     a("radius_gain", radius_gain, "");
     a("v_deadband", v_deadband, "slower estimates are published as 0, m/s");
     a("confirm_hits", confirm_hits, "scans before a track is published");
@@ -91,6 +115,9 @@ struct OmniConfig {
     c.require(min_points >= 3, "min_points", "must be >= 3");
     c.require(r_max > r_min && r_min > 0, "r_max", "must be > r_min > 0");
     c.require(gate > 0, "gate", "must be > 0");
+    c.require(v_window == 0 || v_window >= 2, "v_window", "must be 0 or >= 2");
+    c.require(v_fit_tol > 0, "v_fit_tol", "must be > 0");
+    c.require(v_min_points >= 3, "v_min_points", "must be >= 3");
   }
 };
 
@@ -116,7 +143,18 @@ struct Track {
   Eigen::Vector2d p = Eigen::Vector2d::Zero(), v = Eigen::Vector2d::Zero();
   double r = 0;
   int hits = 0, missed = 0, missed_occluded = 0;
+  std::vector<std::pair<double, Eigen::Vector2d>> hist;  // (t, measured centre), oldest first
+  std::vector<std::pair<double, Eigen::Vector2d>> span;  // the last v_static_s of centres
 };
+
+/// Least-squares line through the (t, centre) points: position at the last point's time
+/// and velocity. The oldest points are dropped while one of them is farther than tol from
+/// the line (a manoeuvre; windows shorter than min_points: half of tol); hist is cut to the
+/// points kept. With fewer than 3 points on one line after a cut (2 for a young track):
+/// the latest centre, *v left as it is (zero for a single point).
+/// Returns the number of points kept.
+int lineFitTrack(std::vector<std::pair<double, Eigen::Vector2d>>* hist, double tol,
+                 Eigen::Vector2d* p, Eigen::Vector2d* v, int min_points = 5);
 
 /// World-frame points of the returns, in beam order, with their beam index.
 struct ScanPoint {
