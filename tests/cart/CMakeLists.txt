@@ -18,3 +18,8 @@ if(MS_BUILD_BENCHMARKS)
 endif()
 ms_add_gtest(test_cart_sim_kinematics test_cart_sim_kinematics.cpp LIBS ms_cart ms_sim
              LABELS unit)
+if(TARGET ms_campaign_lib)
+  ms_add_gtest(test_cart_campaign_loop test_cart_campaign_loop.cpp
+               LIBS ms_vision ms_o2a ms_cart ms_range_fusion ms_render ms_campaign_lib
+               LABELS unit)
+endif()

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <random>
 
+#include "ms/o2a/o2a_law.h"
 #include "ms/visual_servo/cart_model.h"
 #include "ms/visual_servo/ibvs.h"
-#include "ms/o2a/o2a_law.h"
 #include "ms/visual_servo/occlusion.h"
 
 using namespace ms::cart;
@@ -260,6 +260,94 @@ TEST(O2a, WithoutOccluderThePanCentresTheTarget) {
   double Z;
   EXPECT_GT(std::abs(x0), 0.2);
   EXPECT_LT(std::abs(project(g, p, target, &Z).x()), 0.02);
+}
+
+// Issue 14 (ground campaign): the approach-rate bound delta_dot = v sin(alpha) >=
+// -gamma (d_ob - d_stop) reduces (inside d_stop: reverses) v toward the obstacle, leaves v
+// alone heading away, and never touches omega or the pan rate.
+TEST(O2a, ApproachRateBoundLimitsOnlyTheSpeedTowardTheObstacle) {
+  const Geometry g = geom();
+  O2aParams off;
+  off.gradient_v = false;  // v = the progress term v_follow (0.2 m/s)
+  O2aParams on = off;
+  on.barrier_gamma = 1.0;
+  on.d_stop = 0.25;
+  O2aInput in;
+  in.points = {{319.5, 0.0, 3.0, true}};
+  for (const double d : {0.35, 0.3, 0.2}) {
+    for (const double alpha : {-1.3, 0.6}) {
+      in.obstacle = Obstacle{true, d, alpha, 1e9, +1};
+      const O2aOutput a = O2a(g, off).compute(in);
+      const O2aOutput b = O2a(g, on).compute(in);
+      const double rate_a = a.qdot(0) * std::sin(alpha), rate_b = b.qdot(0) * std::sin(alpha);
+      const double bound = -on.barrier_gamma * (d - on.d_stop);
+      EXPECT_GE(rate_b, bound - 1e-9) << "d " << d << " alpha " << alpha;
+      EXPECT_DOUBLE_EQ(a.qdot(1), b.qdot(1));
+      EXPECT_DOUBLE_EQ(a.qdot(2), b.qdot(2));
+      if (alpha > 0) {
+        EXPECT_DOUBLE_EQ(a.qdot(0), b.qdot(0)) << "heading away: v untouched";
+        EXPECT_FALSE(b.barrier);
+      } else {
+        EXPECT_LT(rate_a, bound) << "the scene must violate the bound without it";
+        EXPECT_TRUE(b.barrier);
+      }
+    }
+  }
+  // Inside d_stop, heading in: the cart backs away.
+  in.obstacle = Obstacle{true, 0.2, -1.3, 1e9, +1};
+  EXPECT_LT(O2a(g, on).compute(in).qdot(0), 0.0);
+}
+
+// Issue 14 (ground campaign): an occluder beyond Xi+ decides the passing side when
+// sigma_occluder_D admits it (footnote 3: the side that moves it away from the target in
+// the image); with the first rule (D_plus) the target-side rule decides.
+TEST(O2a, OccluderOutsideXiPlusDecidesTheSideWhenAdmitted) {
+  const Geometry g = geom();
+  O2aInput in;
+  in.points = {{310, -0.02, 3.0, true}, {330, 0.02, 3.0, true}};
+  in.occluders = {{480, 530, 1.5}};  // right of the target, D_occ = 150 px > D+ = 80 px
+  in.fx = 500;
+  const double psi_ob = 0.05;  // the obstacle almost in line with the target, a bit left
+  O2aParams first;
+  O2aParams wide;
+  wide.sigma_occluder_D = 400;
+  wide.sigma_occluder_band = 0.3;
+  const Occlusion o = computeOcclusion(in.points, in.occluders, 640);
+  ASSERT_TRUE(o.present);
+  ASSERT_NEAR(o.D_occ, 150, 1e-9);
+  EXPECT_EQ(O2a(g, first).chooseSigma(in, psi_ob), +1);  // target right of it: pass right
+  // Passing left moves the camera left: the nearer occluder shifts right, away from the
+  // target (passing right would bring it onto the target).
+  EXPECT_EQ(O2a(g, wide).chooseSigma(in, psi_ob), -1);
+}
+
+// Issue 14 (ground campaign): occ_ramp_px applies the seed's eq. 8 alone deeper than
+// D+ - occ_ramp_px inside Xi+ (w_occ = 1), ramping from D+; the first rule blended it with
+// the no-occluder solution by mu_occ / mu_o2a.
+TEST(O2a, OccRampAppliesEquation8AloneDeepInsideXiPlus) {
+  OccScene sc;
+  Pose p{0, 0, 0, 0};
+  ImagePoint s;
+  double xo, Zo;
+  const Occlusion o0 = sc.occ(p, &s, &xo, &Zo);
+  O2aInput in;
+  in.points = {s};
+  in.occluders = {{o0.u_occ, sc.width + 50, Zo}};
+  in.fx = sc.fx;
+  in.obstacle = Obstacle{true, 0.55, 0.2, 1e9, +1};  // mu_coll = 0.5
+  O2aParams blend;
+  O2aParams full;
+  full.occ_ramp_px = 80 - o0.D_occ;  // w = 1 just at this D_occ
+  O2aParams half = full;
+  half.occ_ramp_px = 2 * (80 - o0.D_occ);
+  const O2aOutput a = O2a(sc.g, blend).compute(in);
+  const O2aOutput b = O2a(sc.g, full).compute(in);
+  ASSERT_EQ(a.mode, "occlusion");
+  ASSERT_GT(o0.D_occ, 30);
+  ASSERT_LT(o0.D_occ, 80);
+  EXPECT_LT(a.w_occ, 1.0);
+  EXPECT_NEAR(b.w_occ, 1.0, 1e-12);
+  EXPECT_NEAR(O2a(sc.g, half).compute(in).w_occ, 0.5, 1e-12);
 }
 
 TEST(Ibvs, NominalControllerConvergesFromSeveralStarts) {

@@ -78,7 +78,8 @@ int O2a::chooseSigma(const O2aInput& in, double psi_ob) const {
   // An occluder risk in the image decides while the obstacle is nearly in line with the
   // target (either side keeps the line of sight clear of the obstacle itself).
   const Occlusion occ = computeOcclusion(in.points, in.occluders, p_.image_width);
-  if (occ.present && occ.D_occ < p_.D_plus && std::abs(diff) <= p_.sigma_occluder_band) {
+  const double D_sig = p_.sigma_occluder_D > 0 ? p_.sigma_occluder_D : p_.D_plus;
+  if (occ.present && occ.D_occ < D_sig && std::abs(diff) <= p_.sigma_occluder_band) {
     const auto& b = in.occluders[occ.occluder];
     sigma = 0.5 * (b.u_left + b.u_right) < us ? +1 : -1;
   } else {
@@ -100,11 +101,13 @@ O2aOutput O2a::compute(const O2aInput& in) const {
     // Bearing of the closest point from the fusion's (alpha, sigma):
     // alpha = sigma wrap(psi + pi + sigma pi/2) (sonar_fusion.cpp).
     const double psi = wrapPi(ob.sigma * ob.alpha - M_PI - ob.sigma * M_PI / 2);
-    const int sigma = chooseSigma(in, psi);
+    const bool hold = last_sigma_ != 0 && ob.d_ob < p_.sigma_hold_d;
+    const int sigma = hold ? last_sigma_ : chooseSigma(in, psi);
     ob.sigma = sigma;
     ob.alpha = sigma * wrapPi(psi + M_PI + sigma * M_PI / 2);
     last_sigma_ = sigma;
   }
+  out.sigma = ob.valid ? ob.sigma : 0;
   out.h_ob = hOb(ob, p_, &out.g);
   // Path following (seed 3.2): with gradient_v = false the criterion is minimised through
   // omega only, v being the progress term (the default keeps the full gradient, eq. 8).
@@ -177,10 +180,21 @@ O2aOutput O2a::compute(const O2aInput& in) const {
       const double mu_o2a = (1.0 - mu_occ) * mu_coll + mu_occ;  // the arbiter's eq. 15
       out.w_occ = mu_o2a > 1e-9 ? mu_occ / mu_o2a : 1.0;
     }
+    if (p_.occ_ramp_px > 0) out.w_occ = std::clamp((p_.D_plus - D) / p_.occ_ramp_px, 0.0, 1.0);
     out.qdot = out.w_occ * q_occ + (1.0 - out.w_occ) * q_free;
     out.mode = "occlusion";
   }
   out.scaled = scaleInto(&out.qdot, p_.v_max, p_.omega_max, p_.pan_rate_max);
+  // Approach-rate bound (see barrier_gamma): delta_dot = v sin(alpha) >= -gamma (d_ob - d_stop),
+  // whether the cart approaches driving forward (alpha < 0) or backing (alpha > 0).
+  if (p_.barrier_gamma > 0 && ob.valid) {
+    const double s = std::sin(ob.alpha);
+    const double bound = -p_.barrier_gamma * (ob.d_ob - p_.d_stop);
+    if (std::abs(s) > 1e-3 && out.qdot(0) * s < bound) {  // forward or backward
+      out.qdot(0) = std::max(bound / s, -p_.v_max);
+      out.barrier = true;
+    }
+  }
   return out;
 }
 

@@ -18,3 +18,4 @@ gradient_v: true
 v_max: 0.6
 omega_max: 1.5
 pan_rate_max: 1.5
+barrier_gamma: 0.0   # the paper: no approach-rate bound

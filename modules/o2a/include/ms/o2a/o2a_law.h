@@ -87,11 +87,36 @@ struct O2aParams {
   bool sigma_footnote3 = true;
   double sigma_hysteresis = 0.1;      // rad: the target-side rule keeps its choice within this
   double sigma_occluder_band = 0.15;  // rad: an occluder in view decides within this
+  // Issue 14 (ground campaign): the occluder rule of chooseSigma looks at occluders in view
+  // up to this image distance from the target (px; <= 0: D_plus, the rule as first written).
+  // An occluder beyond the obstacle (world "hide_side") is still outside Xi+ when the cart
+  // must choose its side; once the side is taken, passing between the obstacle and the
+  // occluder ends in a standstill of the occlusion task against the obstacle criterion.
+  double sigma_occluder_D = 0.0;
+  // ... and the side, once chosen, is held while d_ob < sigma_hold_d (m; 0 = off): a side
+  // switched on the way in turns the cart round in front of the obstacle (cart_task1: pass
+  // right chosen by the occluder at d_ob 0.95 m, switched to the target's side at 0.75 m
+  // when the obstacle left the band, then a standstill between the box and the cylinder).
+  double sigma_hold_d = 0.0;
   // The occluder ramp mu(D_occ) once (issue 14): the arbiter already weighs O2A by
   // mu_o2a = (1 - mu_occ) mu_coll + mu_occ, so blending eq. 13 here by w = mu_occ as well
   // applied an effective mu_occ^2 when mu_coll = 0. ramp_once: w = mu_occ / mu_o2a (the
   // arbiter's product is then exactly mu_occ); false: w = mu_occ as before.
   bool ramp_once = true;
+  // Issue 14 (ground campaign): weight of the seed's eq. 8 solution inside Xi+ against the
+  // no-occluder solution. 0: w = mu_occ / mu_o2a (ramp_once above). > 0: w rises from 0 at
+  // D+ to 1 at D+ - occ_ramp_px and eq. 8 applies alone deeper in Xi+. The first rule
+  // cancelled the occlusion task against the progress term of the no-occluder solution
+  // (campaign cart 4, 6: the cart stopped with the occluder 45-55 px from the target); a
+  // step at D+ (eq. 8 alone at once) chattered across D+ beside cart_task1's cylinder.
+  double occ_ramp_px = 0.0;
+  // Issue 14 (ground campaign): safety bound on the approach speed (a project departure;
+  // the seed keeps the obstacle criterion in the null space of the occlusion task, "the
+  // obstacle avoidance at best", section 5). The command's approach rate to the obstacle,
+  // delta_dot = v sin(alpha), is kept >= -gamma (d_ob - d_stop): v is reduced (or reversed)
+  // when the cart heads toward the obstacle, omega and the pan rate are kept. 0 = off.
+  double barrier_gamma = 0.0;          // 1/s
+  double d_stop = 0.25;                // m from the robot centre (radius 0.2 + 5 cm)
   double d_minus = 0.4, d_plus = 0.7;  // m, the arbiter's mu_coll ramp (seed: d-, d+)
   template <class A>
   void visit(A& a) {
@@ -117,6 +142,13 @@ struct O2aParams {
     a("sigma_hysteresis", sigma_hysteresis, "rad");
     a("sigma_occluder_band", sigma_occluder_band, "rad");
     a("ramp_once", ramp_once, "occluder ramp mu(D_occ) applied once (with the arbiter's)");
+    a("sigma_occluder_D", sigma_occluder_D,
+      "occluders deciding sigma up to this D_occ (<= 0: D_plus), px");
+    a("sigma_hold_d", sigma_hold_d, "hold the chosen sigma while d_ob < this (0 = off), m");
+    a("occ_ramp_px", occ_ramp_px, "eq. 8 alone below D+ - this; 0: w = mu_occ / mu_o2a, px");
+    a("barrier_gamma", barrier_gamma,
+      "approach-rate bound v sin(alpha) >= -gamma (d_ob - d_stop), 1/s (0 = off)");
+    a("d_stop", d_stop, "m, distance of the approach-rate bound's zero");
     a("d_minus", d_minus, "the arbiter's mu_coll envelope d-, m");
     a("d_plus", d_plus, "the arbiter's mu_coll envelope d+, m");
   }
@@ -126,6 +158,10 @@ struct O2aParams {
     c.require(D_plus > D_minus, "D_plus", "must be > D_minus");
     c.require(Ts > 0, "Ts", "must be > 0");
     c.require(d_plus > d_minus, "d_plus", "must be > d_minus");
+    c.require(sigma_hold_d >= 0, "sigma_hold_d", "must be >= 0");
+    c.require(occ_ramp_px >= 0, "occ_ramp_px", "must be >= 0");
+    c.require(barrier_gamma >= 0, "barrier_gamma", "must be >= 0");
+    c.require(d_stop >= 0, "d_stop", "must be >= 0");
   }
 };
 
@@ -151,8 +187,10 @@ struct O2aOutput {
   Eigen::Vector3d g = Eigen::Vector3d::Zero();
   double h_ob = 0;
   bool scaled = false;
-  double w_occ = 0;  // weight of the occlusion solution (see header)
-  std::string mode;  // "occlusion", "centring", "blind"
+  bool barrier = false;  // the approach-rate bound changed v
+  int sigma = 0;         // the side used (+1 obstacle on the left), 0 without obstacle
+  double w_occ = 0;      // weight of the occlusion solution (see header)
+  std::string mode;      // "occlusion", "centring", "blind"
 };
 
 /// W_occ (eq. 10 in pixels): rows d(1/D_occ)/dq and dD_bord/dq.
