@@ -24,3 +24,7 @@ add_dependencies(test_diffdrive_runner ${MS_DD_STACK} ms-scenario ms-launch ms-l
 
 ms_add_gtest(test_diffdrive_plot test_diffdrive_plot.cpp LIBS opencv_imgcodecs LABELS integration)
 add_dependencies(test_diffdrive_plot ms-diffdrive-plot)
+if(TARGET ms_campaign_lib)
+  ms_add_gtest(test_diffdrive_campaign_loop test_diffdrive_campaign_loop.cpp
+               LIBS ms_adaptive_nav ms_range_fusion ms_campaign_lib LABELS unit)
+endif()

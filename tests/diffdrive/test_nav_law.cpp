@@ -6,8 +6,8 @@
 #include <cmath>
 
 #include "ms/adaptive_nav/controller.h"
-#include "ms/geometry.h"
 #include "ms/adaptive_nav/nav_law.h"
+#include "ms/geometry.h"
 #include "plant.h"
 
 using namespace ms::adaptive_nav;
@@ -468,6 +468,46 @@ TEST(FinalMode, ArrivalErrorMatchesFormulaWithin1cm) {
     }
   }
   EXPECT_EQ(checked, 18 * 2);
+}
+
+// Issue 14 (ground campaign): final_arc follows the arc through the goal. Entering the
+// circle up to 30 deg off, the robot arrives within 1 cm (the paper's frozen heading misses
+// by e_f, eq. 35), never turning faster than A2 allows; beyond 30 deg the paper's mode.
+TEST(FinalMode, FinalArcReachesTheGoalWithinA2) {
+  NavParams p;
+  p.v = 0.5;
+  p.r_min = 0.5;
+  p.final_arc = true;
+  int arcs = 0;
+  for (double off : {-28.0, -15.0, -5.0, 0.0, 8.0, 15.0, 28.0, 45.0}) {
+    Controller c;
+    c.start(0, 0, p);
+    // Enter the circle (rho = r_min) with the heading `off` deg from the goal direction.
+    dd::Pose q{-0.5, 0.0, off * kDeg};
+    NavOutput o, fin;
+    bool done = false, entered = false;
+    for (int k = 0; k < 2000 && !done; ++k) {
+      o = c.step(static_cast<int64_t>(k) * 20000, q.x, q.y, q.theta, {}, geom30());
+      ASSERT_LE(std::abs(o.omega), o.v / p.r_min + 1e-12) << "A2";
+      if (o.mode == Mode::Final && !entered) {
+        fin = o;
+        entered = true;
+      }
+      done = o.done;
+      q = dd::unicycleStep(q, o.v, o.omega, 0.02);
+    }
+    ASSERT_TRUE(done);
+    const double err = std::hypot(q.x, q.y);
+    const double ef = arrivalError(p.r_min, fin.theta_f, fin.theta_t_f);
+    if (std::abs(off) <= 30) {
+      EXPECT_LT(err, 0.01) << off;
+      if (std::abs(off) >= 15) EXPECT_GT(ef, 0.1) << "the paper's mode would miss: " << off;
+      ++arcs;
+    } else {
+      EXPECT_NEAR(err, ef, 0.01) << "beyond the arc's reach: the paper's frozen heading";
+    }
+  }
+  EXPECT_EQ(arcs, 7);
 }
 
 TEST(FinalMode, RampTakesTsAndTravelsRhoF) {

@@ -16,6 +16,7 @@ void Controller::start(double gx, double gy, const NavParams& p) {
   active_ = true;
   final_ = false;
   last_utime_ = -1;
+  arc_ = false;
   held_side_ = 0;
   hits_l_.clear();
   hits_r_.clear();
@@ -47,6 +48,10 @@ NavOutput Controller::step(int64_t utime, double x, double y, double theta, cons
     // only seen at a control instant, up to v*dt inside the circle; ramping over
     // 2 rho(t_f) / v covers exactly the remaining rho(t_f) (identical in continuous time).
     t_s_ = 2.0 * rho_f_ / p_.v;
+    // final_arc (see NavParams): the arc through the goal when A2 allows it.
+    const double delta = wrapAngle(o.theta_t - theta);
+    arc_ = p_.final_arc && rho_f_ > 1e-6 && std::sin(std::abs(delta)) <= rho_f_ / (2.0 * p_.r_min);
+    if (arc_ && std::abs(delta) > 1e-9) t_s_ = 2.0 * rho_f_ * (delta / std::sin(delta)) / p_.v;
   }
   if (final_) {
     o.mode = Mode::Final;
@@ -67,6 +72,13 @@ NavOutput Controller::step(int64_t utime, double x, double y, double theta, cons
     o.done = s0 >= t_s_;
     if (o.done) o.v = 0.0;
     o.omega = o.v > 0 ? navigationRate(theta, theta_f_, eta, o.v / p_.r_min) : 0.0;
+    if (arc_ && o.v > 0) {
+      // Curvature of the arc tangent to the heading through the goal, within A2.
+      const double kappa =
+          o.rho > 1e-3 ? 2.0 * std::sin(wrapAngle(o.theta_t - theta)) / o.rho : 0.0;
+      o.omega = o.v * std::clamp(kappa, -1.0 / p_.r_min, 1.0 / p_.r_min);
+      o.theta_d = o.theta_t;
+    }
     o.E = lyapunovE(theta, o.theta_t);
     o.E_dot = lyapunovEDot(theta, o.theta_t, o.omega, o.v, o.rho);
     return o;

@@ -8,4 +8,5 @@ hold_wall_direction: true  # keep a wall-parallel theta_a through case (e); fals
 side_wall_tracking: true   # case (e): steer parallel to a face tracked over consecutive hits
 corridor_half_width: 0.3   # m, body radius 0.15 + 0.15 margin: a side hit inside turns the robot away (0 = off)
 hit_memory_s: 3.0          # s: remember every beam's hits (world frame, odometry); case (f) turns parallel to the remembered face when the paper's left turn cannot fit (0 = off, the paper)
-hit_memory_reach: 0.0      # m ahead: remembered hits in the body corridor turn the robot away (0 = off; 0.85 = origin_radius + d_max changed six_obstacles_1 arrival to 0.056 m)
+hit_memory_reach: 0.6         # m ahead: remembered hits in the body corridor turn the robot away (issue 14; 0 = off; 0.85 hit 3 other campaign worlds)
+final_arc: true            # final mode along the arc through the goal when A2 allows it (issue 14; false = the paper's frozen heading)

@@ -9,3 +9,4 @@ hold_wall_direction: false  # the paper
 side_wall_tracking: false   # the paper
 corridor_half_width: 0.0   # the paper: a point robot
 hit_memory_s: 0.0          # the paper: no memory
+final_arc: false           # the paper: theta_d frozen at theta(t_f) (eqs. 31-35)

@@ -57,6 +57,17 @@ struct NavParams {
   double face_window_s = 0.3;
   /// ... and must lie within this of one line (m): hits round a corner give no face.
   double face_flatness = 0.02;
+  /// Final mode along the arc through the goal (issue 14, ground campaign; false = the
+  /// paper's frozen heading, eqs. 31-35). The paper freezes theta_d = theta(t_f), so the
+  /// robot misses the goal by e_f = 2 r_min sin(|theta(t_f) - theta_t(t_f)|/2) (eq. 35):
+  /// 0.11-0.13 m when it enters the circle 13-15 deg off after an avoidance near the goal
+  /// (campaign diffdrive 16, 18, 47 never settled within the 0.1 m tolerance). The arc
+  /// tangent to the heading through the goal has radius rho / (2 sin|Delta|), feasible
+  /// under A2 while sin|Delta| <= rho / (2 r_min) (30 deg at rho = r_min); then each tick
+  /// steers with curvature 2 sin(Delta) / rho (recomputed, so it stays on the arc) and the
+  /// eq. 33 ramp covers the arc length rho_f Delta / sin Delta instead of rho_f. Beyond
+  /// that angle the paper's frozen heading.
+  bool final_arc = false;
   /// Control period used for the first tick of the final-mode ramp, before two STATE
   /// utimes have given the period.
   double default_period_s = 0.02;
@@ -74,6 +85,7 @@ struct NavParams {
     a("hit_memory_reach", hit_memory_reach, "remembered hits in the corridor ahead (0 = off), m");
     a("face_window_s", face_window_s, "case (f): centre hits giving the face, s");
     a("face_flatness", face_flatness, "case (f): hits within this of one line, m");
+    a("final_arc", final_arc, "final mode along the arc through the goal (false = paper)");
     a("default_period_s", default_period_s, "first-tick control period, s");
   }
   template <class C>
@@ -136,6 +148,7 @@ class Controller {
   bool final_ = false;
   int64_t tf_utime_ = 0;
   double theta_f_ = 0, theta_t_f_ = 0, rho_f_ = 0, t_s_ = 0;
+  bool arc_ = false;  // final_arc: this final mode follows the arc through the goal
   // Wall direction held through case (e): world angle, and the side the wall is on
   // (+1 left, -1 right); 0 = nothing held.
   double held_theta_a_ = 0;
