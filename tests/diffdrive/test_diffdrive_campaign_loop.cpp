@@ -91,7 +91,9 @@ TEST(DiffdriveCampaignLoop, ShippedParamsPassTheFirstTwentyWorlds) {
     pass += o.pass() ? 1 : 0;
     std::printf("world %d: clearance %.3f done %d t %.1f err %.3f %s\n", i, o.min_clear, o.done,
                 o.t, o.err, o.pass() ? "PASS" : "FAIL");
-    if (!file && !std::getenv("DD_TO")) EXPECT_TRUE(o.pass()) << "world " << i;
+    if (!file && !std::getenv("DD_TO")) {
+      EXPECT_TRUE(o.pass()) << "world " << i;
+    }
   }
   std::printf("pass %d/%d\n", pass, n);
 }

@@ -501,7 +501,9 @@ TEST(FinalMode, FinalArcReachesTheGoalWithinA2) {
     const double ef = arrivalError(p.r_min, fin.theta_f, fin.theta_t_f);
     if (std::abs(off) <= 30) {
       EXPECT_LT(err, 0.01) << off;
-      if (std::abs(off) >= 15) EXPECT_GT(ef, 0.1) << "the paper's mode would miss: " << off;
+      if (std::abs(off) >= 15) {
+        EXPECT_GT(ef, 0.1) << "the paper's mode would miss: " << off;
+      }
       ++arcs;
     } else {
       EXPECT_NEAR(err, ef, 0.01) << "beyond the arc's reach: the paper's frozen heading";
