@@ -11,8 +11,8 @@ endif()
 if(TARGET ms-campaign AND TARGET ms-sim AND TARGET ms-scenario)
   ms_add_gtest(test_campaign_ci test_campaign_ci.cpp LABELS campaign)
   foreach(t ms-campaign ms-scenario ms-sim ms-launch ms-logger ms-arbiter ms-range-fusion
-            ms-posture ms-ball-estimator ms-intercept ms-adaptive-nav ms-vision ms-visual-servo
-            ms-o2a)
+            ms-posture ms-ball-estimator ms-intercept ms-dribble ms-adaptive-nav ms-vision
+            ms-visual-servo ms-o2a)
     if(TARGET ${t})
       add_dependencies(test_campaign_ci ${t})
     endif()

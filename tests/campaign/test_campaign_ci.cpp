@@ -80,3 +80,6 @@ TEST(CampaignCi, Diffdrive) {
 TEST(CampaignCi, Cart) {
   runFamily("cart");
 }
+TEST(CampaignCi, Dribble) {
+  runFamily("dribble");
+}
