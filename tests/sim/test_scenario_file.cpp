@@ -168,3 +168,29 @@ TEST(ScenarioParser, RunnerRefusesOutOfRangeBeforeStarting) {
   EXPECT_NE(out.find(file + ":11: key 'duration_s'"), std::string::npos) << out;
   EXPECT_FALSE(std::filesystem::exists(dir + "/out"));
 }
+
+// Issue 12's end `ball_held` needs a ball and a robot with a front face.
+TEST(ScenarioParser, BallHeldEndNeedsABallAndAFrontFace) {
+  const std::string robot = "robots:\n  - {name: o, model: omni3, pose: [0, 0, 0]}\n";
+  const std::string ball = "ball: {position: [1.5, 0.0]}\n";
+  const std::string end = "end: {type: ball_held, robot: o}\n";
+  EXPECT_NO_THROW(
+      ms::sim::parseScenario("name: a\nduration_s: 5\n" + robot + ball + end, "a.yaml"));
+  auto error = [](const std::string& text) {
+    try {
+      ms::sim::parseScenario(text, "b.yaml");
+    } catch (const std::exception& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error("name: b\nduration_s: 5\n" + robot + end).find("ball_held needs a ball"),
+            std::string::npos);
+  const std::string faceless =
+      "robots:\n  - {name: o, model: omni3, pose: [0, 0, 0], params: {front_width: 0}}\n";
+  EXPECT_NE(error("name: c\nduration_s: 5\n" + faceless + ball + end).find("front face"),
+            std::string::npos);
+  EXPECT_NE(error("name: d\nduration_s: 5\n" + robot + ball + "end: {type: ball_hold}\n")
+                .find("ball_held"),
+            std::string::npos);  // the list of end types names it
+}

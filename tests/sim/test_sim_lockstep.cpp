@@ -491,6 +491,38 @@ TEST(SimLockstep, EndConditionsAtGoalAndBallCaptured) {
     // / 0.4 = 2.725 s
     EXPECT_NEAR(ss.back().sim_time, 2.725, 0.03);
   }
+  {
+    // Issue 12's end `ball_held`: the robot at rest with the ball held at its front face
+    // (within 2 cm of R_f = 0.25 + 0.01 + 0.11 = 0.37 m, relative speed <= 0.1 m/s). The
+    // ball rolls in at 0.4 m/s: it is not over when the ball arrives (too fast), only once
+    // the damped face has stopped it there.
+    const std::string f = writeScenario("end_held",
+                                        "name: end_held\nduration_s: 20\n"
+                                        "robots:\n  - {name: o, model: omni3, pose: [0, 0, 0]}\n"
+                                        "ball: {position: [1.5, 0.0], velocity: [-0.4, 0.0]}\n"
+                                        "end: {type: ball_held, robot: o}\n");
+    ProcessGroup g(ms::isolatedUrl());
+    g.spawn(bin("ms-sim-responder"), {"--robots", "o"});
+    Recorder rec(g.url());
+    const pid_t sim = g.spawn(bin("ms-sim"), {f});
+    int code = -1;
+    const auto msgs = rec.until(g, sim, 60, &code);
+    ASSERT_EQ(code, 0) << g.logOf(sim);
+    const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+    ASSERT_FALSE(ss.empty());
+    EXPECT_TRUE(ss.back().done);
+    EXPECT_LT(ss.back().sim_time, 19.0);                // it ended on the condition
+    EXPECT_GT(ss.back().sim_time, (1.5 - 0.37) / 0.4);  // not before the ball reached the face
+    double d = -1, rel = -1;
+    for (const auto& b : ss.back().bodies)
+      if (b.kind == "ball") {
+        const auto& r = ss.back().bodies[0];
+        d = std::hypot(b.x - r.x, b.y - r.y);
+        rel = std::hypot(b.vx - r.vx, b.vy - r.vy);
+      }
+    EXPECT_NEAR(d, 0.37, 0.02);
+    EXPECT_LE(rel, 0.1);
+  }
 }
 
 // Real time: the same publications, nothing waits; runs to the end and applies commands.

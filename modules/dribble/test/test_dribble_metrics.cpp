@@ -117,6 +117,31 @@ TEST(InterceptMetrics, Eq8SplitsPtIpngAndBrakingToAFullStop) {
   EXPECT_FALSE(n->intercept_total_s);
 }
 
+// A brake that was given up (the ball bounced off the face: back to PT) counts as point
+// tracking; t_B is the final braking, from its start to the robot at rest.
+TEST(InterceptMetrics, Eq8BrakeIsTheFinalOneAnAbandonedBrakeCountsAsPt) {
+  std::vector<CmdSample> cmds;
+  std::vector<BodySample> robot;
+  // PT 1 s, brake 0.5 s (abandoned, still moving), PT 1 s, brake from 1 m/s to rest.
+  for (int i = 0; i < 300; ++i) {
+    const double t = i * kDt;
+    CmdSample c;
+    c.t = t;
+    c.status = 1;
+    c.phase = t < 1.0 - 1e-9 ? 1 : t < 1.5 - 1e-9 ? 4 : t < 2.5 - 1e-9 ? 1 : 4;
+    cmds.push_back(c);
+    const double v = t < 2.5 ? 1.0 : std::max(0.0, 1.0 - 1.5 * (t - 2.5));
+    robot.push_back(body(t, 0, 0, 0, v, 0));
+  }
+  const auto s = interceptSplit(cmds, robot);
+  ASSERT_TRUE(s);
+  EXPECT_NEAR(s->t_pt_s, 2.5, 1e-9);
+  EXPECT_NEAR(s->t_ipng_s, 0.0, 1e-9);
+  ASSERT_TRUE(s->t_brake_s);
+  EXPECT_NEAR(*s->t_brake_s, std::ceil((0.98 / 1.5) / kDt - 1e-9) * kDt, 1e-9);
+  EXPECT_NEAR(*s->intercept_total_s, 2.5 + *s->t_brake_s, 1e-9);
+}
+
 TEST(InterceptMetrics, FrontCaptureNeedsTheBallAtTheFrontAndTheRelativeSpeedBelow01) {
   std::vector<BodySample> robot, ball;
   // Robot at rest facing +x; the ball rolls in along -x and is stopped at the front at 1 s,
