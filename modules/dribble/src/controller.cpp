@@ -31,6 +31,7 @@ Config Config::fromParams(const Params& p) {
                  "v_ball_max",
                  "brake_decel",
                  "coast_speed",
+                 "coast_gap",
                  "force_min",
                  "T_f",
                  "align_w",
@@ -53,6 +54,8 @@ Config Config::fromParams(const Params& p) {
                  "done_speed",
                  "done_ticks",
                  "field",
+                 "walls",
+                 "wall_margin",
                  "obstacles_input"});
   auto num = [&](const char* k, double* v) { *v = p.get<double>(k, *v); };
   num("T", &c.T);
@@ -64,6 +67,7 @@ Config Config::fromParams(const Params& p) {
   num("v_ball_max", &c.v_ball_max);
   num("brake_decel", &c.brake_decel);
   num("coast_speed", &c.coast_speed);
+  num("coast_gap", &c.coast_gap);
   num("force_min", &c.force_min);
   num("T_f", &c.T_f);
   num("align_w", &c.align_w);
@@ -74,6 +78,8 @@ Config Config::fromParams(const Params& p) {
   num("recover_th_clip", &c.recover_th_clip);
   num("obstacle_margin", &c.obstacle_margin);
   num("detour_lat_acc", &c.detour_lat_acc);
+  num("wall_margin", &c.wall_margin);
+  c.walls = p.get<bool>("walls", c.walls);
   num("possess_dist_tol", &c.possess_dist_tol);
   num("possess_angle_tol", &c.possess_angle_tol);
   num("lost_dist", &c.lost_dist);
@@ -276,6 +282,30 @@ Output Controller::step(const RobotIn& r, const BallIn& b,
     }
   }
   out.v_ref = speed * dir;
+  // Field walls (not in seed 000, whose avoidance has no walls; the campaign's dribble worlds
+  // found the robot touching a wall while it carried the ball near one): the with-ball circle
+  // (rho round the ball) keeps off the walls. Toward a wall, the ball's reference speed is
+  // limited to what friction can still brake (push-only: sqrt(2 brake_decel gap), gap = wall
+  // distance - rho - wall_margin); at or inside that distance, no component toward it.
+  if (cfg_.walls) {
+    const double rho = cfg_.withBallRadius();
+    const struct {
+      double d;
+      Vec2 n;
+    } walls[4] = {{b.p.x() - cfg_.field_x_min, Vec2(-1, 0)},
+                  {cfg_.field_x_max - b.p.x(), Vec2(1, 0)},
+                  {b.p.y() - cfg_.field_y_min, Vec2(0, -1)},
+                  {cfg_.field_y_max - b.p.y(), Vec2(0, 1)}};
+    for (const auto& w : walls) {
+      const double gap = w.d - rho - cfg_.wall_margin;
+      const double allowed = gap > 0 ? std::sqrt(2.0 * cfg_.brake_decel * gap) : 0.0;
+      const double toward = out.v_ref.dot(w.n);
+      if (toward > allowed) {
+        out.v_ref -= (toward - allowed) * w.n;
+        if (what == "dribble") what = "dribble: along a wall";
+      }
+    }
+  }
   // Eq. 10 with the reference speed folded into the position error: -K x - f_r with
   // x = (-(kd/kp) v_ref, v_b) gives m_b kd (v_ref - v_b) - f_r, which is exactly eq. 10's
   // m_b(-kp e - kd v_b) - f_r while v_ref = -(kp/kd) e is within the limits.
@@ -314,8 +344,12 @@ Output Controller::step(const RobotIn& r, const BallIn& b,
       std::clamp(-cfg_.align_w * e_al, -cfg_.theta_rate_max, cfg_.theta_rate_max);
   const double theta_dd = 2.0 * cfg_.align_w * (rate_ref - r.omega);
   // Recovery (eq. 20): critically damped on both constraint errors, errors clipped.
-  const double a_rS = pd2(cfg_.recover_r_w,
-                          std::clamp(out.c.x(), -cfg_.recover_r_clip, cfg_.recover_r_clip), cd.x());
+  // While coasting the robot keeps coast_gap behind the ball instead of at contact: held at
+  // exactly R_f, every tracking lag pushed the rolling ball on (a campaign world kept it at
+  // 0.42 m/s for 5 s "coasting" and ran 0.6 m past the goal into the wall).
+  const double c_r = out.c.x() - (coast ? cfg_.coast_gap : 0.0);
+  const double a_rS =
+      pd2(cfg_.recover_r_w, std::clamp(c_r, -cfg_.recover_r_clip, cfg_.recover_r_clip), cd.x());
   const double al_S =
       pd2(cfg_.recover_th_w, std::clamp(out.c.y(), -cfg_.recover_th_clip, cfg_.recover_th_clip),
           cd.y());

@@ -279,3 +279,28 @@ TEST(DribbleBadInput, LosingTheBallEndsInFailedWithTheReason) {
   EXPECT_EQ(s.status, md::kFailed);
   EXPECT_NE(s.info.find("ball lost"), std::string::npos) << s.info;
 }
+
+// Field walls (the campaign's dribble family): the ball's reference never carries the
+// with-ball circle (rho = R_f + robot radius) into a wall: toward it at most
+// sqrt(2 brake_decel gap), none at all once the ball is within rho + wall_margin of it.
+TEST(DribbleWalls, ReferenceKeepsTheWithBallCircleOffTheWalls) {
+  md::Config cfg;
+  cfg.R_f = 0.36;  // the test plant's
+  auto vref = [&](double bx, bool walls) {
+    md::Config c = cfg;
+    c.walls = walls;
+    md::Controller ctl(c);
+    EXPECT_EQ(ctl.setTask(dribbleTo(5.85, 0.0)), "");
+    Plant p;
+    p.pb = Vec2(bx, 0.0);
+    p.th = 0.0;
+    p.pr = p.pb - p.R_f * Vec2(1, 0);
+    return ctl.step(p.robot(0), p.ball(), {}).v_ref;
+  };
+  const double rho = cfg.R_f + cfg.robot_radius;
+  const double gap = 6.0 - 4.8 - rho - cfg.wall_margin;
+  EXPECT_LE(vref(4.8, true).x(), std::sqrt(2 * cfg.brake_decel * gap) + 1e-9);
+  EXPECT_GT(vref(4.8, false).x(), std::sqrt(2 * cfg.brake_decel * gap) + 0.02);  // the paper
+  EXPECT_LE(vref(5.5, true).x(), 1e-12);  // inside rho + margin: nothing toward the wall
+  EXPECT_GT(vref(5.5, false).x(), 0.0);
+}

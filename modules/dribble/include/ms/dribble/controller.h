@@ -30,6 +30,7 @@ struct Config {
   double brake_decel = 0.03;  // m/s^2, push-only reference: speed <= sqrt(2 d |e|)
   double coast_speed = 0.15;  // m/s: above it, a braking demand on course is left to
                               // friction (the robot cannot pull) instead of turning
+  double coast_gap = 0.01;    // m: while coasting the robot keeps this far off the ball
   double force_min = 0.004;   // N: below it the force direction is not followed
   // Robot controller (eqs. 17-21).
   double T_f = 0.35;             // rad, eq. 19 threshold
@@ -44,6 +45,10 @@ struct Config {
   bool avoidance = true;
   double obstacle_margin = 0.05;  // m: d_safe = rho + obstacle r + margin
   double detour_lat_acc = 0.25;   // m/s^2: ball speed cap sqrt(a d_safe) while detouring
+  // Field walls (the field_* bounds): the with-ball circle keeps wall_margin off them
+  // (not in seed 000; false = the paper).
+  bool walls = true;
+  double wall_margin = 0.05;  // m
   avoid::Config avoid = defaultAvoid();
   // Possession (task start) and loss.
   // Issue 12: the report's possession (2 cm / 20 deg of the front face) plus 1 cm for the
