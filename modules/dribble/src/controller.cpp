@@ -152,6 +152,7 @@ std::string Controller::setTask(const TaskIn& t) {
   not_held_s_ = 0;
   wait_s_ = 0;
   mem_ = avoid::Memory{};
+  coast_ = false;
   if (t.task != "dribble") {
     mode_ = Mode::Idle;
     return "";
@@ -316,7 +317,14 @@ Output Controller::step(const RobotIn& r, const BallIn& b,
   // turns round the ball to push from the other side, as in the seed.
   const double vb = b.v.norm();
   bool coast = false;
-  if (vb > cfg_.coast_speed && f.dot(b.v) < 0 && b.v.dot(dir) > 0.5 * vb) coast = true;
+  // With hysteresis (entered at 60 deg off course, left beyond 72 deg, below 0.8 coast_speed
+  // or when f stops braking): at the boundary the coast flag toggled every few ticks and
+  // theta_f with it, swinging the robot round the ball (into a wall in a campaign world).
+  if (coast_)
+    coast_ = vb > 0.8 * cfg_.coast_speed && f.dot(b.v) < 0 && b.v.dot(dir) > 0.3 * vb;
+  else
+    coast_ = vb > cfg_.coast_speed && f.dot(b.v) < 0 && b.v.dot(dir) > 0.5 * vb;
+  coast = coast_;
   double F = 0;
   if (de <= cfg_.done_tol_m && vb <= cfg_.done_speed) {
     // At the goal: no more pushing, no turning round the ball for the last millimetres.

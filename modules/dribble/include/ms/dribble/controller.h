@@ -152,6 +152,7 @@ class Controller {
   int settled_ = 0;
   bool done_ = false;
   double theta_f_ = 0;
+  bool coast_ = false;  // coasting (hysteresis)
   avoid::Memory mem_;
 };
 
