@@ -163,7 +163,8 @@ void parseSensors(const Params& s, RobotSpec* r) {
   }
   if (s.has("camera")) {
     const Params p = s["camera"];
-    p.requireOnly({"enabled", "width", "height", "fx", "fy", "cx", "cy", "max_depth", "depth"});
+    p.requireOnly(
+        {"enabled", "width", "height", "fx", "fy", "cx", "cy", "max_depth", "depth", "every"});
     CameraCfg& c = r->camera;
     c.enabled = p.get<bool>("enabled", c.enabled);
     c.width = p.get<int>("width", c.width);
@@ -179,6 +180,8 @@ void parseSensors(const Params& s, RobotSpec* r) {
     c.max_depth = p.get<double>("max_depth", c.max_depth);
     positive(p, "max_depth", c.max_depth);
     c.depth = p.get<bool>("depth", c.depth);
+    c.every = p.get<int>("every", c.every);
+    if (c.every < 1 || c.every > 1000) p["every"].fail("", "must be within [1, 1000]");
   }
   if (r->camera.cx < 0) r->camera.cx = 0.5 * (r->camera.width - 1);
   if (r->camera.cy < 0) r->camera.cy = 0.5 * (r->camera.height - 1);

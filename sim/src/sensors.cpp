@@ -256,6 +256,10 @@ std::vector<SensorMessage> World::sense(int i) {
         if (w.sc_.ball.present) out.push_back(encoded(s.topics.at(0), w.ballDetection(i)));
         break;
       case SensorKind::Camera: {
+        // Every `every`-th control instant only (camera.every; 1: each instant).
+        const int64_t period = periodUs(i);
+        if (spec.camera.every > 1 && period > 0 && (timeUs() / period) % spec.camera.every != 0)
+          break;
         motionstack::image_t rgb, depth;
         if (w.camera(i, &rgb, &depth)) {
           out.push_back(encoded(s.topics.at(0), rgb));

@@ -726,3 +726,37 @@ TEST(SimWorld, MovingObstaclePathsAndGroundTruth) {
   EXPECT_EQ(gt.bodies[0].name, "o");
   EXPECT_DOUBLE_EQ(gt.bodies[0].radius, 0.25);
 }
+
+// camera.every: IMAGE and DEPTH on every N-th control instant only (the first included),
+// STATE and SONAR at every instant; the default (1) keeps a frame with every STATE.
+TEST(SimCartPan, CameraEveryNthInstant) {
+  if (!haveRenderer()) GTEST_SKIP() << "renderer not built";
+  auto frames = [](const std::string& camera, int instants, std::vector<int>* at) {
+    const Scenario sc =
+        parseScenario(with("robots:\n  - {name: c, model: cart_pan, pose: [0, 0, 0],\n"
+                           "     sensors: {camera: {width: 64, height: 48" +
+                           camera + "}}}\n"));
+    World w(sc, 1);
+    std::map<std::string, int> n;
+    for (int k = 0; k < instants; ++k) {
+      for (const auto& m : w.sense(0)) {
+        ++n[m.topic];
+        if (m.topic == "IMAGE") at->push_back(k);
+      }
+      w.advanceTo(w.timeUs() + w.periodUs(0));
+    }
+    EXPECT_EQ(n["STATE"], instants);
+    EXPECT_EQ(n["SONAR"], instants);
+    EXPECT_EQ(n["DEPTH"], n["IMAGE"]);
+    return n["IMAGE"];
+  };
+  std::vector<int> at;
+  EXPECT_EQ(frames("", 7, &at), 7);
+  at.clear();
+  EXPECT_EQ(frames(", every: 3", 7, &at), 3);
+  EXPECT_EQ(at, (std::vector<int>{0, 3, 6}));
+  EXPECT_NE(errorOf(with("robots:\n  - {name: c, model: cart_pan, pose: [0, 0, 0],\n"
+                         "     sensors: {camera: {every: 0}}}\n"))
+                .find("every"),
+            std::string::npos);
+}

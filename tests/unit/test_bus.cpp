@@ -1,6 +1,7 @@
 // Channel placement (issue 15): which port a channel lives on, and ms::Bus / ms::Node
 // publishing and subscribing there over loopback multicast (an isolated port block).
 #include <gtest/gtest.h>
+#include <poll.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -129,4 +130,73 @@ TEST(Bus, NodePollsEveryPortItNeeds) {
   while ((states < 5 || scans < 5) && std::chrono::steady_clock::now() < end) node.spinOnce(10);
   EXPECT_EQ(states, 5);
   EXPECT_EQ(scans, 5);
+}
+
+// setPatternRobots: a pattern listens on the world port and the listed robots' ports only
+// (what ms-logger --robots does); robotOffsets lists those, the world port last.
+TEST(Bus, PatternRobotsListenToTheirPortsOnly) {
+  unsetenv("MS_LCM_PLACEMENT");
+  const std::vector<int> offs = robotOffsets({"a1", "b1"});
+  ASSERT_EQ(offs.size(), 5u);
+  EXPECT_EQ(offs.back(), 0);
+  EXPECT_EQ(offs[0], laneOffset(Lane::Robot, "a1"));
+  EXPECT_EQ(offs[1], laneOffset(Lane::Heavy, "a1"));
+  EXPECT_EQ(robotOffsets({"a1", "a1"}).size(), 3u);  // one robot named twice: once
+  const std::string base = isolatedUrl();
+  Bus pub(base), some(base);
+  ASSERT_NE(robotSlot("a1"), robotSlot("c1"));
+  ASSERT_NE(robotSlot("b1"), robotSlot("c1"));
+  some.setDefaultQueueCapacity(1000);
+  some.setPatternRobots({"a1", "b1"});
+  Seen s;
+  ASSERT_NE(some.subscribeFunction(".*", &record, &s), nullptr);
+  const uint8_t b[4] = {1, 2, 3, 4};
+  for (int i = 0; i < 3; ++i) {
+    for (const char* ch : {"SIM_STATUS", "a1.STATE", "a1.IMAGE", "b1.TASK", "c1.STATE"})
+      pub.publish(ch, b, 4);
+    spin(some, 50);
+  }
+  spin(some, 100);
+  std::multiset<std::string> got(s.channels.begin(), s.channels.end());
+  for (const char* ch : {"SIM_STATUS", "a1.STATE", "a1.IMAGE", "b1.TASK"})
+    EXPECT_EQ(got.count(ch), 3u) << ch;
+  EXPECT_EQ(got.count("c1.STATE"), 0u) << "c1's port is not listened to";
+}
+
+// getFileno(): one descriptor for an outside poll loop that turns readable when a message
+// waits on any subscribed port (here two: robot and heavy lane), and handleTimeout(0) then
+// dispatches it; a subscription made or dropped later is followed (the cached poll set too).
+TEST(Bus, FilenoPollsEverySubscribedPort) {
+  unsetenv("MS_LCM_PLACEMENT");
+  const std::string base = isolatedUrl();
+  Bus pub(base), sub(base);
+  Seen s;
+  sub.setDefaultQueueCapacity(1000);
+  lcm::Subscription* st = sub.subscribeFunction("r3.STATE", &record, &s);
+  ASSERT_NE(st, nullptr);
+  const int fd = sub.getFileno();
+  ASSERT_GE(fd, 0);
+  lcm::Subscription* sc = sub.subscribeFunction("r3.SCAN", &record, &s);  // after getFileno
+  ASSERT_NE(sc, nullptr);
+  ASSERT_NE(sub.urlOf("r3.STATE"), sub.urlOf("r3.SCAN"));
+  auto pollAndHandle = [&](int want) {
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+    while (static_cast<int>(s.channels.size()) < want && std::chrono::steady_clock::now() < end) {
+      pollfd p{fd, POLLIN, 0};
+      if (poll(&p, 1, 20) > 0 && (p.revents & POLLIN)) sub.handleTimeout(0);
+    }
+  };
+  const uint8_t b[4] = {1, 2, 3, 4};
+  pub.publish("r3.SCAN", b, 4);
+  pollAndHandle(1);
+  pub.publish("r3.STATE", b, 4);
+  pollAndHandle(2);
+  EXPECT_EQ(s.channels, (std::vector<std::string>{"r3.SCAN", "r3.STATE"}));
+  EXPECT_EQ(sub.unsubscribe(sc), 0);
+  pub.publish("r3.SCAN", b, 4);
+  pub.publish("r3.STATE", b, 4);
+  pollAndHandle(3);
+  spin(sub, 100);
+  EXPECT_EQ(s.channels, (std::vector<std::string>{"r3.SCAN", "r3.STATE", "r3.STATE"}));
+  EXPECT_EQ(sub.unsubscribe(st), 0);
 }

@@ -1,6 +1,8 @@
 // ms-vision: R.IMAGE (RGB8) + R.DEPTH (DEPTH16_MM), synchronised on their utime ->
 // R.FEATURES every tick (also when nothing is seen or an image is unusable, so that
 // exact-mode consumers never wait). Extraction in ms/vision/vision.h.
+#include <opencv2/core.hpp>
+
 #include "ms/module.h"
 #include "ms/visual_servo/cart_model.h"
 #include "translate.h"
@@ -12,6 +14,10 @@ int main(int argc, char** argv) {
   ms::Module m("ms-vision", "Cart target dots and occluders (R.IMAGE + R.DEPTH -> R.FEATURES).",
                "cart1");
   m.parse(argc, argv);
+  // One frame per tick, a few filters on it: OpenCV's thread pool only spun (sched_yield was
+  // ms-vision's top entry in perf over cart_task1) on cores the other processes of the
+  // lock-step need. Sequential, the same results.
+  cv::setNumThreads(0);
   mv::ModuleConfig cfg;
   ms::cart::Geometry camera;  // the floor test needs the camera height
   camera.camera_height = cfg.p.camera_height;

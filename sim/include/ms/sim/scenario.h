@@ -69,6 +69,12 @@ struct CameraCfg {
   double fx = 500.0, fy = 500.0, cx = -1.0, cy = -1.0;  // cx, cy < 0: image centre
   double max_depth = 20.0;
   bool depth = true;
+  // IMAGE/DEPTH on every `every`-th control instant of the robot only (instants k with
+  // k % every == 0, k = t / control period: the first instant included); 1 = each instant.
+  // The frames of the other instants are not rendered. For stacks that take the camera at a
+  // lower rate (real time, --sync latest, or the camera as an optional input); an exact-mode
+  // module that requires IMAGE at every STATE would wait for the missing frames.
+  int every = 1;
 };
 
 struct RobotSpec {
