@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <lcm/lcm-cpp.hpp>
+#include <set>
 
 #include "harness.h"
 #include "motionstack/arbiter_status_t.hpp"
@@ -22,7 +23,8 @@ struct LogSummary {
   int vs = 0, status = 0, features = 0, visible = 0;
   double last_rms = 1e9, max_dmu = 0, max_mu_coll = 0, max_mu_occ = 0;
   std::string mode;
-  std::vector<double> truth;  // cart1 x, y, theta, pan of every SIM_STATUS
+  std::vector<double> truth;   // cart1 x, y, theta, pan of every SIM_STATUS instant
+  std::set<int64_t> instants;  // SIM_STATUS utimes seen
 };
 
 template <class T>
@@ -58,6 +60,9 @@ LogSummary summarize(const std::string& path) {
     } else if (ev->channel == "SIM_STATUS") {
       motionstack::sim_status_t st;
       if (!decode(ev, &st)) continue;
+      // The sim re-publishes its first instant every 250 ms until every stack answers (how
+      // often depends on the start-up time under load): each instant counts once.
+      if (!s.instants.insert(st.utime).second) continue;
       for (const auto& b : st.bodies)
         if (b.name == "cart1") s.truth.insert(s.truth.end(), {b.x, b.y, b.theta, b.pan});
     } else if (ev->channel == "cart1.FEATURES") {

@@ -5,8 +5,8 @@
 // run publishes as fast as the stack answers) it silently drops messages. Measured on this
 // machine, 20000 messages of 220 B published in 0.36 s (about 55 kHz), both loggers
 // recording at once, three runs: lcm-logger kept 9481, 13584 and 9986; ms-logger kept all
-// 20000 each time. Here the queue is unlimited and the file is flushed every 100 ms and on
-// SIGINT/SIGTERM. Same essentials as lcm-logger: FILE, --force, --channel REGEX,
+// 20000 each time. Here the queue is unlimited and the file is flushed every 100 ms, every
+// 32 KiB and on SIGINT/SIGTERM. Same essentials as lcm-logger: FILE, --force, --channel REGEX,
 // --lcm-url (default $LCM_DEFAULT_URL). Unlike lcm-logger it listens on every placed port of
 // the base URL (lcm_url.h "Channel placement"), or with --robots on the world port and those
 // robots' ports only.
@@ -142,14 +142,18 @@ int main(int argc, char** argv) {
                url.c_str(), nports, nports > 1 ? "s" : "", robots.empty() ? "" : ": world + ",
                robots_csv.c_str(), file.c_str());
   auto next_flush = std::chrono::steady_clock::now();
+  long flushed_bytes = 0;
   int lcm_error = 0;
   while (!ms::stopRequested() && !ctx.error) {
     if (lcm.handleTimeout(50) < 0 && !ms::stopRequested()) {
       lcm_error = 1;
       break;
     }
-    if (std::chrono::steady_clock::now() >= next_flush) {
+    // Every 100 ms, and every 32 KiB written: what a failure (a full disk) keeps is then a
+    // recent prefix, also when the first 100 ms of a burst would fill the disk.
+    if (std::chrono::steady_clock::now() >= next_flush || ctx.bytes - flushed_bytes >= 32768) {
       flushLog(&ctx);
+      flushed_bytes = ctx.bytes;
       next_flush = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
     }
   }

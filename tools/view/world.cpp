@@ -93,6 +93,7 @@ bool World::apply(const std::string& channel, const void* data, int size) {
     motionstack::sim_status_t m;
     if ((ok = decodeMsg(data, size, &m))) {
       t_ = m.sim_time;
+      have_sim_ = true;
       scenario_ = m.scenario;
       done_ = m.done;
       missed_ = m.missed_deadlines;
@@ -147,7 +148,7 @@ bool World::apply(const std::string& channel, const void* data, int size) {
       r.vy = num(m.vy);
       r.omega = num(m.omega);
       r.t = m.utime * 1e-6;
-      if (r.t > t_) t_ = r.t;
+      if (!have_sim_ && r.t > t_) t_ = r.t;
       addPath(r, r.t);
     }
   } else if (per_robot && tn == "task_t") {
@@ -257,6 +258,7 @@ void World::reset() {
   contacts_ = Json::array();
   procman_ = Json();
   t_ = 0;
+  have_sim_ = false;
   done_ = false;
   missed_ = messages_ = rejected_ = 0;
 }

@@ -71,6 +71,11 @@ class World {
   std::string scenario_;
   bool done_ = false;
   double t_ = 0;
+  // A sim is on the bus: the frame's time is SIM_STATUS's alone. Robot channels live on
+  // other ports than SIM_STATUS (docs/CONTRACTS.md "Where channels live") and arrive in no
+  // defined order with it, so a STATE could otherwise move the time ahead and SIM_STATUS
+  // back. Without a sim (hardware) the newest STATE gives the time.
+  bool have_sim_ = false;
   long missed_ = 0, messages_ = 0, rejected_ = 0;
   std::string last_reject_;
 };
