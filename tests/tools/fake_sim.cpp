@@ -14,6 +14,7 @@
 #include "motionstack/robot_state_t.hpp"
 #include "motionstack/sim_status_t.hpp"
 #include "motionstack/task_t.hpp"
+#include "ms/bus.h"
 #include "ms/cli.h"
 #include "ms/node.h"
 #include "scenario_file.h"
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
   bool lockstep = false;
   double realtime = 0;
   ms::Cli cli("ms-test-fakesim", "Stand-in simulator for ms-scenario tests.");
+  cli.omit({"--params"});  // not used: not offered
   cli.positional("SCENARIO", "scenario file", &file);
   cli.flag("--lockstep", "wait for STATE_ECHO each tick", &lockstep);
   cli.option("--realtime", "F", "ignored pacing factor", &realtime);
@@ -37,7 +39,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ms-test-fakesim: %s\n", e.what());
     return 2;
   }
-  lcm::LCM lcm(cli.lcm_url);
+  ms::Bus lcm(cli.lcm_url);
   if (!lcm.good()) return 1;
   std::map<std::string, int64_t> echoed;
   for (const auto& r : s.robots)

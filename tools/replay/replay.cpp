@@ -31,6 +31,7 @@
 #include "launch_file.h"
 #include "log_reader.h"
 #include "motionstack/node_status_t.hpp"
+#include "ms/bus.h"
 #include "ms/cli.h"
 #include "ms/lcm_url.h"
 #include "ms/node.h"
@@ -127,6 +128,7 @@ int main(int argc, char** argv) {
               "Exit 0 when every output matches, 1 on any difference, 2 on bad usage.\n"
               "Example: ms-replay out/log.lcm --modules 'ms-range-fusion --mode sonar' ms-arbiter",
               "");
+  cli.omit({"--lcm-url", "--params"});  // not used: not offered
   cli.positional("LOG", "LCM log", &log_path);
   cli.multi("--modules", "'EXE [ARGS]'", "modules to start (each one quoted string)", &modules);
   cli.multi("--outputs", "TOPIC", "extra output topics to compare (beyond the known ones)",
@@ -271,7 +273,7 @@ int main(int argc, char** argv) {
 
   // Start the modules on a private URL.
   const std::string url = ms::isolatedUrl();
-  lcm::LCM lcm(url);
+  ms::Bus lcm(url);
   if (!lcm.good()) {
     std::fprintf(stderr, "ms-replay: error: cannot open LCM on %s\n", url.c_str());
     return 1;

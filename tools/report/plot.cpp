@@ -105,6 +105,14 @@ void Plot::hline(double y, cv::Scalar color, const std::string& label, bool dash
   items_.push_back(it);
 }
 
+void Plot::vline(double x, cv::Scalar color, const std::string& label, bool dashed) {
+  Item it = mk(Item::VLine, std::vector<double>{x}, {}, color, 1);
+  it.dashed = dashed;
+  it.label = label;
+  if (any_) include(x, y0_);
+  items_.push_back(it);
+}
+
 void Plot::circle(double cx, double cy, double r, cv::Scalar color, int thickness, bool filled,
                   bool dashed, const std::string& label) {
   Item it = mk(Item::Circle, std::vector<double>{cx}, std::vector<double>{cy}, color, thickness);
@@ -198,6 +206,21 @@ void Plot::drawMarker(cv::Point p, Marker m, cv::Scalar c, int s) {
       cv::fillConvexPoly(img_, t, c, cv::LINE_AA);
       break;
     }
+    case Marker::Ring:  // a time tick on a path: visible on a line of the same colour
+      cv::circle(img_, p, s / 2 + 1, cv::Scalar(255, 255, 255), cv::FILLED, cv::LINE_AA);
+      cv::circle(img_, p, s / 2 + 1, c, 2, cv::LINE_AA);
+      break;
+    case Marker::Star: {
+      std::vector<cv::Point> t;
+      for (int k = 0; k < 10; ++k) {
+        const double a = -M_PI / 2 + k * M_PI / 5, rr = k % 2 ? s * 0.45 : s;
+        t.push_back(p + cv::Point(static_cast<int>(std::lround(rr * std::cos(a))),
+                                  static_cast<int>(std::lround(rr * std::sin(a)))));
+      }
+      cv::fillPoly(img_, std::vector<std::vector<cv::Point>>{t}, c, cv::LINE_AA);
+      cv::polylines(img_, std::vector<std::vector<cv::Point>>{t}, true, kBlack, 1, cv::LINE_AA);
+      break;
+    }
     case Marker::Diamond: {
       std::vector<cv::Point> t = {p + cv::Point(0, -s), p + cv::Point(s, 0), p + cv::Point(0, s),
                                   p + cv::Point(-s, 0)};
@@ -205,6 +228,39 @@ void Plot::drawMarker(cv::Point p, Marker m, cv::Scalar c, int s) {
       break;
     }
   }
+}
+
+// A text label beside its point; when it would overlap a label already placed (or leave the
+// axes box), the first free one of a few positions around the point is used instead, and
+// when none is free the label is left out.
+void Plot::drawText(const Item& it, std::vector<cv::Rect>* placed) {
+  int base = 0;
+  const cv::Size ts = cv::getTextSize(it.label, kFont, 0.42, 1, &base);
+  const cv::Point p = toPx(it.x[0], it.y[0]);
+  const cv::Point offs[] = {{6, -6},
+                            {6, ts.height + 8},
+                            {-ts.width - 6, -6},
+                            {-ts.width - 6, ts.height + 8},
+                            {6, -ts.height - 14},
+                            {-ts.width / 2, -ts.height - 14},
+                            {-ts.width / 2, 2 * ts.height + 12},
+                            {6, 2 * ts.height + 16}};
+  cv::Point best(-1, -1);
+  for (const auto& o : offs) {
+    const cv::Point q = p + o;
+    const cv::Rect r(q.x - 1, q.y - ts.height - 1, ts.width + 2, ts.height + base + 2);
+    bool free = (r & box_) == r;
+    for (const auto& o2 : *placed) free = free && (r & o2).area() == 0;
+    if (free) {
+      best = q;
+      break;
+    }
+  }
+  if (best.x < 0) return;  // no free place: an unreadable pile-up is worse than no label
+  placed->push_back({best.x - 1, best.y - ts.height - 1, ts.width + 2, ts.height + base + 2});
+  // A white halo first: the label stays readable over a path or a grid line.
+  cv::putText(img_, it.label, best, kFont, 0.42, cv::Scalar(255, 255, 255), 3, cv::LINE_AA);
+  cv::putText(img_, it.label, best, kFont, 0.42, it.color, 1, cv::LINE_AA);
 }
 
 void Plot::drawAxes() {
@@ -268,22 +324,29 @@ void Plot::drawLegend() {
   int w = 0, base = 0;
   for (const auto* it : labelled)
     w = std::max(w, cv::getTextSize(it->label, kFont, 0.45, 1, &base).width);
-  const int row = 18, h = row * static_cast<int>(labelled.size()) + 8;
-  // Outside the data: in the strip draw() reserved right of the axes box.
-  const cv::Rect r(box_.x + box_.width + 10, box_.y, w + 42, h);
+  const int row = 18;
+  const int cols = legend_below_ ? legend_cols_ : 1, colw = legend_below_ ? legend_colw_ : w + 42;
+  const int rows = (static_cast<int>(labelled.size()) + cols - 1) / cols, h = row * rows + 8;
+  // Outside the data: in the strip draw() reserved right of (or under) the axes box.
+  const cv::Rect r = legend_below_ ? cv::Rect(box_.x, box_.y + box_.height + 50, cols * colw, h)
+                                   : cv::Rect(box_.x + box_.width + 10, box_.y, w + 42, h);
   cv::rectangle(img_, r, cv::Scalar(255, 255, 255), cv::FILLED);
   cv::rectangle(img_, r, cv::Scalar(180, 180, 180), 1);
   for (std::size_t i = 0; i < labelled.size(); ++i) {
     const Item& it = *labelled[i];
-    const int y = r.y + 14 + row * static_cast<int>(i);
-    const cv::Point a(r.x + 6, y - 4), b(r.x + 30, y - 4);
+    const int ci = static_cast<int>(i) % cols, ri = static_cast<int>(i) / cols;
+    const int y = r.y + 14 + row * ri, x0 = r.x + ci * colw;
+    const cv::Point a(x0 + 6, y - 4), b(x0 + 30, y - 4);
     if (it.kind == Item::Mark)
       drawMarker({(a.x + b.x) / 2, a.y}, it.marker, it.color, 6);
     else if (it.filled)
       cv::rectangle(img_, a - cv::Point(0, 5), b + cv::Point(0, 5), it.color, cv::FILLED);
+    else if (it.kind == Item::VLine)
+      drawPolyline({{(a.x + b.x) / 2, a.y - 6}, {(a.x + b.x) / 2, a.y + 6}}, it.color, 2, false,
+                   false);
     else
       drawPolyline({a, b}, it.color, std::max(1, std::min(it.thickness, 3)), it.dashed, false);
-    cv::putText(img_, it.label, {r.x + 36, y}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
+    cv::putText(img_, it.label, {x0 + 36, y}, kFont, 0.45, kBlack, 1, cv::LINE_AA);
   }
 }
 
@@ -294,13 +357,27 @@ void Plot::draw() {
     for (const auto& it : items_)
       if (!it.label.empty() && it.kind != Item::Text)
         w = std::max(w, cv::getTextSize(it.label, kFont, 0.45, 1, &base).width);
-    if (w > 0) box_.width = std::max(box_.width / 2, box_.width - (w + 56));
+    int n = 0;
+    for (const auto& it : items_) n += !it.label.empty() && it.kind != Item::Text;
+    if (w > 0 && legend_below_) {
+      legend_colw_ = w + 48;
+      legend_cols_ = std::max(1, box_.width / legend_colw_);
+      const int rows = (n + legend_cols_ - 1) / legend_cols_;
+      box_.height = std::max(box_.height / 2, box_.height - (rows * 18 + 8 + 14));
+    } else if (w > 0 || legend_min_w_ > 0) {
+      box_.width = std::max(box_.width / 2, box_.width - (std::max(w, legend_min_w_) + 56));
+    }
+  }
+  if (!fixed_ && y1_ - y0_ < min_yspan_) {
+    const double c = (y0_ + y1_) / 2;
+    y0_ = c - min_yspan_ / 2, y1_ = c + min_yspan_ / 2;
   }
   if (!fixed_) {
     const double px = (x1_ - x0_) * 0.04 + (x1_ == x0_ ? 0.5 : 0);
     const double py = (y1_ - y0_) * 0.06 + (y1_ == y0_ ? 0.5 : 0);
     x0_ -= px, x1_ += px, y0_ -= py, y1_ += py;
   }
+  if (xfix_ && xr1_ > xr0_) x0_ = xr0_, x1_ = xr1_;
   if (!ycat_.empty()) {
     y0_ = -0.5;
     y1_ = static_cast<double>(ycat_.size()) - 0.5;
@@ -335,6 +412,10 @@ void Plot::draw() {
         drawPolyline({toPx(x0_, it.y[0]), toPx(x1_, it.y[0])}, it.color, it.thickness, it.dashed,
                      false);
         break;
+      case Item::VLine:
+        drawPolyline({toPx(it.x[0], y0_), toPx(it.x[0], y1_)}, it.color, it.thickness, it.dashed,
+                     false);
+        break;
       case Item::Circle: {
         const cv::Point c = toPx(it.x[0], it.y[0]);
         const int r = std::max(1, static_cast<int>(std::lround(it.r / (x1_ - x0_) * box_.width)));
@@ -363,10 +444,13 @@ void Plot::draw() {
         drawMarker(toPx(it.x[0], it.y[0]), it.marker, it.color, it.thickness);
         break;
       case Item::Text:
-        cv::putText(img_, it.label, toPx(it.x[0], it.y[0]) + cv::Point(6, -6), kFont, 0.42,
-                    it.color, 1, cv::LINE_AA);
-        break;
+        break;  // after everything else, placed so that labels do not overlap
     }
+  }
+  {
+    std::vector<cv::Rect> placed;
+    for (const auto& it : items_)
+      if (it.kind == Item::Text) drawText(it, &placed);
   }
   // Clear what spilled outside the box (items may exceed the range), then axes on top.
   const cv::Scalar white(255, 255, 255);

@@ -9,7 +9,7 @@
 
 namespace ms::report {
 
-enum class Marker { Circle, Square, Triangle, Cross, Diamond };
+enum class Marker { Circle, Square, Triangle, Cross, Diamond, Star, Ring };
 
 class Plot {
  public:
@@ -20,6 +20,17 @@ class Plot {
   void setRange(double x0, double x1, double y0, double y1);
   void include(double x, double y);  // grow the auto range
   void equalAspect(bool on) { equal_ = on; }
+  /// The legend in a strip under the axes instead of right of them (for equal-aspect maps,
+  /// which then keep the full width).
+  void legendBelow(bool on) { legend_below_ = on; }
+  /// A fixed x range with an automatic y range (stacked panels sharing one time axis).
+  void xRange(double x0, double x1) { xfix_ = true, xr0_ = x0, xr1_ = x1; }
+  /// Reserve at least `px` for the legend strip (stacked panels keep the same axes width).
+  void legendWidth(int px) { legend_min_w_ = px; }
+  /// The auto y range spans at least `s` (noise of 1e-6 rad/s is not drawn full height).
+  void minYSpan(double s) { min_yspan_ = s; }
+  /// Texts that would overlap one already placed are moved to a free spot nearby
+  /// (default on).
   /// Categorical y axis: tick labels at y = 0, 1, ...
   void yCategories(std::vector<std::string> names) { ycat_ = std::move(names); }
 
@@ -29,6 +40,8 @@ class Plot {
   void step(const std::vector<double>& x, const std::vector<double>& y, cv::Scalar color,
             int thickness = 2, const std::string& label = "");
   void hline(double y, cv::Scalar color, const std::string& label = "", bool dashed = true);
+  /// A vertical line at x (an event on a time axis: capture, collision).
+  void vline(double x, cv::Scalar color, const std::string& label = "", bool dashed = true);
   void circle(double cx, double cy, double r, cv::Scalar color, int thickness, bool filled,
               bool dashed = false, const std::string& label = "");
   void polygon(const std::vector<double>& x, const std::vector<double>& y, cv::Scalar color,
@@ -41,7 +54,7 @@ class Plot {
 
  private:
   struct Item {
-    enum Kind { Line, Step, HLine, Circle, Polygon, Mark, Text } kind = Line;
+    enum Kind { Line, Step, HLine, VLine, Circle, Polygon, Mark, Text } kind = Line;
     std::vector<double> x, y;
     cv::Scalar color;
     int thickness = 1;
@@ -57,13 +70,19 @@ class Plot {
                     bool closed);
   void drawMarker(cv::Point p, Marker m, cv::Scalar c, int size);
   void drawLegend();
+  void drawText(const Item& it, std::vector<cv::Rect>* placed);
   void drawAxes();
 
   cv::Mat& img_;
   cv::Rect area_, box_;
   std::string title_, xlabel_, ylabel_;
   double x0_ = 0, x1_ = 1, y0_ = 0, y1_ = 1;
-  bool fixed_ = false, any_ = false, equal_ = false;
+  bool fixed_ = false, any_ = false, equal_ = false, legend_below_ = false;
+  int legend_cols_ = 1, legend_colw_ = 0;
+  double min_yspan_ = 0;
+  bool xfix_ = false;
+  double xr0_ = 0, xr1_ = 1;
+  int legend_min_w_ = 0;
   std::vector<std::string> ycat_;
   std::vector<Item> items_;
 };

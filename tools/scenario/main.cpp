@@ -31,6 +31,7 @@
 #include "motionstack/sim_status_t.hpp"
 #include "motionstack/task_t.hpp"
 #include "ms/auth.h"
+#include "ms/bus.h"
 #include "ms/cli.h"
 #include "ms/lcm_url.h"
 #include "ms/node.h"
@@ -88,7 +89,8 @@ void stopChild(Child& c, int sig, double grace_s) {
 std::string findFile(const std::string& f, const std::string& scenario_dir) {
   if (f.empty()) return "";
   if (fs::path(f).is_absolute()) return f;
-  for (const std::string& base : {std::string("."), std::string(MS_SOURCE_DIR), scenario_dir}) {
+  // The data directory: the source tree, or PREFIX/share/motionstack when installed.
+  for (const std::string& base : {std::string("."), ms::launch::dataDir(), scenario_dir}) {
     const fs::path p = fs::path(base) / f;
     if (fs::is_regular_file(p)) return fs::absolute(p).lexically_normal().string();
   }
@@ -115,6 +117,7 @@ int main(int argc, char** argv) {
               "then the simulator; writes OUT/report.json and the plots, checks expect:.\n"
               "Exit 0 all criteria hold, 1 a criterion failed, 2 bad scenario/usage, 3 run\n"
               "error (stack or simulator failed), 130 interrupted.");
+  cli.omit({"--lcm-url", "--robot", "--params"});  // not used: not offered
   cli.positional("SCENARIO.yaml", "scenario file", &scenario_file);
   cli.option("--out", "DIR", "output directory (required)", &out_dir);
   cli.option("--realtime", "FACTOR", "run the sim in real time x FACTOR instead of lock-step",
@@ -234,6 +237,8 @@ int main(int argc, char** argv) {
   if (check_only) {
     long n = 0;
     for (const auto& [r, procs] : stack_procs) n += static_cast<long>(procs.size());
+    for (const auto& [r, st] : stacks)
+      std::printf("ms-scenario: %s: stack %s\n", r.c_str(), st.c_str());
     std::printf("ms-scenario: %s: ok (%zu robots, %ld processes); nothing started\n",
                 scenario_file.c_str(), spec.robots.size(), n);
     return kPass;
@@ -251,6 +256,8 @@ int main(int argc, char** argv) {
   out_dir = fs::absolute(out_dir).lexically_normal().string();
   const std::string log_path = out_dir + "/log.lcm";
   const std::string url = ms::isolatedUrl();
+  // Debian's lcm-logger records one port: run everything on it (no channel placement).
+  if (logger_cmd == "lcm-logger") setenv("MS_LCM_PLACEMENT", "flat", 1);
   struct sigaction sa {};
   sa.sa_handler = onSignal;
   sigemptyset(&sa.sa_mask);
@@ -269,7 +276,7 @@ int main(int argc, char** argv) {
       return kRunError;
     }
   }
-  lcm::LCM lcm(url);
+  ms::Bus lcm(url);
   if (!lcm.good()) {
     std::fprintf(stderr, "ms-scenario: error: cannot open LCM on %s (multicast route?)\n",
                  url.c_str());
@@ -333,10 +340,14 @@ int main(int argc, char** argv) {
   // 1. The logger, and proof that it records (a probe message reaches the file).
   fs::remove(log_path, ec);
   fs::remove(out_dir + "/logs/pids.txt", ec);
+  // ms-logger listens on the world port and the run's robots' ports only (--robots): 1 + 2
+  // per robot LCM instances instead of one per port of the block.
+  std::string robots_csv;
+  for (const auto& r : spec.robots) robots_csv += (robots_csv.empty() ? "" : ",") + r.name;
   if (!spawn(logger, logger_exe,
              logger_cmd == "lcm-logger"
                  ? std::vector<std::string>{"-f", "--flush-interval=100", log_path}
-                 : std::vector<std::string>{"--force", log_path},
+                 : std::vector<std::string>{"--force", "--robots", robots_csv, log_path},
              out_dir + "/logs/logger.log"))
     return kRunError;
   {
@@ -365,7 +376,7 @@ int main(int argc, char** argv) {
     if (b > a) wo.allowed.insert(allow_exit.substr(a, b - a));
   }
   struct Watcher {
-    lcm::LCM* lcm;
+    ms::Bus* lcm;
     const ms::auth::Key* key;
     int64_t task_seq = 0;
     ms::tools::ModuleWatch watch;
@@ -601,16 +612,16 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ms-scenario: error: %s\n", e.what());
     return kRunError;
   }
-  std::map<std::string, std::string> extra = {{"log", log_path},
-                                              {"scenario_file", scen_abs},
-                                              {"mode", realtime > 0 ? "realtime" : "lockstep"}};
+  nlohmann::json extra = {{"log", log_path},
+                          {"scenario_file", scen_abs},
+                          {"mode", realtime > 0 ? "realtime" : "lockstep"}};
   if (run_error) {
     report.metrics["outcome"].str = "error";
     report.metrics["outcome"].num.reset();
     extra["error"] = run_error_text;
     report.pass = false;
   }
-  extra["sim_exit_code"] = std::to_string(sim.code);
+  extra["sim_exit_code"] = sim.code;  // a number (was the string "0")
   {
     std::string werr;
     if (!ms::tools::writeFileAtomic(out_dir + "/report.json", ms::tools::reportJson(report, extra),
@@ -626,9 +637,29 @@ int main(int argc, char** argv) {
               out_dir + "/logs/ms-report.log")) {
       int st;
       waitpid(rep.pid, &st, 0);
-      if (ms::launch::exitCodeOf(st) != 0)
+      if (ms::launch::exitCodeOf(st) != 0) {
         std::fprintf(stderr, "ms-scenario: warning: ms-report failed (see %s/logs/ms-report.log)\n",
                      out_dir.c_str());
+      } else {
+        // What ms-report could not draw (its metrics.json "not_drawn"): into report.json too.
+        try {
+          std::ifstream mf(out_dir + "/metrics.json");
+          const auto m = nlohmann::json::parse(mf);
+          if (m.contains("not_drawn") && m["not_drawn"].is_array()) {
+            extra["figures_not_drawn"] = m["not_drawn"];
+            std::string werr;
+            if (!ms::tools::writeFileAtomic(out_dir + "/report.json",
+                                            ms::tools::reportJson(report, extra), &werr))
+              std::fprintf(stderr, "ms-scenario: warning: %s\n", werr.c_str());
+            for (const auto& n : m["not_drawn"])
+              if (n.is_string())
+                std::printf("ms-scenario: figure note: %s\n", n.get<std::string>().c_str());
+          }
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "ms-scenario: warning: %s/metrics.json: %s\n", out_dir.c_str(),
+                       e.what());
+        }
+      }
     }
   }
 

@@ -12,15 +12,19 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <lcm/lcm-cpp.hpp>
 #include <thread>
 
 #include "motionstack/task_t.hpp"
+#include "ms/bus.h"
 #include "ms/cli.h"
 #include "ms/lcm_url.h"
 #include "ms/lcmlog.h"
 #include "ms/node.h"
 #include "page.h"
+#include "scenario_file.h"
 #include "world.h"
 
 namespace {
@@ -160,7 +164,13 @@ int main(int argc, char** argv) {
   app.add_flag("--live", live, "show the live bus (--lcm-url)");
   app.add_option(
       "--lcm-url", url,
-      "LCM URL for --live and --operator (default: $LCM_DEFAULT_URL or the motionstack default)");
+      "base LCM URL for --live and --operator (default: $LCM_DEFAULT_URL or the motionstack "
+      "default); channels are found on their placed ports (docs/CONTRACTS.md)");
+  std::vector<std::string> robots;
+  app.add_option("--robots", robots,
+                 "--live: listen to the world channels and these robots' only (R1,R2,...; "
+                 "default: every port of the base URL)")
+      ->delimiter(',');
   app.add_option("--port", port, "HTTP port (0: any free port; the URL is printed)")
       ->check(CLI::Range(0, 65535));
   app.add_option("--bind", bind, "address to listen on (default 127.0.0.1: this host only)");
@@ -171,6 +181,10 @@ int main(int argc, char** argv) {
   app.add_flag("--paused", paused, "replay: start paused");
   app.add_option("--start", start, "replay: start at this sim time, s");
   app.add_option("--speed", speed, "replay: speed factor")->check(CLI::Range(0.01, 100.0));
+  std::string scenario;
+  app.add_option("--scenario", scenario,
+                 "scenario file: obstacle shapes (boxes as boxes; SIM_STATUS has only a bounding "
+                 "radius). Replay default: the scenario_file of report.json beside LOG");
   try {
     app.parse(argc, argv);
     if (live == !log.empty()) throw CLI::ValidationError("give either a LOG to replay or --live");
@@ -179,6 +193,38 @@ int main(int argc, char** argv) {
   }
 
   ms::view::World world;
+  {
+    // Obstacle shapes from the scenario file (given, or the run's own beside the log).
+    bool given = !scenario.empty();
+    if (!given && !log.empty()) {
+      const auto rj = std::filesystem::path(log).parent_path() / "report.json";
+      std::ifstream f(rj);
+      if (f) try {
+          const auto j = nlohmann::json::parse(f);
+          if (j.contains("scenario_file") && j["scenario_file"].is_string())
+            scenario = j["scenario_file"].get<std::string>();
+        } catch (const std::exception&) {
+          // not a report.json we can read: circles, as without one
+        }
+    }
+    if (!scenario.empty()) {
+      try {
+        const auto spec = ms::tools::loadScenario(scenario);
+        std::vector<ms::view::World::Shape> shapes;
+        for (const auto& o : spec.obstacles) {
+          ms::view::World::Shape sh;
+          sh.box = o.shape == "box";
+          sh.lx = o.lx, sh.ly = o.ly, sh.r = o.r;
+          shapes.push_back(sh);
+        }
+        world.setObstacleShapes(shapes);
+      } catch (const std::exception& e) {
+        std::fprintf(stderr, "ms-view: %s%s\n", e.what(),
+                     given ? "" : " (obstacles drawn as their bounding circles)");
+        if (given) return 2;
+      }
+    }
+  }
   std::unique_ptr<Player> player;
   if (!live) {
     player = std::make_unique<Player>(log, &world);
@@ -191,11 +237,11 @@ int main(int argc, char** argv) {
     player->seek(start);
     player->play(!paused);
   }
-  std::unique_ptr<lcm::LCM> lcm;
+  std::unique_ptr<ms::Bus> lcm;  // placed channels (ms/bus.h); thread-safe publish
   if (live || operator_mode) {
     url = ms::withRecvBuf(url);
     ms::checkTransport(url, "ms-view");
-    lcm = std::make_unique<lcm::LCM>(url);
+    lcm = std::make_unique<ms::Bus>(url);
     if (!lcm->good()) {
       std::fprintf(stderr, "ms-view: cannot open LCM on %s\n", url.c_str());
       return 1;
@@ -311,13 +357,14 @@ int main(int argc, char** argv) {
   // The bus (live) or the player drives the world in its own thread.
   std::thread feeder;
   if (live) {
-    auto* sub = lcm->subscribeFunction(
+    lcm->setDefaultQueueCapacity(10000);
+    lcm->setPatternRobots(robots);
+    lcm->subscribeFunction(
         ".*",
         +[](const lcm::ReceiveBuffer* rb, const std::string& ch, ms::view::World* w) {
           w->apply(ch, rb->data, static_cast<int>(rb->data_size));
         },
         &world);
-    sub->setQueueCapacity(10000);
     feeder = std::thread([&] {
       while (!quit) lcm->handleTimeout(50);
     });
