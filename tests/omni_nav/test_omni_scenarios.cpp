@@ -43,6 +43,9 @@ struct SimRun {
   std::map<int, int> cmd_status;  // status -> count
   std::string last_info;
   std::string logs;
+  int static_detour_ticks = 0;  // "detour" commands not of the moving branch
+  int tangent_ticks = 0;        // commands with the tangent point P in their diagnostics
+  int tangent_on_other = 0;     // tangent diagnostics on a command that is not a static detour
 };
 
 struct Collect {
@@ -90,6 +93,13 @@ void onCmd(const lcm::ReceiveBuffer* rb, const std::string&, Collect* c) {
     return;
   }
   ++c->run->cmd_status[m.status];
+  const bool static_detour =
+      m.info.find("detour") != std::string::npos && m.info.find("moving") == std::string::npos;
+  const bool tangent = std::isfinite(ms::cmdDiag(m, "tangent_x", NAN)) &&
+                       std::isfinite(ms::cmdDiag(m, "tangent_y", NAN));
+  c->run->static_detour_ticks += static_detour;
+  c->run->tangent_ticks += tangent;
+  c->run->tangent_on_other += tangent && !static_detour;
   const std::string key = m.info.substr(0, m.info.find(' ', 12));
   if (const char* tr = getenv("OMNI_TRACE")) {
     double a = 0, b = 0;
@@ -226,6 +236,10 @@ TEST(OmniScenario, UTrap) {
   EXPECT_LE(L, 1.10 * shortest);
   EXPECT_EQ(r.missed_deadlines, 0);
   EXPECT_LT(r.s.back().t, 19.9) << "did not reach the goal before the end";
+  // Every static detour publishes its tangent point P (eq. 24) for ms-view, and only those.
+  EXPECT_GT(r.static_detour_ticks, 0);
+  EXPECT_EQ(r.tangent_ticks, r.static_detour_ticks);
+  EXPECT_EQ(r.tangent_on_other, 0);
 }
 
 TEST(OmniScenario, TrackCircle) {

@@ -14,6 +14,7 @@
 #include <regex>
 #include <thread>
 
+#include "motionstack/controller_cmd_t.hpp"
 #include "motionstack/image_features_t.hpp"
 #include "motionstack/image_t.hpp"
 #include "motionstack/node_status_t.hpp"
@@ -120,7 +121,8 @@ std::string pixelAt(const cv::Mat& img, double x, double y) {
          ")";
 }
 
-const cv::Vec3b kRobotBlue{31, 119, 180}, kObstacleBrown{140, 86, 75}, kField{244, 244, 239};
+const cv::Vec3b kRobotBlue{31, 119, 180}, kObstacleBrown{140, 86, 75}, kField{244, 244, 239},
+    kTangentCyan{23, 190, 207};
 
 }  // namespace
 
@@ -321,6 +323,7 @@ TEST(View, OperatorPublishesTasksOnlyWhenEnabledAndUsageErrors) {
 // and the node panel shows the synchronizer's fired / dropped / late counts and warning.
 TEST(View, BoxesCameraOverlayAndNodeHealth) {
   const std::string dir = tempDir("view_overlay");
+  constexpr double kTangentX = -0.2, kTangentY = -1.6;    // the detour's tangent point
   const double bx = 1.0, by = 0.5, blx = 0.8, bly = 0.2;  // the box obstacle
   const std::string log = dir + "/synth.lcm";
   {
@@ -390,6 +393,16 @@ TEST(View, BoxesCameraOverlayAndNodeHealth) {
     ns.sync_mode = "exact";
     ns.warning = "DEPTH utime never equals an IMAGE utime";
     put("cart1.NODE_STATUS", ns, 300000);
+    // A controller on a static detour: its tangent point P (eq. 24) in the diagnostics.
+    motionstack::controller_cmd_t cc{};
+    cc.utime = cc.ref_utime = 300000;
+    cc.robot = "cart1";
+    cc.controller = "POSTURE";
+    cc.status = motionstack::controller_cmd_t::ACTIVE;
+    cc.diag_names = {"gamma", "tangent_x", "tangent_y"};
+    cc.diag_values = {0.4, kTangentX, kTangentY};
+    cc.n_diag = 3;
+    put("cart1.CMD_POSTURE", cc, 300000);
   }
   std::ofstream(dir + "/s.yaml")
       << "name: overlay\nduration_s: 1\nrobots:\n  - {name: cart1, model: diffdrive, pose: "
@@ -461,4 +474,7 @@ TEST(View, BoxesCameraOverlayAndNodeHealth) {
   EXPECT_FALSE(colourNear(img, X(bx), Y(by + 0.25), kObstacleBrown, 20))
       << "box drawn as its bounding circle: " << pixelAt(img, X(bx), Y(by + 0.25));
   EXPECT_TRUE(colourNear(img, X(-1.0), Y(0.8), kObstacleBrown)) << "the cylinder";
+  // The avoidance's tangent point of the active controller: a filled ring (COLORS.tangent).
+  EXPECT_TRUE(colourNear(img, X(kTangentX), Y(kTangentY), kTangentCyan))
+      << "tangent point: " << pixelAt(img, X(kTangentX), Y(kTangentY));
 }

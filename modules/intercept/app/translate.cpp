@@ -74,6 +74,10 @@ void fillCommand(const Output& out, motionstack::controller_cmd_t* cmd) {
   ms::setCmdDiag(cmd, "ax", out.a.x());
   ms::setCmdDiag(cmd, "ay", out.a.y());
   ms::setCmdDiag(cmd, "avoiding", out.avoiding ? 1.0 : 0.0);
+  if (out.has_tangent) {
+    ms::setCmdDiag(cmd, "tangent_x", out.tangent.x());
+    ms::setCmdDiag(cmd, "tangent_y", out.tangent.y());
+  }
 }
 
 std::string InterceptAdapter::onTask(const motionstack::task_t& t, bool valid,

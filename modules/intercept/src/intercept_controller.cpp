@@ -260,6 +260,8 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
     if (res.status == avoid::Status::Detour) {
       v_cmd = v_cmd.norm() * res.dir;
       o.avoiding = true;
+      o.has_tangent = !res.moving;
+      o.tangent = res.endpoint;
     } else if (res.status == avoid::Status::Unreachable) {
       // I lies inside an obstacle's circle (the ball is about to hit it): no tangent
       // exists; do not close in on any obstacle within reach, slide along it instead.

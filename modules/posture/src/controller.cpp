@@ -291,6 +291,10 @@ Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacl
       out.info = "stabilize";
     }
     out.diag.push_back({"gamma", r.gamma});
+    if (r.status == avoid::Status::Detour && !r.moving) {  // the tangent point P (eq. 24)
+      out.diag.push_back({"tangent_x", r.endpoint.x()});
+      out.diag.push_back({"tangent_y", r.endpoint.y()});
+    }
     out.diag.push_back({"avoid_clear", r.clearance});
     out.diag.push_back({"avoid", static_cast<double>(r.status)});
     // First-order orientation law (discrete-exact pole).

@@ -171,6 +171,8 @@ struct Output {
   double lambda = 0.0, lambda_lo = 0.0;
   bool lambda_feasible = false;
   bool avoiding = false;
+  bool has_tangent = false;  // a static detour: `tangent` is its tangent point P (eq. 24)
+  Vec2 tangent = Vec2::Zero();
   std::string avoid_status;  // ms_avoidance result (Clear / Detour / Unreachable)
   std::string info;
 };
