@@ -235,6 +235,12 @@ TEST(View, LiveModeFollowsARunningLockStepScenario) {
       obstacle = std::fabs(b["x"].get<double>() - kObstX) < 1e-9 &&
                  std::fabs(b["r"].get<double>() - kObstR) < 1e-9;
   EXPECT_TRUE(obstacle) << st["bodies"].dump();
+  // NODE_STATUS comes at >= 1 Hz: a lock-step run can end before the first one reached the
+  // viewer (a clean-clone CI run did), so wait up to 5 s for it (the stack keeps running).
+  for (int i = 0; i < 250 && !st["robots"]["dd1"]["nodes"].contains("ms-arbiter"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    st = getState(port);
+  }
   EXPECT_TRUE(st["robots"]["dd1"]["nodes"].contains("ms-arbiter")) << st["robots"]["dd1"].dump();
   pg.wait(sim, 30);
 
