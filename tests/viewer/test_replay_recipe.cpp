@@ -140,8 +140,14 @@ TEST(ReplayRecipe, TheReadmeRecipeRecordsARunAndItsReplayDrivesAFreshStack) {
   const std::string log = dir + "/run.lcm";
   {
     ProcessGroup pg(ms::isolatedUrl());
+    Listener ls(pg.url());
+    ls.listen("dd1.NODE_STATUS");
     const pid_t lg = run(pg, logger, log, dir + "/logger.out");
     const pid_t st = run(pg, stack, log, dir + "/stack.out");
+    // A user types the sim's line after the stack's: wait until its three modules are up (a
+    // sim started at once could see the arbiter answer before the controller subscribed to
+    // the task, and the recorded robot never moved: seen once under load).
+    EXPECT_TRUE(stackUp(ls, 30)) << readFile(dir + "/stack.out");
     const pid_t sm = run(pg, sim, log, dir + "/sim.out");
     auto code = pg.wait(sm, 240);
     ASSERT_TRUE(code) << "sim did not finish";
