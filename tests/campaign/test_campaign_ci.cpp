@@ -61,6 +61,20 @@ void runFamily(const std::string& family) {
   EXPECT_TRUE(png.good());
   for (const auto& w : s["worst"])
     EXPECT_NE(w["command"].get<std::string>().find("ms-scenario"), std::string::npos);
+  // Issue 14's benchmark: every run's CPU time by group reached the summary; the robots'
+  // processes used some, and the groups never add up to more than the measured total.
+  ASSERT_TRUE(s.contains("throughput")) << s.dump(1);
+  const auto& t = s["throughput"];
+  EXPECT_EQ(t["runs_with_cpu"].get<int>(), r.n);
+  const auto& c = t["cpu_s_per_world"];
+  EXPECT_GT(c["robots"].get<double>(), 0.0) << t.dump(1);
+  EXPECT_GT(c["simulator"].get<double>(), 0.0) << t.dump(1);
+  EXPECT_LE(t["cpu_groups_sum_s"].get<double>(), t["cpu_total_s"].get<double>() + 1e-6)
+      << t.dump(1);
+  const double share = t["cpu_share_outside_robots"].get<double>();
+  EXPECT_GT(share, 0.0);
+  EXPECT_LT(share, 1.0);
+  EXPECT_GT(t["worlds_per_minute"].get<double>(), 0.0);
 }
 
 }  // namespace

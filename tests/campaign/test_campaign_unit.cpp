@@ -17,6 +17,10 @@
 #ifdef MS_HAVE_SIM_LIB
 #include "ms/sim/scenario.h"
 #endif
+#ifdef MS_HAVE_DRIBBLE_LIB
+#include "ms/dribble/controller.h"
+#include "ms/params.h"
+#endif
 
 using namespace ms::campaign;
 
@@ -323,10 +327,14 @@ TEST(CampaignWorlds, ScenarioFilesLoad) {
           EXPECT_NE(ss.str().find("eta_avoid_scale: 1.0"), std::string::npos);
           EXPECT_NE(ss.str().find("hit_memory_s: 0.0"), std::string::npos);
         }
-        const bool omni = fam == "intercept" || fam == "u_trap" || fam == "moving";
-        if (rules == Rules::Paper && omni) {  // seed 000: posture and intercept paper files
+        const bool omni =
+            fam == "intercept" || fam == "u_trap" || fam == "moving" || fam == "dribble";
+        if (rules == Rules::Paper && omni) {  // seed 000: posture, intercept, dribble files
           ASSERT_EQ(spec.robots[0].stack_params.count("posture_params"), 1u);
           ASSERT_EQ(spec.robots[0].stack_params.count("intercept_params"), 1u);
+          ASSERT_EQ(spec.robots[0].stack_params.count("dribble_params"), 1u);
+          EXPECT_NE(spec.robots[0].stack_params.at("dribble_params").find("dribble_paper.yaml"),
+                    std::string::npos);
           std::ifstream pf(spec.robots[0].stack_params.at("posture_params"));
           std::stringstream ss;
           ss << pf.rdbuf();
@@ -403,3 +411,111 @@ TEST(CampaignSummary, PassRuleAndSummary) {
   EXPECT_FALSE(none.pass);
   EXPECT_NE(none.reason.find("exit 3"), std::string::npos);
 }
+
+// Issue 14's benchmark: the summary's throughput adds each run's CPU groups (report.json
+// "cpu") and ms-campaign's own, per world; what no group holds is "unattributed".
+TEST(CampaignSummary, ThroughputSumsTheCpuGroupsPerWorld) {
+  std::vector<RunResult> runs(2);
+  for (auto& r : runs) {
+    r.world = *generate("u_trap", 1, 0).world;
+    r.exit_code = 0;
+    r.report = {{"metrics", {{"outcome", "success"}, {"collisions", 0}}},
+                {"cpu",
+                 {{"robots_s", 2.0},
+                  {"simulator_s", 1.0},
+                  {"launcher_s", 0.1},
+                  {"logger_s", 0.2},
+                  {"runner_s", 0.1},
+                  {"metrics_s", 0.3},
+                  {"report_s", 0.0},
+                  {"total_s", 3.7}}},
+                {"phases_s", {{"stack_start", 0.5}, {"sim", 2.0}, {"metrics", 0.25}}}};
+    r.tree_cpu_s = 3.8;  // wait4: a little more than the groups (ms-scenario's last prints)
+    r.post_cpu_s = 0.05;
+    r.post_wall_s = 0.1;
+    r.wall_s = 29.0;
+    judge(r);
+  }
+  const auto t = throughput(runs, 60.0, 0.2);
+  EXPECT_DOUBLE_EQ(t["worlds_per_minute"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(t["wall_s_per_world"].get<double>(), 30.0);
+  const auto& c = t["cpu_s_per_world"];
+  EXPECT_DOUBLE_EQ(c["robots"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(c["simulator"].get<double>(), 1.0);
+  EXPECT_NEAR(c["metrics"].get<double>(), 0.3, 1e-12);
+  EXPECT_NEAR(c["campaign"].get<double>(), 0.1, 1e-12);      // 0.2 s over 2 worlds
+  EXPECT_NEAR(c["total"].get<double>(), 3.9, 1e-12);         // (2 x 3.8 + 0.2) / 2
+  EXPECT_NEAR(c["unattributed"].get<double>(), 0.1, 1e-12);  // 3.9 - (3.7 + 0.1)
+  EXPECT_LE(t["cpu_groups_sum_s"].get<double>(), t["cpu_total_s"].get<double>());
+  EXPECT_NEAR(t["cpu_share_outside_robots"].get<double>(), 1.0 - 2.0 / 3.9, 1e-12);
+  EXPECT_DOUBLE_EQ(t["wall_s_per_world_phases"]["sim"].get<double>(), 2.0);
+  EXPECT_DOUBLE_EQ(t["wall_s_per_world_phases"]["campaign_post"].get<double>(), 0.1);
+  EXPECT_NEAR(t["wall_share_outside_sim"].get<double>(), 1.0 - 4.0 / 60.0, 1e-12);
+  EXPECT_EQ(t["runs_with_cpu"].get<int>(), 2);
+  // A run without a report (run error) adds its wait4 CPU to the total, no group.
+  RunResult none;
+  none.world = runs[0].world;
+  none.tree_cpu_s = 1.0;
+  runs.push_back(none);
+  const auto t3 = throughput(runs, 90.0, 0.2);
+  EXPECT_EQ(t3["runs_with_cpu"].get<int>(), 2);
+  EXPECT_NEAR(t3["cpu_total_s"].get<double>(), 8.8, 1e-12);
+  EXPECT_LE(t3["cpu_groups_sum_s"].get<double>(), t3["cpu_total_s"].get<double>());
+  const std::string md = markdown(summarize("u_trap", 1, "project", "ideal", runs, {}, 90.0, 0.2));
+  EXPECT_NE(md.find("outside the robots' processes"), std::string::npos) << md;
+}
+
+#ifdef MS_HAVE_DRIBBLE_LIB
+// Seed 000's rules for ms-dribble (--rules paper): the file loads in ms-dribble's parser,
+// keeps the omni3 values that are no rule, and switches the departures off — a braking
+// demand on a ball rolling on course makes the paper's robot turn round the ball to push
+// against it, where the project's coasts (friction brakes the ball).
+TEST(CampaignRules, DribblePaperFileSwitchesTheSeedDeparturesOff) {
+  namespace md = ms::dribble;
+  const auto project =
+      md::Config::fromParams(ms::Params::load(ms::test::src("robots/omni3/params/dribble.yaml")));
+  const auto paper = md::Config::fromParams(
+      ms::Params::load(ms::test::src("tools/campaign/rules/dribble_paper.yaml")));
+  EXPECT_TRUE(project.walls);
+  EXPECT_FALSE(paper.walls);
+  EXPECT_GT(project.avoid.side_hysteresis, 0.0);
+  EXPECT_EQ(paper.avoid.side_hysteresis, 0.0);
+  EXPECT_GT(std::sqrt(paper.detour_lat_acc * 0.5), paper.v_ball_max) << "no detour speed cap";
+  for (auto [a, b] : {std::pair{project.R_f, paper.R_f},
+                      {project.lim.a_max, paper.lim.a_max},
+                      {project.v_ball_max, paper.v_ball_max},
+                      {project.T_f, paper.T_f},
+                      {project.field_x_max, paper.field_x_max},
+                      {project.kp, paper.kp}})
+    EXPECT_EQ(a, b) << "a value that is no rule differs";
+  auto step = [](const md::Config& cfg) {
+    md::Controller c(cfg);
+    md::TaskIn t;
+    t.task = "dribble";
+    t.has_goal = true;
+    t.goal_x = 0.3;  // 0.3 m ahead of a ball rolling at 0.4 m/s: brake
+    EXPECT_EQ(c.setTask(t), "");
+    md::RobotIn r;
+    r.p = {-cfg.R_f, 0.0};
+    r.v = {0.4, 0.0};
+    md::BallIn b;
+    b.valid = true;
+    b.v = {0.4, 0.0};
+    b.a = {-0.035, 0.0};
+    return c.step(r, b, {});
+  };
+  const auto po = step(project), pa = step(paper);
+  ASSERT_EQ(po.status, md::kActive) << po.info;
+  ASSERT_EQ(pa.status, md::kActive) << pa.info;
+  auto diag = [](const md::Output& o, const std::string& k) {
+    for (const auto& [n, v] : o.diag)
+      if (n == k) return v;
+    return -1.0;
+  };
+  EXPECT_EQ(diag(po, "coast"), 1.0);
+  EXPECT_EQ(po.F, 0.0);
+  EXPECT_EQ(diag(pa, "coast"), 0.0);
+  EXPECT_GT(pa.F, 0.0);
+  EXPECT_GT(std::abs(pa.theta_f), 3.0) << "the force points back against the ball";
+}
+#endif

@@ -270,6 +270,57 @@ TEST_F(RunnerTest, RealSimulatorLockStepRunWithReportAndFailingExpect) {
   for (pid_t p : recordedPids(dir + "/out")) EXPECT_FALSE(pidAlive(p)) << p;
 }
 
+// Issue 14's benchmark: report.json splits the run's CPU time by group from the kernel's
+// accounting (not wall clocks): the robots' module processes (the arbiter, and `burn`, which
+// spends CPU in a shell loop), the simulator, and the rest (ms-launch, logger, ms-scenario
+// running and reading the log); the groups never add up to more than the total.
+TEST_F(RunnerTest, ReportSplitsCpuTimeByGroup) {
+  const std::string yaml =
+      "name: runner_cpu\nduration_s: 1.0\nseed: 3\nphysics_hz: 1000\n"
+      "field: {x_min: -3, x_max: 3, y_min: -2, y_max: 2, walls: true}\n"
+      "robots:\n  - name: dd1\n    model: diffdrive\n    pose: [-1.0, 0.0, 0.0]\n"
+      "    control_period_s: 0.02\n    stack: " +
+      src("tests/tools/data/cpu_stack.yaml") +
+      "\n    task: {task: stop}\n"
+      "obstacles: []\n"
+      "end: {type: duration}\n"
+      "expect:\n  collisions: {max: 0}\n";
+  ASSERT_EQ(run(yaml, {"--no-plots"}, true), 0) << out();
+  const auto rj = nlohmann::json::parse(readFile(dir + "/out/report.json"));
+  ASSERT_TRUE(rj.contains("cpu")) << rj.dump(1);
+  const auto& c = rj["cpu"];
+  double sum = 0;
+  for (const char* g :
+       {"robots_s", "simulator_s", "launcher_s", "logger_s", "runner_s", "metrics_s", "report_s"}) {
+    ASSERT_TRUE(c.contains(g) && c[g].is_number()) << g << ": " << c.dump(1);
+    EXPECT_GE(c[g].get<double>(), 0.0) << g;
+    sum += c[g].get<double>();
+  }
+  const double total = c["total_s"].get<double>();
+  EXPECT_LE(sum, total + 1e-6) << c.dump(1);
+  EXPECT_GT(c["robots_s"].get<double>(), 0.0) << c.dump(1);
+  EXPECT_GT(c["simulator_s"].get<double>(), 0.0) << c.dump(1);
+  EXPECT_NEAR(c["other_s"].get<double>(),
+              sum - c["robots_s"].get<double>() - c["simulator_s"].get<double>(), 1e-9);
+  EXPECT_NEAR(c["robots_share"].get<double>(), c["robots_s"].get<double>() / total, 1e-9);
+  EXPECT_LT(c["robots_share"].get<double>(), 1.0);
+  EXPECT_EQ(c["report_s"].get<double>(), 0.0) << "--no-plots: no ms-report";
+  // Each module's own CPU, read before the stop, is inside the robots' group (up to the
+  // clock-tick rounding of /proc, 2 ticks per process).
+  const auto& bp = c["by_process_s"];
+  ASSERT_TRUE(bp.contains("arbiter") && bp.contains("burn")) << c.dump(1);
+  EXPECT_GT(bp["burn"].get<double>(), 0.0) << "the shell loop's CPU time";
+  EXPECT_GE(c["robots_s"].get<double>() + 0.04,
+            bp["arbiter"].get<double>() + bp["burn"].get<double>())
+      << c.dump(1);
+  const auto& ph = rj["phases_s"];
+  for (const char* p : {"logger_start", "stack_start", "sim", "drain", "stop", "metrics"}) {
+    ASSERT_TRUE(ph.contains(p) && ph[p].is_number()) << p << ": " << ph.dump(1);
+    EXPECT_GE(ph[p].get<double>(), 0.0) << p;
+  }
+  EXPECT_GT(ph["sim"].get<double>(), 0.0);
+}
+
 // Issue 16.4: two stacks answering one robot (here two arbiters on one URL) are reported by
 // the arbiters' NODE_STATUS and by ms-scenario at the end of the run; one arbiter is not.
 TEST_F(RunnerTest, SecondActuationPublisherIsReportedByTheRunner) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <map>
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -106,9 +107,66 @@ std::vector<std::size_t> worstOrder(const std::vector<RunResult>& runs) {
   return idx;
 }
 
+nlohmann::json throughput(const std::vector<RunResult>& runs, double wall_s,
+                          double campaign_cpu_s) {
+  const std::vector<std::string> groups = {"robots", "simulator", "launcher", "logger",
+                                           "runner", "metrics",   "report"};
+  std::map<std::string, double> cpu;
+  for (const auto& g : groups) cpu[g] = 0;
+  std::map<std::string, double> phases;
+  int with_cpu = 0, with_phases = 0;
+  double tree = 0, post_cpu = 0, post_wall = 0, run_wall = 0;
+  for (const auto& r : runs) {
+    tree += r.tree_cpu_s;
+    post_cpu += r.post_cpu_s;
+    post_wall += r.post_wall_s;
+    run_wall += r.wall_s;
+    if (!r.report.is_object()) continue;
+    if (r.report.contains("cpu") && r.report["cpu"].is_object()) {
+      ++with_cpu;
+      for (const auto& g : groups) {
+        const auto& c = r.report["cpu"];
+        if (c.contains(g + "_s") && c[g + "_s"].is_number()) cpu[g] += c[g + "_s"].get<double>();
+      }
+    }
+    if (r.report.contains("phases_s") && r.report["phases_s"].is_object()) {
+      ++with_phases;
+      for (const auto& [k, v] : r.report["phases_s"].items())
+        if (v.is_number()) phases[k] += v.get<double>();
+    }
+  }
+  const double n = runs.empty() ? 1.0 : static_cast<double>(runs.size());
+  const double campaign = std::max(campaign_cpu_s, post_cpu);
+  cpu["campaign"] = campaign;
+  double sum = 0;
+  for (const auto& [g, v] : cpu) sum += v;
+  const double total = tree + campaign;
+  nlohmann::json per_world = nlohmann::json::object();
+  for (const auto& [g, v] : cpu) per_world[g] = v / n;
+  per_world["unattributed"] = std::max(0.0, total - sum) / n;
+  per_world["total"] = total / n;
+  nlohmann::json ph = nlohmann::json::object();
+  for (const auto& [k, v] : phases) ph[k] = with_phases ? v / with_phases : 0.0;
+  ph["campaign_post"] = post_wall / n;
+  const double robots = cpu["robots"];
+  return {{"worlds_per_minute", wall_s > 0 ? 60.0 * runs.size() / wall_s : 0.0},
+          {"wall_s_per_world", wall_s / n},
+          {"runs_with_cpu", with_cpu},
+          {"cpu_s_per_world", per_world},
+          {"cpu_groups_sum_s", sum},
+          {"cpu_total_s", total},
+          {"cpu_per_wall", wall_s > 0 ? total / wall_s : 0.0},
+          {"cpu_share_outside_robots", total > 0 ? 1.0 - robots / total : 0.0},
+          {"wall_s_per_world_phases", ph},
+          {"wall_share_outside_sim",
+           wall_s > 0 && ph.contains("sim") ? 1.0 - ph["sim"].get<double>() * n / wall_s : 0.0},
+          {"run_wall_s", run_wall}};
+}
+
 nlohmann::json summarize(const std::string& family, uint32_t seed, const std::string& rules,
                          const std::string& sensing, const std::vector<RunResult>& runs,
-                         const std::vector<std::string>& skipped, double wall_s) {
+                         const std::vector<std::string>& skipped, double wall_s,
+                         double campaign_cpu_s) {
   nlohmann::json j;
   j["family"] = family;
   j["seed"] = seed;
@@ -122,6 +180,7 @@ nlohmann::json summarize(const std::string& family, uint32_t seed, const std::st
   j["pass_rate"] = runs.empty() ? 0.0 : static_cast<double>(passed) / runs.size();
   j["wall_time_s"] = wall_s;
   j["worlds_per_minute"] = wall_s > 0 ? 60.0 * runs.size() / wall_s : 0.0;
+  j["throughput"] = throughput(runs, wall_s, campaign_cpu_s);
   j["skipped"] = skipped;
   j["pass_rule"] =
       family == "cart" ? "0 collisions, target visible on every frame, final visual error <= 1 px"
@@ -176,6 +235,30 @@ std::string markdown(const nlohmann::json& s) {
     << ")\n\n";
   o << "Wall time " << fmt(s["wall_time_s"].get<double>()) << " s ("
     << fmt(s["worlds_per_minute"].get<double>()) << " worlds/min).\n\n";
+  if (s.contains("throughput")) {
+    const auto& t = s["throughput"];
+    o << "Cost per world: " << fmt(t["wall_s_per_world"].get<double>()) << " s wall, "
+      << fmt(t["cpu_s_per_world"]["total"].get<double>()) << " CPU s, of which outside the "
+      << "robots' processes " << fmt(100 * t["cpu_share_outside_robots"].get<double>())
+      << " %.\n\n";
+    o << "| CPU s per world | ";
+    std::string sep = "|---|", vals;
+    for (const auto& [g, v] : t["cpu_s_per_world"].items()) {
+      o << g << " | ";
+      sep += "---|";
+      vals += fmt(v.get<double>()) + " | ";
+    }
+    o << "\n" << sep << "\n| | " << vals << "\n\n";
+    o << "| wall s per world | ";
+    sep = "|---|";
+    vals.clear();
+    for (const auto& [g, v] : t["wall_s_per_world_phases"].items()) {
+      o << g << " | ";
+      sep += "---|";
+      vals += fmt(v.get<double>()) + " | ";
+    }
+    o << "\n" << sep << "\n| | " << vals << "\n\n";
+  }
   if (!s["skipped"].empty()) {
     o << "Not generated:\n";
     for (const auto& k : s["skipped"]) o << "- " << k.get<std::string>() << "\n";

@@ -24,6 +24,10 @@ struct RunResult {
   nlohmann::json report;               // OUT/report.json ("metrics" ...), null when missing
   std::optional<double> final_rms_px;  // cart: last CMD_VISUAL_SERVO rms_px
   std::vector<PathPoint> path, ball;   // ground truth (subsampled) for the figure
+  // Cost of the run (issue 14's benchmark): wall time from spawning ms-scenario to reaping
+  // it, its CPU time with every descendant it waited for (wait4), and ms-campaign's own CPU
+  // and wall time reading the run afterwards (report, log for the figure, judge).
+  double wall_s = 0, tree_cpu_s = 0, post_cpu_s = 0, post_wall_s = 0;
   // Filled by judge():
   bool pass = false;
   std::string reason;  // why it failed ("" when it passed)
@@ -40,10 +44,19 @@ void judge(RunResult& r);
 const std::vector<std::string>& summaryMetrics();
 
 /// summary.json: family, seed, n, rules, sensing, pass rate, failures with reasons and
-/// commands, per-metric distributions, the worst five, skipped (ungeneratable) worlds.
+/// commands, per-metric distributions, the worst five, skipped (ungeneratable) worlds, and
+/// "throughput" (below). campaign_cpu_s: ms-campaign's own CPU seconds (all of it).
 nlohmann::json summarize(const std::string& family, uint32_t seed, const std::string& rules,
                          const std::string& sensing, const std::vector<RunResult>& runs,
-                         const std::vector<std::string>& skipped, double wall_s);
+                         const std::vector<std::string>& skipped, double wall_s,
+                         double campaign_cpu_s = 0);
+
+/// Throughput and its cost: worlds per minute, wall and CPU seconds per world, the CPU by
+/// group (the robots' module processes, the simulator, ms-launch, the logger, ms-scenario
+/// running and computing the metrics, ms-report, ms-campaign, and what no group holds)
+/// summed from each report.json's "cpu" and the campaign's wait4 totals, the share of the
+/// CPU outside the robots' processes, and the mean wall time per phase of a run.
+nlohmann::json throughput(const std::vector<RunResult>& runs, double wall_s, double campaign_cpu_s);
 
 /// summary.md from summary.json.
 std::string markdown(const nlohmann::json& summary);

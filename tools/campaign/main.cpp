@@ -3,6 +3,7 @@
 // up to --jobs at a time), and writes DIR/summary.json, DIR/summary.md, DIR/summary.png.
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -18,6 +19,7 @@
 #include <thread>
 
 #include "campaign.h"
+#include "cpu_usage.h"
 #include "generators.h"
 #include "launch_file.h"
 #include "log_data.h"
@@ -137,8 +139,8 @@ int main(int argc, char** argv) {
   const Rules rules = rules_s == "paper" ? Rules::Paper : Rules::Project;
   const Sensing sensing = sensing_s == "optical" ? Sensing::Optical : Sensing::Ideal;
   if (sensing == Sensing::Optical && family != "intercept" && family != "u_trap" &&
-      family != "moving")
-    return usage("--sensing optical is an omni3 scan profile (intercept, u_trap, moving)");
+      family != "moving" && family != "dribble")
+    return usage("--sensing optical is an omni3 scan profile (intercept, u_trap, moving, dribble)");
 
   const std::string bin_dir = ms::launch::selfDir();
   const std::string scen_exe = ms::launch::resolveCommand(scenario_cmd, bin_dir);
@@ -188,6 +190,7 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &sa, nullptr);
   const auto t0 = std::chrono::steady_clock::now();
   std::map<pid_t, std::size_t> running;
+  std::map<pid_t, std::chrono::steady_clock::time_point> started;
   constexpr std::uintmax_t kMaxKeptLogBytes = 2ull << 30;
   std::uintmax_t kept_log_bytes = 0;
   std::size_t next = 0, done = 0;
@@ -203,12 +206,14 @@ int main(int argc, char** argv) {
         ++done;
       } else {
         running[pid] = next;
+        started[pid] = std::chrono::steady_clock::now();
       }
       ++next;
     }
     if (running.empty()) break;
     int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
+    struct rusage ru {};
+    const pid_t pid = wait4(-1, &status, 0, &ru);
     if (pid < 0) {
       if (errno == EINTR) {
         if (g_stop && !interrupted) {
@@ -224,6 +229,10 @@ int main(int argc, char** argv) {
     RunResult& r = runs[it->second];
     running.erase(it);
     ++done;
+    const auto t_reaped = std::chrono::steady_clock::now();
+    const double cpu0 = ms::tools::cpuSecondsOf(RUSAGE_SELF);
+    r.wall_s = std::chrono::duration<double>(t_reaped - started[pid]).count();
+    r.tree_cpu_s = ms::tools::cpuSeconds(ru);
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
     std::ifstream rep(r.out_dir + "/report.json");
     if (rep) {
@@ -236,6 +245,9 @@ int main(int argc, char** argv) {
     const std::string log = r.out_dir + "/log.lcm";
     if (fs::exists(log)) readRun(r, log, robotOf(r.world));
     judge(r);
+    r.post_cpu_s = ms::tools::cpuSecondsOf(RUSAGE_SELF) - cpu0;
+    r.post_wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t_reaped).count();
     // Logs: every one with --keep-logs; else the failed runs' while they total <= 2 GB (a
     // cart log with its images is ~380 MB: 50 failed cart runs filled the disk once).
     if (!keep_logs && fs::exists(log)) {
@@ -256,8 +268,9 @@ int main(int argc, char** argv) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // --- summary --------------------------------------------------------------------------
-  const nlohmann::json s =
-      summarize(family, static_cast<uint32_t>(seed), rules_s, sensing_s, runs, skipped, wall);
+  nlohmann::json s = summarize(family, static_cast<uint32_t>(seed), rules_s, sensing_s, runs,
+                               skipped, wall, ms::tools::cpuSecondsOf(RUSAGE_SELF));
+  s["jobs"] = jobs;
   std::ofstream(out_abs + "/summary.json") << s.dump(2) << "\n";
   std::ofstream(out_abs + "/summary.md") << markdown(s);
   if (!plotSummary(out_abs + "/summary.png", s, runs))
@@ -266,6 +279,17 @@ int main(int argc, char** argv) {
               family.c_str(), s["n_pass"].get<int>(), runs.size(),
               100 * s["pass_rate"].get<double>(), s["worlds_per_minute"].get<double>(),
               out_abs.c_str());
+  {
+    const auto& t = s["throughput"];
+    const auto& c = t["cpu_s_per_world"];
+    std::printf(
+        "ms-campaign: per world %.2f s wall, %.2f CPU s (robots %.2f, simulator %.2f, other "
+        "%.2f): %.0f %% of the CPU outside the robots' processes\n",
+        t["wall_s_per_world"].get<double>(), c["total"].get<double>(), c["robots"].get<double>(),
+        c["simulator"].get<double>(),
+        c["total"].get<double>() - c["robots"].get<double>() - c["simulator"].get<double>(),
+        100 * t["cpu_share_outside_robots"].get<double>());
+  }
   bool run_error = false;
   for (const auto& r : runs) run_error = run_error || !r.report.is_object();
   return skipped.empty() && !run_error ? 0 : 1;

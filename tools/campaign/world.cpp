@@ -324,12 +324,13 @@ std::string toYaml(const World& w, const std::string& source_dir) {
     y << "      scan: " << scan << "\n";
     y << "      state: {noise_xy: 0.002, noise_theta: 0.002, noise_v: 0.01, noise_omega: 0.01}\n";
     y << "    stack: robots/omni3/stack.yaml\n";
-    // Seed 000's rules (posture_paper.yaml, intercept_paper.yaml); the optical profile's
-    // fusion parameters (the perception configured for its sensor).
+    // Seed 000's rules (posture_paper.yaml, intercept_paper.yaml, dribble_paper.yaml: the
+    // whole omni3 stack); the optical profile's fusion parameters (the perception configured
+    // for its sensor).
     std::string sp;
     if (paper)
       sp += "posture_params: " + rules_dir + "/posture_paper.yaml, intercept_params: " + rules_dir +
-            "/intercept_paper.yaml";
+            "/intercept_paper.yaml, dribble_params: " + rules_dir + "/dribble_paper.yaml";
     if (w.sensing == Sensing::Optical)
       sp += std::string(sp.empty() ? "" : ", ") + "fusion_params: " + source_dir +
             "/robots/omni3/params/range_fusion_optical.yaml";

@@ -4,6 +4,7 @@
 // the scenario's expect: criteria. Exit 0 only when all of them hold.
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -19,6 +20,7 @@
 #include <thread>
 
 #include "child.h"
+#include "cpu_usage.h"
 #include "file_write.h"
 #include "launch_file.h"
 #include "metrics.h"
@@ -52,18 +54,49 @@ void onSignal(int) {
 constexpr int kPass = 0, kExpectFailed = 1, kBadInput = 2, kRunError = 3, kInterrupted = 130;
 
 struct Child {
+  explicit Child(std::string n) : name(std::move(n)) {}
   std::string name;
   pid_t pid = -1;
   bool done = false;
   int code = -1;
+  // CPU seconds, taken when it is reaped: from /proc while it is a zombie (its own and its
+  // waited-for children's: ms-launch's are the robots' modules), then wait4's total.
+  ms::tools::ProcCpu at_exit;
+  double cpu_total_s = 0;
 };
+
+// Reaps c once it has exited (block: waits for that). Before the zombie goes, its CPU time
+// is read from /proc (waitid WNOWAIT), then the exit status and rusage (wait4).
+bool reap(Child& c, bool block) {
+  if (c.done || c.pid <= 0) return c.done;
+  siginfo_t si{};
+  int r;
+  do {
+    si.si_pid = 0;
+    r = waitid(P_PID, static_cast<id_t>(c.pid), &si, WEXITED | WNOWAIT | (block ? 0 : WNOHANG));
+  } while (r < 0 && errno == EINTR);
+  if (r < 0) {
+    if (errno != ECHILD) return false;
+    c.done = true;  // not ours any more (cannot happen with our own children)
+    return true;
+  }
+  if (si.si_pid != c.pid) return false;
+  c.at_exit = ms::tools::readProcCpu(c.pid);
+  int st = 0;
+  struct rusage ru {};
+  pid_t w;
+  do {
+    w = wait4(c.pid, &st, 0, &ru);
+  } while (w < 0 && errno == EINTR);
+  c.done = true;
+  c.code = w == c.pid ? ms::launch::exitCodeOf(st) : -1;
+  c.cpu_total_s = w == c.pid ? ms::tools::cpuSeconds(ru) : 0.0;
+  return true;
+}
 
 bool poll(Child& c) {
   if (c.done || c.pid <= 0) return !c.done && c.pid > 0;
-  int st = 0;
-  if (waitpid(c.pid, &st, WNOHANG) == c.pid) {
-    c.done = true;
-    c.code = ms::launch::exitCodeOf(st);
+  if (reap(c, false)) {
     ms::launch::signalGroup(c.pid, SIGKILL);  // leftovers in its group
     return false;
   }
@@ -79,10 +112,7 @@ void stopChild(Child& c, int sig, double grace_s) {
     std::fprintf(stderr, "ms-scenario: %s did not stop within %.0f s: SIGKILL\n", c.name.c_str(),
                  grace_s);
     ms::launch::signalGroup(c.pid, SIGKILL);
-    int st;
-    waitpid(c.pid, &st, 0);
-    c.done = true;
-    c.code = ms::launch::exitCodeOf(st);
+    reap(c, true);
   }
 }
 
@@ -109,6 +139,7 @@ struct Progress {
 }  // namespace
 
 int main(int argc, char** argv) {
+  const auto t_main0 = Clock::now();
   std::string scenario_file, out_dir, sim_cmd = "ms-sim", logger_cmd = "ms-logger";
   double realtime = 0, startup_s = 30, wall_timeout_s = 0;
   bool keep_going = false, no_plots = false;
@@ -364,6 +395,7 @@ int main(int argc, char** argv) {
     }
     if (!ok) fail("the logger did not start recording (see " + out_dir + "/logs/logger.log)");
   }
+  const auto t_logger = Clock::now();
 
   // 2. The stacks, then wait for every module's NODE_STATUS. From here on every module is
   // watched (ModuleWatch): deaths, silence, and the TASK a restarted module needs again.
@@ -382,6 +414,7 @@ int main(int argc, char** argv) {
     ms::tools::ModuleWatch watch;
     std::map<std::string, std::set<std::string>> seen;
     std::map<std::string, std::vector<uint8_t>> last_task;  // robot -> the raw TASK
+    std::map<int32_t, std::string> module_pids;             // pid -> launch process name
     std::string failure;
     Clock::time_point t0 = Clock::now();
     double now() const { return std::chrono::duration<double>(Clock::now() - t0).count(); }
@@ -422,8 +455,10 @@ int main(int argc, char** argv) {
       }
       const std::string why = watch.onProcman(m);
       if (failure.empty()) failure = why;
+      for (const auto& p : m.procs)
+        if (p.pid > 0) module_pids[p.pid] = p.name;
     }
-  } watcher{&lcm, &key, 0, ms::tools::ModuleWatch(wo, stack_procs), {}, {}, {}};
+  } watcher{&lcm, &key, 0, ms::tools::ModuleWatch(wo, stack_procs), {}, {}, {}, {}};
   auto& seen = watcher.seen;
   auto bigQueue = [](lcm::Subscription* sub) {
     if (sub) sub->setQueueCapacity(100000);
@@ -477,6 +512,8 @@ int main(int argc, char** argv) {
     }
   }
 
+  const auto t_ready = Clock::now();
+
   // 3. The simulator; progress until it ends.
   Progress prog;
   prog.watch = &watcher.watch;
@@ -523,6 +560,7 @@ int main(int argc, char** argv) {
         &prog);
   const bool tty = isatty(1);
   const auto t_sim0 = Clock::now();
+  auto t_drain = t_sim0;
   double wall_s = 0;
   if (!run_error && !g_interrupted) {
     std::vector<std::string> args = {scen_abs};
@@ -585,14 +623,21 @@ int main(int argc, char** argv) {
       if (all) break;
       lcm.handleTimeout(20);
     }
+    t_drain = Clock::now();
     if (tty) std::printf("\n");
     if (sim.done && sim.code != 0)
       fail("the simulator exited with code " + std::to_string(sim.code) + " (see " + out_dir +
            "/logs/ms-sim.log)");
   }
 
-  // 4. Stop everything (the logger last), then the report from the log.
+  // 4. Stop everything (the logger last), then the report from the log. Each module's own
+  // CPU time first, while it still runs (informational: the groups come from the reaping).
+  ms::tools::RunCpu cpu;
+  for (const auto& [pid, name] : watcher.module_pids)
+    if (const auto c = ms::tools::readProcCpu(pid); c.ok) cpu.by_process[name] += c.self_s;
+  if (t_drain == t_sim0) t_drain = Clock::now();
   stopAll();
+  const auto t_stop = Clock::now();
   // A logger that could not write everything (exit 3: a full disk) makes the log a prefix:
   // the run's verdict would be computed on a part of it, so the run is an error.
   if (logger.done && logger.code != 0 && !g_interrupted) fail(loggerFailure());
@@ -604,6 +649,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ms-scenario: error: no log written\n");
     return kRunError;
   }
+  const double cpu_run = ms::tools::cpuSecondsOf(RUSAGE_SELF);
   ms::tools::Report report;
   try {
     const auto log = ms::tools::readLog(log_path);
@@ -612,9 +658,34 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ms-scenario: error: %s\n", e.what());
     return kRunError;
   }
+  const auto t_metrics = Clock::now();
+  // CPU by group (issue 14's benchmark): the robots' modules are ms-launch's children.
+  for (const auto& s : stacks_run) {
+    const double kids = s.at_exit.ok ? s.at_exit.children_s : 0.0;
+    cpu.robots += kids;
+    cpu.launcher += std::max(0.0, s.cpu_total_s - kids);
+  }
+  cpu.simulator = sim.cpu_total_s;
+  cpu.logger = logger.cpu_total_s;
+  cpu.runner = cpu_run;
+  cpu.metrics = std::max(0.0, ms::tools::cpuSecondsOf(RUSAGE_SELF) - cpu_run);
+  cpu.total = ms::tools::cpuSecondsOf(RUSAGE_SELF) + ms::tools::cpuSecondsOf(RUSAGE_CHILDREN);
+  auto secs = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  };
+  // Wall time by phase (s): logger start and probe, stacks up to every NODE_STATUS, the
+  // simulated run, the drain of the last answers, the stop, reading the log for the metrics.
+  nlohmann::json phases = {{"logger_start", secs(t_main0, t_logger)},
+                           {"stack_start", secs(t_logger, t_ready)},
+                           {"sim", wall_s},
+                           {"drain", secs(t_sim0, t_drain) - wall_s},
+                           {"stop", secs(t_drain, t_stop)},
+                           {"metrics", secs(t_stop, t_metrics)}};
   nlohmann::json extra = {{"log", log_path},
                           {"scenario_file", scen_abs},
-                          {"mode", realtime > 0 ? "realtime" : "lockstep"}};
+                          {"mode", realtime > 0 ? "realtime" : "lockstep"},
+                          {"cpu", cpu.toJson()},
+                          {"phases_s", phases}};
   if (run_error) {
     report.metrics["outcome"].str = "error";
     report.metrics["outcome"].num.reset();
@@ -635,9 +706,18 @@ int main(int argc, char** argv) {
     Child rep{"ms-report"};
     if (spawn(rep, report_exe, {log_path, "--out", out_dir, "--scenario", scen_abs},
               out_dir + "/logs/ms-report.log")) {
-      int st;
-      waitpid(rep.pid, &st, 0);
-      if (ms::launch::exitCodeOf(st) != 0) {
+      reap(rep, true);
+      cpu.report = rep.cpu_total_s;
+      cpu.total = ms::tools::cpuSecondsOf(RUSAGE_SELF) + ms::tools::cpuSecondsOf(RUSAGE_CHILDREN);
+      extra["cpu"] = cpu.toJson();
+      extra["phases_s"]["plots"] = secs(t_metrics, Clock::now());
+      {
+        std::string werr;
+        if (!ms::tools::writeFileAtomic(out_dir + "/report.json",
+                                        ms::tools::reportJson(report, extra), &werr))
+          std::fprintf(stderr, "ms-scenario: warning: %s\n", werr.c_str());
+      }
+      if (rep.code != 0) {
         std::fprintf(stderr, "ms-scenario: warning: ms-report failed (see %s/logs/ms-report.log)\n",
                      out_dir.c_str());
       } else {
