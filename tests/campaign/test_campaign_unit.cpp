@@ -465,6 +465,34 @@ TEST(CampaignSummary, ThroughputSumsTheCpuGroupsPerWorld) {
   EXPECT_NE(md.find("outside the robots' processes"), std::string::npos) << md;
 }
 
+// ms-scenario --trajectory's file instead of a second read of the log: the robot's and the
+// balls' paths, the cart's final visual error; a broken file sets nothing (the log is read).
+TEST(CampaignSummary, TrajectoryFileGivesThePathsAndTheFinalVisualError) {
+  const std::string dir = ms::test::tempDir("campaign_traj");
+  std::ofstream(dir + "/t.json") << R"({"every": 5, "bodies": {
+      "cart1": {"kind": "robot", "x": [0, 1, 2], "y": [0, 0.5, 1]},
+      "ball": {"kind": "ball", "x": [3, 4], "y": [1, 1]},
+      "box0": {"kind": "obstacle", "x": [9], "y": [9]}},
+      "last_diag": {"cart1": {"VISUAL_SERVO": {"rms_px": 0.75, "pan": 0.1}}}})";
+  RunResult r;
+  r.world = *generate("cart", 1, 0).world;
+  ASSERT_TRUE(readTrajectoryFile(r, dir + "/t.json", "cart1"));
+  ASSERT_EQ(r.path.size(), 3u);
+  EXPECT_EQ(r.path[2].x, 2.0);
+  EXPECT_EQ(r.path[1].y, 0.5);
+  ASSERT_EQ(r.ball.size(), 2u);
+  EXPECT_EQ(r.ball[1].x, 4.0);
+  ASSERT_TRUE(r.final_rms_px.has_value());
+  EXPECT_EQ(*r.final_rms_px, 0.75);
+  std::ofstream(dir + "/bad.json") << R"({"bodies": {"cart1": {"x": [0, 1], "y": "no"}}})";
+  RunResult b;
+  b.world = r.world;
+  EXPECT_FALSE(readTrajectoryFile(b, dir + "/bad.json", "cart1"));
+  EXPECT_TRUE(b.path.empty());
+  EXPECT_FALSE(b.final_rms_px.has_value());
+  EXPECT_FALSE(readTrajectoryFile(b, dir + "/missing.json", "cart1"));
+}
+
 #ifdef MS_HAVE_DRIBBLE_LIB
 // Seed 000's rules for ms-dribble (--rules paper): the file loads in ms-dribble's parser,
 // keeps the omni3 values that are no rule, and switches the departures off — a braking

@@ -285,7 +285,13 @@ TEST_F(RunnerTest, ReportSplitsCpuTimeByGroup) {
       "obstacles: []\n"
       "end: {type: duration}\n"
       "expect:\n  collisions: {max: 0}\n";
-  ASSERT_EQ(run(yaml, {"--no-plots"}, true), 0) << out();
+  ASSERT_EQ(run(yaml, {"--no-plots", "--trajectory", dir + "/traj.json"}, true), 0) << out();
+  // --trajectory: every 5th ground-truth sample of the 51 (t = 0 .. 1 s) and the last.
+  const auto tj = nlohmann::json::parse(readFile(dir + "/traj.json"));
+  ASSERT_TRUE(tj["bodies"].contains("dd1")) << tj.dump();
+  EXPECT_EQ(tj["bodies"]["dd1"]["x"].size(), 12u);
+  EXPECT_EQ(tj["bodies"]["dd1"]["y"].size(), 12u);
+  EXPECT_NEAR(tj["bodies"]["dd1"]["x"][0].get<double>(), -1.0, 0.01);
   const auto rj = nlohmann::json::parse(readFile(dir + "/out/report.json"));
   ASSERT_TRUE(rj.contains("cpu")) << rj.dump(1);
   const auto& c = rj["cpu"];

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <iomanip>
 #include <map>
 #include <numeric>
@@ -105,6 +107,37 @@ std::vector<std::size_t> worstOrder(const std::vector<RunResult>& runs) {
   std::stable_sort(idx.begin(), idx.end(),
                    [&](std::size_t a, std::size_t b) { return runs[a].badness > runs[b].badness; });
   return idx;
+}
+
+bool readTrajectoryFile(RunResult& r, const std::string& file, const std::string& robot) {
+  std::ifstream in(file);
+  if (!in) return false;
+  try {
+    const auto j = nlohmann::json::parse(in);
+    auto take = [](const nlohmann::json& b, std::vector<PathPoint>& out) {
+      const auto& x = b.at("x");
+      const auto& y = b.at("y");
+      for (std::size_t i = 0; i < x.size() && i < y.size(); ++i)
+        out.push_back({x[i].get<double>(), y[i].get<double>()});
+    };
+    const auto& bodies = j.at("bodies");
+    if (bodies.contains(robot)) take(bodies[robot], r.path);
+    for (const auto& [name, b] : bodies.items())
+      if (b.value("kind", "") == "ball") take(b, r.ball);
+    if (r.world.family == "cart") {
+      const auto& d = j.at("last_diag");
+      if (d.contains(robot) && d[robot].contains("VISUAL_SERVO") &&
+          d[robot]["VISUAL_SERVO"].contains("rms_px"))
+        r.final_rms_px = d[robot]["VISUAL_SERVO"]["rms_px"].get<double>();
+    }
+    return true;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ms-campaign: %s: %s (reading the log instead)\n", file.c_str(), e.what());
+    r.path.clear();
+    r.ball.clear();
+    r.final_rms_px.reset();
+    return false;
+  }
 }
 
 nlohmann::json throughput(const std::vector<RunResult>& runs, double wall_s,

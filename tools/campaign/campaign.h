@@ -34,6 +34,11 @@ struct RunResult {
   double badness = 0;  // larger = worse (ranks the worst five)
 };
 
+/// The run's ground-truth paths (robot `robot`, every ball) and, for the cart, the final
+/// visual error from ms-scenario's --trajectory file: no second read of the run's log.
+/// False (and nothing set) when the file is missing or broken: then the log is read.
+bool readTrajectoryFile(RunResult& r, const std::string& file, const std::string& robot);
+
 /// The campaign's pass rule: 0 collisions and the task done — intercept: ball captured;
 /// u_trap / moving / diffdrive: at the goal within the end tolerance (outcome success);
 /// cart: target visible on every frame and final visual error <= 1 px RMS. Sets pass,

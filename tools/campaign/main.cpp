@@ -199,8 +199,10 @@ int main(int argc, char** argv) {
     while (!g_stop && running.size() < static_cast<std::size_t>(jobs) && next < runs.size()) {
       RunResult& r = runs[next];
       fs::create_directories(r.out_dir, ec);
-      const pid_t pid =
-          spawn(scen_exe, {r.scenario_file, "--out", r.out_dir, "--no-plots"}, r.out_dir + ".log");
+      const pid_t pid = spawn(scen_exe,
+                              {r.scenario_file, "--out", r.out_dir, "--no-plots", "--trajectory",
+                               r.out_dir + "/trajectory.json"},
+                              r.out_dir + ".log");
       if (pid < 0) {
         r.exit_code = -1;
         ++done;
@@ -243,7 +245,8 @@ int main(int argc, char** argv) {
       }
     }
     const std::string log = r.out_dir + "/log.lcm";
-    if (fs::exists(log)) readRun(r, log, robotOf(r.world));
+    if (!readTrajectoryFile(r, r.out_dir + "/trajectory.json", robotOf(r.world)) && fs::exists(log))
+      readRun(r, log, robotOf(r.world));
     judge(r);
     r.post_cpu_s = ms::tools::cpuSecondsOf(RUSAGE_SELF) - cpu0;
     r.post_wall_s =

@@ -1,5 +1,7 @@
 #include "log_data.h"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "log_reader.h"
@@ -138,7 +140,13 @@ LogData readLog(const std::string& path, bool allow_partial) {
         c.ref_utime = m.ref_utime;
         c.ref_x = ms::cmdDiag(m, "ref_x", NAN);
         c.ref_y = ms::cmdDiag(m, "ref_y", NAN);
-        d.robots[robot].cmds[topic.substr(4)].push_back(c);
+        auto& rl = d.robots[robot];
+        const std::string suffix = topic.substr(4);
+        rl.cmds[suffix].push_back(c);
+        auto& last = rl.last_diag[suffix];
+        const std::size_t nd = std::min(m.diag_names.size(), m.diag_values.size());
+        for (std::size_t i = 0; i < nd; ++i)
+          if (std::isfinite(m.diag_values[i])) last[m.diag_names[i]] = m.diag_values[i];
       }
     }
     if (!ok) ++d.undecodable;

@@ -72,6 +72,9 @@ struct RobotLog {
   std::vector<ClosestSample> closest;
   std::vector<TaskSample> tasks;
   std::map<std::string, std::vector<CmdSample>> cmds;  // by controller channel suffix
+  // The last finite value of every diagnostic, by controller channel suffix (e.g. the
+  // visual servo's final "rms_px").
+  std::map<std::string, std::map<std::string, double>> last_diag;
   std::vector<BodySample> state;  // <robot>.STATE: odometry on hardware (t = utime, s)
 };
 

@@ -107,7 +107,7 @@ void stopChild(Child& c, int sig, double grace_s) {
   if (!poll(c)) return;
   ms::launch::signalGroup(c.pid, sig);
   const auto end = Clock::now() + std::chrono::duration<double>(grace_s);
-  while (poll(c) && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  while (poll(c) && Clock::now() < end) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   if (poll(c)) {
     std::fprintf(stderr, "ms-scenario: %s did not stop within %.0f s: SIGKILL\n", c.name.c_str(),
                  grace_s);
@@ -130,6 +130,7 @@ std::string findFile(const std::string& f, const std::string& scenario_dir) {
 struct Progress {
   double sim_t = 0;
   int64_t sim_us = -1;                        // utime of the last SIM_STATUS
+  bool sim_done = false;                      // the sim's last SIM_STATUS (done) arrived
   std::map<std::string, int64_t> answered;    // robot -> last ACTUATION ref_utime
   std::map<std::string, std::string> active;  // robot -> controller
   ms::tools::ModuleWatch* watch = nullptr;
@@ -161,6 +162,11 @@ int main(int argc, char** argv) {
   cli.option("--sim", "EXE", "simulator executable (default ms-sim; tests use a stand-in)",
              &sim_cmd);
   cli.flag("--no-plots", "do not run ms-report", &no_plots);
+  std::string trajectory_file;
+  cli.option("--trajectory", "FILE",
+             "also write every body's ground-truth path (every 5th SIM_STATUS) and each\n"
+             "controller's last diagnostics as JSON (ms-campaign: no second read of the log)",
+             &trajectory_file);
   cli.option("--logger", "EXE", "ms-logger (default) or lcm-logger (drops under load)",
              &logger_cmd);
   int deadline_ms = 0, max_missed = 5;
@@ -381,24 +387,34 @@ int main(int argc, char** argv) {
                  : std::vector<std::string>{"--force", "--robots", robots_csv, log_path},
              out_dir + "/logs/logger.log"))
     return kRunError;
-  {
-    const auto end = Clock::now() + std::chrono::seconds(10);
-    motionstack::ping_t probe{};
-    bool ok = false;
-    while (Clock::now() < end && !g_interrupted && poll(logger)) {
-      lcm.publish("MS_SCENARIO_PROBE", &probe);
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      if (fs::exists(log_path) && fs::file_size(log_path, ec) > 0) {
-        ok = true;
-        break;
-      }
+  // The proof is waited for together with the stacks' start-up (below): the two used to be
+  // one after the other (the probe every 100 ms), 0.2-0.3 s of every campaign world.
+  const auto logger_end = Clock::now() + std::chrono::seconds(10);
+  motionstack::ping_t probe{};
+  bool recording = false;
+  auto last_probe = Clock::now() - std::chrono::hours(1);
+  auto t_logger = Clock::now();
+  auto checkRecording = [&]() {
+    if (recording || run_error) return;
+    if (fs::exists(log_path) && fs::file_size(log_path, ec) > 0) {
+      recording = true;
+      t_logger = Clock::now();
+      return;
     }
-    if (!ok) fail("the logger did not start recording (see " + out_dir + "/logs/logger.log)");
-  }
-  const auto t_logger = Clock::now();
+    if (!poll(logger) || Clock::now() > logger_end || g_interrupted) {
+      fail("the logger did not start recording (see " + out_dir + "/logs/logger.log)");
+      return;
+    }
+    if (Clock::now() - last_probe >= std::chrono::milliseconds(10)) {
+      lcm.publish("MS_SCENARIO_PROBE", &probe);
+      last_probe = Clock::now();
+    }
+  };
+  checkRecording();
 
-  // 2. The stacks, then wait for every module's NODE_STATUS. From here on every module is
-  // watched (ModuleWatch): deaths, silence, and the TASK a restarted module needs again.
+  // 2. The stacks (while the logger starts), then wait for every module's NODE_STATUS. From here on
+  // every module is watched (ModuleWatch): deaths, silence, and the TASK a restarted module needs
+  // again.
   ms::tools::ModuleWatch::Options wo;
   wo.silent_s = silent_s;
   wo.max_missed = max_missed;
@@ -485,11 +501,14 @@ int main(int argc, char** argv) {
   if (!run_error) {
     const auto end = Clock::now() + std::chrono::duration<double>(startup_s);
     while (!g_interrupted) {
-      lcm.handleTimeout(50);
+      checkRecording();
+      if (run_error) break;
+      lcm.handleTimeout(recording ? 50 : 5);
       bool all = true;
       for (const auto& [robot, n] : expected_status)
         all = all && static_cast<int>(seen[robot].size()) >= n;
-      if (all) break;
+      checkRecording();
+      if (all && recording) break;
       if (!watcher.failure.empty()) fail(watcher.failure);
       for (auto& s : stacks_run)
         if (!poll(s) && !keep_going)
@@ -512,6 +531,11 @@ int main(int argc, char** argv) {
     }
   }
 
+  // The logger's proof alone (a run error before the stacks: the loop above did not run).
+  while (!recording && !run_error) {
+    checkRecording();
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
   const auto t_ready = Clock::now();
 
   // 3. The simulator; progress until it ends.
@@ -525,6 +549,7 @@ int main(int argc, char** argv) {
           if (m.decode(rb->data, 0, rb->data_size) >= 0) {
             p->sim_t = m.sim_time;
             p->sim_us = m.utime;
+            p->sim_done = p->sim_done || m.done;
             if (p->missed_failure.empty())
               p->missed_failure = p->watch->onSimStatus(m.missed_deadlines);
           }
@@ -572,8 +597,14 @@ int main(int argc, char** argv) {
     if (!spawn(sim, sim_exe, args, out_dir + "/logs/ms-sim.log"))
       fail("cannot start the simulator");
     auto last_print = Clock::now() - std::chrono::hours(1);
-    while (!run_error && !g_interrupted && poll(sim)) {
-      lcm.handleTimeout(50);
+    // The children and the watch are checked every 20 ms, not after every message (they
+    // were: three waitid calls and the silence scan per message, ~10 messages per tick).
+    auto next_check = Clock::now();
+    while (!run_error && !g_interrupted) {
+      lcm.handleTimeout(20);
+      if (Clock::now() < next_check) continue;
+      next_check = Clock::now() + std::chrono::milliseconds(20);
+      if (!poll(sim)) break;
       for (auto& s : stacks_run)
         if (!poll(s) && !keep_going)
           fail(s.name + " exited with code " + std::to_string(s.code) + " (see " + out_dir +
@@ -606,16 +637,12 @@ int main(int argc, char** argv) {
     }
     wall_s = std::chrono::duration<double>(Clock::now() - t_sim0).count();
     // The sim publishes its last instant and exits without waiting for the answers: give
-    // the stacks a moment to answer it, so the log holds the outputs of every tick.
-    // At least 200 ms: the last SIM_STATUS may still be queued here when the exit is seen.
-    const auto drain_min = Clock::now() + std::chrono::milliseconds(200);
+    // the stacks a moment to answer it, so the log holds the outputs of every tick. Until
+    // the last SIM_STATUS (done) has arrived here and every robot answered it (the exit may
+    // be seen while it is still queued: that once took a fixed 200 ms), at most 1.5 s.
     const auto drain_end = Clock::now() + std::chrono::milliseconds(1500);
     while (!g_interrupted && Clock::now() < drain_end) {
-      if (Clock::now() < drain_min) {
-        lcm.handleTimeout(20);
-        continue;
-      }
-      bool all = prog.sim_us >= 0;
+      bool all = prog.sim_done && prog.sim_us >= 0;
       for (const auto& r : spec.robots) {
         auto it = prog.answered.find(r.name);
         all = all && it != prog.answered.end() && it->second >= prog.sim_us;
@@ -654,6 +681,12 @@ int main(int argc, char** argv) {
   try {
     const auto log = ms::tools::readLog(log_path);
     report = ms::tools::computeReport(log, &spec, wall_s > 0 ? wall_s : -1);
+    if (!trajectory_file.empty()) {
+      std::string werr;
+      if (!ms::tools::writeFileAtomic(trajectory_file, ms::tools::trajectoryJson(log, 5).dump(),
+                                      &werr))
+        std::fprintf(stderr, "ms-scenario: warning: %s\n", werr.c_str());
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ms-scenario: error: %s\n", e.what());
     return kRunError;

@@ -663,4 +663,30 @@ std::string reportJson(const Report& r, const nlohmann::json& extra) {
          "\n";
 }
 
+nlohmann::json trajectoryJson(const LogData& log, int every) {
+  every = std::max(1, every);
+  nlohmann::json j = {{"every", every}};
+  nlohmann::json bodies = nlohmann::json::object();
+  for (const auto& [name, v] : log.bodies) {
+    std::vector<double> x, y;
+    for (std::size_t i = 0; i < v.size(); i += static_cast<std::size_t>(every)) {
+      x.push_back(v[i].x);
+      y.push_back(v[i].y);
+    }
+    if (!v.empty()) {
+      x.push_back(v.back().x);
+      y.push_back(v.back().y);
+    }
+    const auto k = log.kind.find(name);
+    bodies[name] = {{"kind", k == log.kind.end() ? "" : k->second}, {"x", x}, {"y", y}};
+  }
+  j["bodies"] = bodies;
+  nlohmann::json diag = nlohmann::json::object();
+  for (const auto& [robot, rl] : log.robots)
+    for (const auto& [suffix, d] : rl.last_diag)
+      for (const auto& [name, val] : d) diag[robot][suffix][name] = val;
+  j["last_diag"] = diag;
+  return j;
+}
+
 }  // namespace ms::tools

@@ -159,4 +159,10 @@ nlohmann::ordered_json reportObject(const Report& r,
 /// report.json text (reportObject() dumped with a 2-space indent).
 std::string reportJson(const Report& r, const nlohmann::json& extra = nlohmann::json::object());
 
+/// Every body's ground-truth path (every `every`-th SIM_STATUS sample, and the last) and each
+/// robot's controllers' last finite diagnostics (ms-scenario --trajectory, read by
+/// ms-campaign instead of the log): {"every": N, "bodies": {NAME: {"kind": K, "x": [...],
+/// "y": [...]}}, "last_diag": {ROBOT: {CMD_SUFFIX: {NAME: VALUE}}}}.
+nlohmann::json trajectoryJson(const LogData& log, int every);
+
 }  // namespace ms::tools
