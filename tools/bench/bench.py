@@ -184,16 +184,37 @@ class Procs:
             self.stop(p)
 
 
+def build_source_dir(build):
+    """The source tree a build was configured from (its CMakeCache), else this one."""
+    try:
+        for line in open(os.path.join(build, "CMakeCache.txt")):
+            if line.startswith("CMAKE_HOME_DIRECTORY:"):
+                return line.split("=", 1)[1].strip()
+    except OSError:
+        pass
+    return SRC
+
+
 class Bench:
     def __init__(self, a):
         self.a = a
         self.bin = os.path.abspath(os.path.join(a.build, "bin"))
+        self.src = build_source_dir(a.build)
         self.out = a.out
         self.url = lcm_url()
         self.procs = Procs()
         self.env = dict(os.environ, LCM_DEFAULT_URL=self.url)
         self.res = {"date_utc": datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M UTC"),
                     "load_start": os.getloadavg()}
+
+    def scenario_file(self, name):
+        """The build's own scenario (an older build runs its own tree's worlds, whose keys it
+        knows), else this tree's (a scenario that did not exist then, e.g. omni_team_10)."""
+        for root in (self.src, SRC):
+            p = os.path.join(root, "sim", "scenarios", name + ".yaml")
+            if os.path.exists(p):
+                return p
+        raise RuntimeError("no scenario %s.yaml in %s or %s" % (name, self.src, SRC))
 
     def exe(self, name):
         p = os.path.join(self.bin, name)
@@ -312,7 +333,7 @@ class Bench:
         log("\n== 2. lock-step: bare ms-sim + trivial responder vs the full stack (ms-scenario)")
         rows = []
         for name in ["omni_intercept", "diffdrive_six_obstacles_1", "cart_task1"]:
-            src = os.path.join(SRC, "sim", "scenarios", name + ".yaml")
+            src = self.scenario_file(name)
             sc = yaml.safe_load(open(src))
             robot = sc["robots"][0]["name"]
             period = float(sc["robots"][0].get("control_period_s", 0.02))
@@ -396,7 +417,7 @@ class Bench:
     # ---- 3. real-time latency -------------------------------------------------------------------
     def realtime(self):
         log("\n== 3. real-time (--realtime 1.0) omni_intercept: STATE -> ACTUATION per tick")
-        src = os.path.join(SRC, "sim", "scenarios", "omni_intercept.yaml")
+        src = self.scenario_file("omni_intercept")
         rep, flog = self.scenario(src, "realtime_omni_intercept", realtime=1.0)
         st, act = tick_times(flog, ["omni1"])
         lat = latencies_us(st["omni1"], act["omni1"])
@@ -459,7 +480,7 @@ class Bench:
     # ---- 5. scaling with robots -------------------------------------------------------------
     def scaling(self):
         log("\n== 5. lock-step real-time factor vs number of diffdrive robots")
-        src = os.path.join(SRC, "sim", "scenarios", "diffdrive_free_left.yaml")
+        src = self.scenario_file("diffdrive_free_left")
         duration = 5.0 if self.a.quick else 10.0
         rows = []
         for n in [1, 2, 4]:
@@ -510,7 +531,7 @@ class Bench:
     # ---- 6. many omni robots (issue 15.3) ----------------------------------------------------
     def team(self):
         log("\n== 6. per-robot-tick cost vs number of omni robots (omni_team_10's robots)")
-        src = os.path.join(SRC, "sim", "scenarios", "omni_team_10.yaml")
+        src = self.scenario_file("omni_team_10")
         duration = 4.0 if self.a.quick else 8.0
         full = yaml.safe_load(open(src))
         # Interleaved left/right so that every subset has robots crossing each other.
@@ -521,7 +542,8 @@ class Bench:
             sc = json.loads(json.dumps(full))
             sc["robots"] = json.loads(json.dumps(order[:n]))
             for r in sc["robots"]:  # absolute: an older build's tree may not have the file
-                r["stack"] = os.path.join(SRC, r["stack"])
+                own = os.path.join(self.src, r["stack"])
+                r["stack"] = own if os.path.exists(own) else os.path.join(SRC, r["stack"])
             sc["name"] = "bench_omni_team_x%d" % n
             sc["duration_s"] = duration
             sc["end"] = {"type": "duration"}
