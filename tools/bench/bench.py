@@ -158,13 +158,14 @@ def latencies_us(st, act):
 
 
 class Procs:
-    def __init__(self):
+    def __init__(self, cwd=None):
         self.procs = []
+        self.cwd = cwd
 
     def start(self, args, logf, env=None):
         f = open(logf, "w")
         p = subprocess.Popen(args, stdout=f, stderr=subprocess.STDOUT, env=env,
-                             start_new_session=True)
+                             start_new_session=True, cwd=self.cwd)
         self.procs.append(p)
         return p
 
@@ -202,7 +203,7 @@ class Bench:
         self.src = build_source_dir(a.build)
         self.out = a.out
         self.url = lcm_url()
-        self.procs = Procs()
+        self.procs = Procs(self.src)  # relative stack paths resolve in the build's own tree
         self.env = dict(os.environ, LCM_DEFAULT_URL=self.url)
         self.res = {"date_utc": datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M UTC"),
                     "load_start": os.getloadavg()}
@@ -226,7 +227,7 @@ class Bench:
     def run(self, args, logf, timeout=600, check=True):
         with open(logf, "w") as f:
             t0 = time.monotonic()
-            p = subprocess.run(args, stdout=f, stderr=subprocess.STDOUT, env=self.env,
+            p = subprocess.run(args, stdout=f, stderr=subprocess.STDOUT, env=self.env, cwd=self.src,
                                timeout=timeout)
             wall = time.monotonic() - t0
         if check and p.returncode not in (0, 1):  # 1 = an expect: failed; still measured
