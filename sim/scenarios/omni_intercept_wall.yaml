@@ -24,7 +24,7 @@ ball: {position: [-3.0, -2.0], velocity: [-0.6, 0.6], decel_per_axis: 0.025}
 obstacles:
   # A post the ball (r = 0.11) strikes off-centre about 2 s into the run.
   - {name: bouncer, shape: cylinder, pose: [-1.24, -0.61], size: [0.3, 0.5]}
-end: {type: ball_captured, robot: omni1}
+end: {type: ball_held, robot: omni1}
 expect:
   outcome: {equals: success}
   collisions: {max: 0}

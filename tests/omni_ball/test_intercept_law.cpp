@@ -280,6 +280,22 @@ TEST(InterceptController, BrakesAtIAndIsDoneOnlyAtRestWithTheBallAtTheFace) {
   EXPECT_EQ(last.phase, Phase::Done);
 }
 
+// Braked to rest 2.2 cm short of a resting ball (campaign intercept world 10: by a wall):
+// outside the runner's 2 cm, so not DONE (the arbiter would hold the robot there); the
+// controller stays in BRAKE and creeps toward the ball until the face touches it.
+TEST(InterceptController, BrakedShortOfTheBallDocksBeforeDone) {
+  InterceptController c;
+  AtI s(0.8, 0.0);
+  ASSERT_EQ(c.step(0, 0.02, s.r, s.b, {}).phase, Phase::Brake);
+  AtI rest(0.0, 0.022);  // robot centre 0.392 m from the ball, d_I = 0.37
+  for (int k = 0; k < 3 * c.params().done_ticks; ++k) {
+    const Output o = c.step(0.02 * (k + 1), 0.02, rest.r, rest.b, {});
+    ASSERT_EQ(o.status, Output::Active) << o.info;
+    EXPECT_EQ(o.phase, Phase::Brake) << phaseName(o.phase);
+    EXPECT_LT(o.v_cmd.x(), -1e-3) << "toward the ball (at -x of the robot)";
+  }
+}
+
 // At rest in brake but the ball is not at the face (it rolled off or bounced away): the
 // interception starts again instead of reporting DONE.
 TEST(InterceptController, StoppedWithoutTheBallAtTheFaceApproachesAgain) {

@@ -250,6 +250,77 @@ TEST(Metrics, WithoutScenarioUsesLogGoalAndBoundingCircles) {
 
 namespace {
 
+// An interception that ms-intercept never marks as braking (phase 1, point tracking,
+// throughout): the robot rolls to rest at the origin facing +x while the ball rolls into
+// its front face (at R_f, the omni3 front) and stays there from 0.6 s, or, with
+// `ball_away`, is pushed 0.5 m off the face at the end.
+void writeHeldScene(const std::string& path, bool ball_away) {
+  synth::Writer w(path);
+  const double rr = 0.09, br = 0.0215, R_f = rr + ms::kOmni3FrontProtrusionM + br;
+  const int ticks = 50;
+  for (int k = 0; k < ticks; ++k) {
+    const double t = k * 0.02;
+    const int64_t utime = std::llround(t * 1e6);
+    motionstack::sim_status_t s{};
+    s.utime = utime;
+    s.tick = k;
+    s.sim_time = t;
+    s.scenario = "held";
+    const double rv = t < 0.4 ? 0.2 * (0.4 - t) : 0.0;  // robot slowing to rest at 0.4 s
+    const double rx = t < 0.4 ? -0.1 * (0.4 - t) * (0.4 - t) : 0.0;
+    double bx = t < 0.6 ? R_f + 0.5 * (0.6 - t) : R_f, bv = t < 0.6 ? -0.5 : 0.0;
+    if (ball_away && k == ticks - 1) bx = R_f + 0.5, bv = 0.0;
+    s.bodies.push_back(synth::body("omni1", "robot", rx, 0, 0, rv, 0, rr));
+    s.bodies.push_back(synth::body("ball", "ball", bx, 0, 0, bv, 0, br));
+    s.n_bodies = static_cast<int32_t>(s.bodies.size());
+    s.done = k == ticks - 1;
+    w.write("SIM_STATUS", s, 1700000000000000LL + k * 10000);
+    motionstack::controller_cmd_t c{};
+    c.utime = utime;
+    c.ref_utime = utime;
+    c.robot = "omni1";
+    c.controller = "INTERCEPT";
+    c.status = motionstack::controller_cmd_t::ACTIVE;
+    c.n_diag = 1;
+    c.diag_names = {"phase"};
+    c.diag_values = {1.0};
+    w.write("omni1.CMD_INTERCEPT", c, 1700000000000000LL + k * 10000 + 100);
+  }
+}
+
+}  // namespace
+
+// End `ball_held`: the outcome is the sim's own end condition on ground truth (robot at rest,
+// ball held at the front face), not ms-intercept's phases. A campaign world where the robot
+// stopped at a wall and the ball rolled onto its face was judged "timeout" because
+// intercept_total_s (which needs the brake phase) was absent.
+TEST(Metrics, BallHeldOutcomeIsGroundTruthNotTheControllersPhase) {
+  const std::string dir = ms::test::tempDir("metrics_held");
+  std::ofstream(dir + "/s.yaml") << R"(name: held
+duration_s: 2
+robots:
+  - {name: omni1, model: omni3, pose: [0, 0, 0], stack: robots/omni3/stack.yaml,
+     task: {task: intercept}}
+ball: {position: [0.4, 0], velocity: [-0.5, 0]}
+end: {type: ball_held, robot: omni1}
+expect:
+  outcome: {equals: success}
+)";
+  const auto spec = loadScenario(dir + "/s.yaml");
+  for (bool away : {false, true}) {
+    const std::string log = dir + (away ? "/away.lcm" : "/held.lcm");
+    writeHeldScene(log, away);
+    const auto rep = computeReport(readLog(log), &spec);
+    EXPECT_FALSE(rep.metrics.count("intercept_total_s")) << "no brake phase in this log";
+    ASSERT_TRUE(rep.metrics.count("ball_held_at_end"));
+    EXPECT_EQ(*rep.metrics.at("ball_held_at_end").num, away ? 0 : 1);
+    EXPECT_EQ(*rep.metrics.at("outcome").str, away ? "timeout" : "success");
+    EXPECT_EQ(rep.pass, !away);
+  }
+}
+
+namespace {
+
 // A robot on a circle (r = 1 m, 20 ms ticks, 10 s) and the posture controller's reference
 // 1..7 mm away along x, varying by tick so that the RMS differs from any single value. Some
 // commands must not count: IDLE / DONE status, missing ref_y, before the settling time, a

@@ -43,11 +43,11 @@ std::string fmt(double v, int prec = 3) {
 
 const std::vector<std::string>& summaryMetrics() {
   static const std::vector<std::string> m = {
-      "collisions",          "min_clearance_m",         "final_position_error_m",
-      "time_to_goal_s",      "intercept_time_s",        "path_length_ratio",
-      "min_d_occ_px",        "target_visible_fraction", "final_rms_px",
-      "possession_fraction", "ball_final_error_m",      "missed_deadlines",
-      "wall_time_s"};
+      "collisions",        "min_clearance_m",     "final_position_error_m",
+      "time_to_goal_s",    "intercept_time_s",    "front_capture_time_s",
+      "path_length_ratio", "min_d_occ_px",        "target_visible_fraction",
+      "final_rms_px",      "possession_fraction", "ball_final_error_m",
+      "missed_deadlines",  "wall_time_s"};
   return m;
 }
 
@@ -86,7 +86,7 @@ void judge(RunResult& r) {
   } else {
     if (outcome != "success") why.push_back("task not done (outcome " + outcome + ")");
     if (fam == "intercept")
-      task_bad = metric(r, "intercept_time_s").value_or(100);
+      task_bad = metric(r, "front_capture_time_s").value_or(100);
     else
       task_bad = metric(r, "final_position_error_m").value_or(100);
   }
@@ -125,7 +125,7 @@ nlohmann::json summarize(const std::string& family, uint32_t seed, const std::st
   j["skipped"] = skipped;
   j["pass_rule"] =
       family == "cart" ? "0 collisions, target visible on every frame, final visual error <= 1 px"
-      : family == "intercept" ? "0 collisions and the ball captured"
+      : family == "intercept" ? "0 collisions and the ball held at the front face, robot at rest"
       : family == "dribble"
           ? "0 collisions, possession >= 95 %, no loss, ball within 0.05 m of the goal, no "
             "narrow gap crossed with the ball"
@@ -155,8 +155,9 @@ nlohmann::json summarize(const std::string& family, uint32_t seed, const std::st
                         {"pass", r.pass},       {"reason", r.reason},
                         {"tags", r.world.tags}, {"scenario", r.scenario_file},
                         {"command", r.command}, {"exit_code", r.exit_code}};
-    for (const auto& m : {"collisions", "min_clearance_m", "final_position_error_m",
-                          "intercept_time_s", "min_d_occ_px", "final_rms_px"})
+    for (const auto& m :
+         {"collisions", "min_clearance_m", "final_position_error_m", "intercept_time_s",
+          "front_capture_time_s", "min_d_occ_px", "final_rms_px"})
       if (auto x = metric(r, m)) e[m] = *x;
     e["outcome"] = metricStr(r, "outcome");
     if (!r.pass) failures.push_back(e);

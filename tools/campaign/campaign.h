@@ -30,7 +30,8 @@ struct RunResult {
   double badness = 0;  // larger = worse (ranks the worst five)
 };
 
-/// The campaign's pass rule: 0 collisions and the task done — intercept: ball captured;
+/// The campaign's pass rule: 0 collisions and the task done — intercept: ball held (end
+/// `ball_held`: at the front face, robot at rest; issue 12);
 /// u_trap / moving / diffdrive: at the goal within the end tolerance (outcome success);
 /// cart: target visible on every frame and final visual error <= 1 px RMS. Sets pass,
 /// reason and badness.

@@ -392,7 +392,7 @@ std::string toYaml(const World& w, const std::string& source_dir) {
       << "  possession_fraction: {min: 0.95}\n  ball_final_error_m: {max: 0.05}\n"
       << "  narrow_gap_crossings: {max: 0}\n";
   } else if (w.family == "intercept") {
-    y << "end: {type: ball_captured, robot: omni1}\n";
+    y << "end: {type: ball_held, robot: omni1}\n";  // issue 12: held at the front, at rest
     y << "expect:\n  outcome: {equals: success}\n  collisions: {max: 0}\n";
   } else if (w.family == "diffdrive") {
     y << "end: {type: at_goal, robot: dd1, tol_m: 0.1, settle_s: 1.5}\n";

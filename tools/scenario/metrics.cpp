@@ -488,10 +488,19 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
       // tightened capture (ball at the front, relative speed <= 0.1 m/s).
       if (rl != log.robots.end()) {
         auto ic = rl->second.cmds.find("INTERCEPT");
-        if (ic != rl->second.cmds.end() && !truth.empty() && !bs.empty())
-          if (auto fc = frontCaptureTime(
-                  truth, bs, truth.front().radius + kOmni3FrontProtrusionM + bs.front().radius))
-            rm.m["front_capture_time_s"] = num(*fc);
+        if (ic != rl->second.cmds.end() && !truth.empty() && !bs.empty()) {
+          const double R_f = truth.front().radius + kOmni3FrontProtrusionM + bs.front().radius;
+          if (auto fc = frontCaptureTime(truth, bs, R_f)) rm.m["front_capture_time_s"] = num(*fc);
+          // The sim's `ball_held` end condition (ms::ballHeldAtFront, robot stopped) on the
+          // last ground-truth sample: the task's outcome, whatever phase the controller says.
+          const std::size_t e = std::min(truth.size(), bs.size()) - 1;
+          const auto& re = truth[e];
+          const auto& be = bs[e];
+          const bool held_end = std::hypot(re.vx, re.vy) <= kStoppedMps &&
+                                ballHeldAtFront({re.x, re.y}, {re.vx, re.vy}, re.theta, R_f,
+                                                {be.x, be.y}, {be.vx, be.vy});
+          rm.m["ball_held_at_end"] = num(held_end ? 1 : 0);
+        }
         if (ic != rl->second.cmds.end())
           if (auto sp = interceptSplit(ic->second, truth)) {
             rm.m["t_pt_s"] = num(sp->t_pt_s);
@@ -557,9 +566,10 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
   } else if (end == "ball_captured") {
     outcome = r.metrics["intercept_time_s"].num ? "success" : "timeout";
   } else if (end == "ball_held") {
-    outcome = r.metrics["intercept_total_s"].num && r.metrics["front_capture_time_s"].num
-                  ? "success"
-                  : "timeout";
+    // Ground truth, as the sim ends the run (a robot that stops with the ball held without
+    // ms-intercept's brake phase has done the task; intercept_total_s is then absent).
+    const auto& h = r.metrics["ball_held_at_end"];
+    outcome = h.num && *h.num == 1 ? "success" : "timeout";
   }
   r.metrics["outcome"] = str(outcome);
   if (spec) evaluateExpect(*spec, &r);

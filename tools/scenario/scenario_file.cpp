@@ -31,6 +31,7 @@ const std::vector<std::string>& metricNames() {
                                              "t_brake_s",
                                              "intercept_total_s",
                                              "front_capture_time_s",
+                                             "ball_held_at_end",
                                              "min_d_occ_px",
                                              "target_visible_fraction",
                                              "tracking_rms_m",

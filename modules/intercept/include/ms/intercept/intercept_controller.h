@@ -65,10 +65,13 @@ struct ControllerParams {
   // DONE (issue 12): braking has brought the robot to rest (|v_r| <= stop_speed, estimate)
   // with the ball at the front face: |p_b - p_r| within front_tol of d_I, within
   // front_angle of the heading, relative speed <= front_rel_speed. The runner checks the
-  // same on ground truth with 2 cm / 20 deg / 0.1 m/s (ms/capture.h); the estimate is
-  // noisier (1 cm detections), hence the wider defaults.
+  // same on ground truth with 2 cm / 20 deg / 0.1 m/s (ms/capture.h). The arbiter answers
+  // DONE with a stop, so the distance test is tighter than the runner's: with 3 cm a robot
+  // braked 2.2 cm short of a ball resting by a wall was DONE and stood there (campaign
+  // intercept world 10, seed 1); with 1 cm it stays in BRAKE, whose hold law (eq. 7 toward
+  // the point d_I behind the ball) docks the face, and DONE follows.
   double stop_speed = 0.03;       // m/s
-  double front_tol = 0.03;        // m
+  double front_tol = 0.01;        // m
   double front_angle = 0.35;      // rad
   double front_rel_speed = 0.15;  // m/s
   double ball_rest_speed = 0.02;  // m/s: DONE also needs the ball at rest (estimate)
