@@ -61,7 +61,11 @@ end: {type: ball_held, robot: omni1}
 Y
 }
 
-metric() { jq -r ".metrics.$2 // \"nan\"" "$1/report.json" 2>/dev/null || echo nan; }
+# A metric of a run's report.json, numbers to 3 decimals (report.json has full doubles).
+metric() {
+  jq -r "(.metrics.$2 // \"nan\") | if type == \"number\" then (. * 1000 | round) / 1000 else . end" \
+    "$1/report.json" 2>/dev/null || echo nan
+}
 # eq. 8's total of a run that ended with the ball held at rest (outcome success), else nan.
 total() { [[ $(metric "$1" outcome) = success ]] && metric "$1" intercept_total_s || echo nan; }
 
