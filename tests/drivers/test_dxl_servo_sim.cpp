@@ -79,6 +79,19 @@ TEST(DxlServoSim, MotorIsFirstOrderAndIntegratesPosition) {
   EXPECT_EQ(bus.syncWrites(), 2);
 }
 
+// The emulator's cycle count is the driver's period count: a retry Sync Read of the servos
+// that did not answer (the driver's second read in a period) is not a new cycle. Counting it
+// made DxlProcess.LostActuation... see 4 cycles for 3 periods when replies were late.
+TEST(DxlServoSim, RetryOfMissingServosIsNotANewCycle) {
+  ServoBusSim bus({1, 2, 3}, ServoConfig{});
+  run(bus, syncRead(addr::kPresentVelocity, 8, {1, 2, 3}));
+  EXPECT_EQ(bus.syncReads(), 1);
+  EXPECT_EQ(run(bus, syncRead(addr::kPresentVelocity, 8, {2})).size(), 1u) << "answered";
+  EXPECT_EQ(bus.syncReads(), 1);
+  run(bus, syncRead(addr::kPresentVelocity, 8, {1, 2, 3}));
+  EXPECT_EQ(bus.syncReads(), 2);
+}
+
 TEST(DxlServoSim, HardwareErrorSetsTheAlertBitUntilReboot) {
   ServoBusSim bus({1, 2}, ServoConfig{});
   run(bus, write(1, addr::kOperatingMode, {kVelocityMode}));

@@ -9,7 +9,7 @@
 // Faults: --drop / --corrupt / --delay a fraction of replies, --dead-id (after
 // --dead-after-s), --hw-error ID:BITS (after --hw-error-after-s), --close-after-s.
 // --state-file FILE is rewritten every 50 ms and at exit (pose, per-servo torque / goal /
-// present velocity, cycles = Sync Reads received, fault counters).
+// present velocity, cycles = Sync Reads naming every servo, fault counters).
 #include <pty.h>
 #include <signal.h>
 #include <termios.h>

@@ -175,7 +175,9 @@ std::vector<std::vector<uint8_t>> ServoBusSim::handle(const Packet& in) {
     }
     case kSyncRead: {
       if (in.id != kBroadcastId || p.size() < 5) break;
-      ++sync_reads_;
+      // A cycle is a Sync Read naming every servo of the bus (a driver's per-period read);
+      // a retry of the servos that did not answer is not a new cycle.
+      if (p.size() - 4 >= servos_.size()) ++sync_reads_;
       const uint16_t a = getU16(&p[0]), n = getU16(&p[2]);
       for (std::size_t i = 4; i < p.size(); ++i) {
         ServoSim* s = servo(p[i]);

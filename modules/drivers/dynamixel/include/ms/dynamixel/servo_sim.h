@@ -70,6 +70,7 @@ class ServoBusSim {
     auto it = dead_.find(id);
     return it != dead_.end() && it->second;
   }
+  /// Cycles: Sync Reads that name every servo of the bus (retries of a subset not counted).
   long syncReads() const { return sync_reads_; }
   long syncWrites() const { return sync_writes_; }
 
