@@ -276,7 +276,7 @@ TEST_F(RunnerTest, RealSimulatorLockStepRunWithReportAndFailingExpect) {
 // running and reading the log); the groups never add up to more than the total.
 TEST_F(RunnerTest, ReportSplitsCpuTimeByGroup) {
   const std::string yaml =
-      "name: runner_cpu\nduration_s: 1.0\nseed: 3\nphysics_hz: 1000\n"
+      "name: runner_cpu\nduration_s: 3.0\nseed: 3\nphysics_hz: 1000\n"
       "field: {x_min: -3, x_max: 3, y_min: -2, y_max: 2, walls: true}\n"
       "robots:\n  - name: dd1\n    model: diffdrive\n    pose: [-1.0, 0.0, 0.0]\n"
       "    control_period_s: 0.02\n    stack: " +
@@ -286,11 +286,11 @@ TEST_F(RunnerTest, ReportSplitsCpuTimeByGroup) {
       "end: {type: duration}\n"
       "expect:\n  collisions: {max: 0}\n";
   ASSERT_EQ(run(yaml, {"--no-plots", "--trajectory", dir + "/traj.json"}, true), 0) << out();
-  // --trajectory: every 5th ground-truth sample of the 51 (t = 0 .. 1 s) and the last.
+  // --trajectory: every 5th ground-truth sample of the 151 (t = 0 .. 3 s) and the last.
   const auto tj = nlohmann::json::parse(readFile(dir + "/traj.json"));
   ASSERT_TRUE(tj["bodies"].contains("dd1")) << tj.dump();
-  EXPECT_EQ(tj["bodies"]["dd1"]["x"].size(), 12u);
-  EXPECT_EQ(tj["bodies"]["dd1"]["y"].size(), 12u);
+  EXPECT_EQ(tj["bodies"]["dd1"]["x"].size(), 32u);
+  EXPECT_EQ(tj["bodies"]["dd1"]["y"].size(), 32u);
   EXPECT_NEAR(tj["bodies"]["dd1"]["x"][0].get<double>(), -1.0, 0.01);
   const auto rj = nlohmann::json::parse(readFile(dir + "/out/report.json"));
   ASSERT_TRUE(rj.contains("cpu")) << rj.dump(1);

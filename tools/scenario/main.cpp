@@ -401,7 +401,11 @@ int main(int argc, char** argv) {
       t_logger = Clock::now();
       return;
     }
-    if (!poll(logger) || Clock::now() > logger_end || g_interrupted) {
+    if (!poll(logger)) {  // its own "log incomplete: ..." line (a full disk), else its code
+      fail("the logger did not start recording: " + loggerFailure());
+      return;
+    }
+    if (Clock::now() > logger_end || g_interrupted) {
       fail("the logger did not start recording (see " + out_dir + "/logs/logger.log)");
       return;
     }
