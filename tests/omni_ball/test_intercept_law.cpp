@@ -280,6 +280,33 @@ TEST(InterceptController, BrakesAtIAndIsDoneOnlyAtRestWithTheBallAtTheFace) {
   EXPECT_EQ(last.phase, Phase::Done);
 }
 
+// Turn-rate budget: fast and facing away from the ball, the robot turns no faster than
+// share * a_max / |v| (the body-frame velocity ramp of the base must follow the turn); at
+// rest, or with the budget off (the seed's law), it turns at k_theta * error up to omega_max.
+TEST(InterceptController, TurnRateIsBudgetedBySpeed) {
+  auto omegaAt = [](double speed, double share) {
+    ControllerParams p;
+    p.turn_accel_share = share;
+    InterceptController c(p);
+    RobotIn r;
+    r.p = {0, 0};
+    r.v = {speed, 0};
+    r.theta = 0;
+    BallIn b;
+    b.valid = true;
+    b.p = {0, 3};  // 90 deg to the left
+    b.v = {0, 0};
+    return std::pair{c.step(0, 0.02, r, b, {}).omega, c.params()};
+  };
+  const auto [w_fast, p] = omegaAt(1.7, 0.5);
+  EXPECT_GT(w_fast, 0.0);
+  EXPECT_LE(w_fast, 0.5 * p.lim.a_max / 1.7 + 1e-9);
+  const auto [w_seed, p0] = omegaAt(1.7, 0.0);
+  EXPECT_NEAR(w_seed, std::min(p0.omega_max, p0.k_theta * M_PI / 2), 1e-9);
+  const auto [w_rest, p1] = omegaAt(0.0, 0.5);
+  EXPECT_NEAR(w_rest, std::min(p1.omega_max, p1.k_theta * M_PI / 2), 1e-9);
+}
+
 // Braked to rest 2.2 cm short of a resting ball (campaign intercept world 10: by a wall):
 // outside the runner's 2 cm, so not DONE (the arbiter would hold the robot there); the
 // controller stays in BRAKE and creeps toward the ball until the face touches it.

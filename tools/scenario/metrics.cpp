@@ -254,7 +254,8 @@ std::optional<DribbleMetrics> dribbleMetrics(const std::vector<BodySample>& robo
 }
 
 std::optional<InterceptSplit> interceptSplit(const std::vector<CmdSample>& cmds,
-                                             const std::vector<BodySample>& robot) {
+                                             const std::vector<BodySample>& robot,
+                                             const std::vector<BodySample>* ball, double R_f) {
   std::vector<const CmdSample*> a;
   for (const auto& c : cmds)
     if (c.status != 0 && std::isfinite(c.phase)) a.push_back(&c);  // not IDLE
@@ -285,12 +286,19 @@ std::optional<InterceptSplit> interceptSplit(const std::vector<CmdSample>& cmds,
       s.t_pt_s += dt;  // hold (first tick), PT, final PT
   }
   if (t_brake < 0) return s;
-  for (const auto& b : robot)
-    if (b.t >= t_brake && std::hypot(b.vx, b.vy) <= kStoppedMps) {
-      s.t_brake_s = b.t - t_brake;
-      s.intercept_total_s = s.t_pt_s + s.t_ipng_s + *s.t_brake_s;
-      break;
+  for (std::size_t i = 0; i < robot.size(); ++i) {
+    const auto& b = robot[i];
+    if (b.t < t_brake || std::hypot(b.vx, b.vy) > kStoppedMps) continue;
+    if (ball) {
+      if (i >= ball->size()) break;
+      const auto& q = (*ball)[i];
+      if (!ballHeldAtFront({b.x, b.y}, {b.vx, b.vy}, b.theta, R_f, {q.x, q.y}, {q.vx, q.vy}))
+        continue;
     }
+    s.t_brake_s = b.t - t_brake;
+    s.intercept_total_s = s.t_pt_s + s.t_ipng_s + *s.t_brake_s;
+    break;
+  }
   return s;
 }
 
@@ -502,7 +510,11 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
           rm.m["ball_held_at_end"] = num(held_end ? 1 : 0);
         }
         if (ic != rl->second.cmds.end())
-          if (auto sp = interceptSplit(ic->second, truth)) {
+          if (auto sp = interceptSplit(
+                  ic->second, truth, bs.empty() ? nullptr : &bs,
+                  truth.empty() || bs.empty()
+                      ? 0.0
+                      : truth.front().radius + kOmni3FrontProtrusionM + bs.front().radius)) {
             rm.m["t_pt_s"] = num(sp->t_pt_s);
             rm.m["t_ipng_s"] = num(sp->t_ipng_s);
             if (sp->t_brake_s) rm.m["t_brake_s"] = num(*sp->t_brake_s);

@@ -105,15 +105,20 @@ std::optional<DribbleMetrics> dribbleMetrics(const std::vector<BodySample>& robo
 /// 1 PT, 2 IPNG, 3 final PT, 4 brake, 5 done) and ground truth: t_PT and t_IPNG are the
 /// times spent in those phases before the final braking starts (the last entry into phase
 /// 4 or 5; an earlier, abandoned brake counts as PT); t_B runs from
-/// there until the robot has stopped (ground-truth speed <= kStoppedMps). nullopt without
-/// interception commands; t_brake / total absent while the robot never stops.
+/// there until the robot has stopped (ground-truth speed <= kStoppedMps) — with the ball's
+/// ground truth given, until it has stopped *with the ball held at its front face*
+/// (ms::ballHeldAtFront at R_f, the `ball_held` end): a robot that stops short and docks
+/// is still braking. nullopt without interception commands; t_brake / total absent while
+/// the robot never stops (with the ball held).
 constexpr double kStoppedMps = ms::kStoppedMps;
 struct InterceptSplit {
   double t_pt_s = 0, t_ipng_s = 0;
   std::optional<double> t_brake_s, intercept_total_s;
 };
 std::optional<InterceptSplit> interceptSplit(const std::vector<CmdSample>& cmds,
-                                             const std::vector<BodySample>& robot);
+                                             const std::vector<BodySample>& robot,
+                                             const std::vector<BodySample>* ball = nullptr,
+                                             double R_f = 0.0);
 
 /// One metric value: a number, a string (outcome) or absent (not applicable).
 struct MetricValue {

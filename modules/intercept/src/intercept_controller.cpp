@@ -323,7 +323,12 @@ Output InterceptController::step(double t, double dt, const RobotIn& r, const Ba
   // Orientation: independent first-order law keeping the robot facing the ball.
   const Vec2 to_ball = b.p - r.p;
   const double th_d = std::atan2(to_ball.y(), to_ball.x());
-  o.omega = std::clamp(P.k_theta * wrapAngle(th_d - r.theta), -P.omega_max, P.omega_max);
+  double w_max = P.omega_max;
+  if (P.turn_accel_share > 0.0) {
+    const double speed = std::max(r.v.norm(), v_cmd.norm());
+    if (speed > 1e-6) w_max = std::min(w_max, P.turn_accel_share * P.lim.a_max / speed);
+  }
+  o.omega = std::clamp(P.k_theta * wrapAngle(th_d - r.theta), -w_max, w_max);
   // World -> body with the heading at mid-period (the robot turns during the tick):
   // v_body = B^-1(theta) p_dot, the B^-1 of eqs. (2), (3), (7).
   o.v_body = rot2(r.theta + 0.5 * o.omega * dt).transpose() * v_cmd;

@@ -17,9 +17,16 @@ enum class Phase { Hold = 0, PtStart = 1, Ipng = 2, PtFinal = 3, Brake = 4, Done
 const char* phaseName(Phase p);
 
 struct ControllerParams {
-  Limits lim;                  // robot limits (omni3: <= 2.0 m/s, <= 2.5 m/s^2)
-  double omega_max = 4.0;      // rad/s
-  double k_theta = 4.0;        // 1/s, first-order orientation law (face the ball)
+  Limits lim;              // robot limits (omni3: <= 2.0 m/s, <= 2.5 m/s^2)
+  double omega_max = 4.0;  // rad/s
+  double k_theta = 4.0;    // 1/s, first-order orientation law (face the ball)
+  // Turn-rate budget (issue 14, a project departure; 0 = the seed's independent orientation
+  // law, tools/campaign/rules/intercept_paper.yaml):
+  // the omni3 base ramps its body-frame velocity at a_max, and a world velocity v held while
+  // turning at omega needs a body-frame change of |v| omega; |omega| <= share * a_max / |v|
+  // leaves the rest of a_max to the translation. Without it a robot turning at 3 rad/s at
+  // 1.7 m/s slid 0.35 m sideways into a wall (campaign intercept world 22).
+  double turn_accel_share = 0.5;
   double N = 3.0;              // navigation constant, eq. (5), N > 2
   bool boost = true;           // acceleration boost along the LOS (Section III.C)
   double robot_radius = 0.25;  // m
@@ -84,6 +91,8 @@ struct ControllerParams {
     a("a_max", lim.a_max, "robot acceleration limit, m/s^2");
     a("omega_max", omega_max, "rad/s");
     a("k_theta", k_theta, "orientation law (face the ball), 1/s");
+    a("turn_accel_share", turn_accel_share,
+      "share of a_max a turn may take (|omega| <= share a_max / |v|); 0 = off");
     a("N", N, "navigation constant of eq. 5, > 2");
     a("boost", boost, "acceleration boost along the line of sight (Sec. III.C)");
     a("robot_radius", robot_radius, "m");
@@ -131,6 +140,8 @@ struct ControllerParams {
   void check(C& c) const {
     c.require(lim.v_max > 0, "v_max", "must be > 0");
     c.require(lim.a_max > 0, "a_max", "must be > 0");
+    c.require(turn_accel_share >= 0 && turn_accel_share <= 1, "turn_accel_share",
+              "must be in [0, 1]");
     c.require(N > 2, "N", "must be > 2 (IPNG, eq. 5)");
     c.require(d_I > 0, "d_I", "must be > 0");
     c.require(lambda_min > 0, "lambda_min", "must be > 0");
