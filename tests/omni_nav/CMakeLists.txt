@@ -17,3 +17,7 @@ add_dependencies(test_omni_scenarios ms-posture ms-range-fusion ms-arbiter)
 add_dependencies(test_omni_scenarios ms-sim ms-scenario ms-launch ms-logger ms-dribble)
 ms_add_gtest(test_omni_fusion_process test_omni_fusion_process.cpp LABELS integration)
 add_dependencies(test_omni_fusion_process ms-range-fusion)
+
+# The campaign's `moving` worlds on the pure libraries (tracker + posture + motor model).
+ms_add_gtest(test_omni_moving_loop test_omni_moving_loop.cpp
+             LIBS ms_posture ms_range_fusion ms_campaign_lib LABELS unit)

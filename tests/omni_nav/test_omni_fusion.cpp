@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 
 #include "ms/geometry.h"
@@ -292,4 +293,76 @@ TEST(OmniFusion, JumpingStaticCentreIsNotAMover) {
       for (const auto& o : out) v_max_late = std::max(v_max_late, o.v.norm());
   }
   EXPECT_EQ(v_max_late, 0.0);
+}
+
+// The assignment of least total distance (Hungarian method) against greedy nearest
+// neighbour: greedy takes the closest pair (0, 0) and then has to leave row 1 alone or take
+// its far pair; the optimum pairs 0 with 1 and 1 with 0. Forbidden (infinite) pairs and
+// pairs dearer than leaving both sides unassigned are never taken.
+TEST(OmniFusion, AssignmentOfLeastTotalDistance) {
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(rf::assignMinCost({{0.10, 0.12}, {0.11, 0.40}}, 0.5), (std::vector<int>{1, 0}));
+  EXPECT_EQ(rf::assignMinCost({{0.10, inf}, {inf, inf}}, 0.5), (std::vector<int>{0, -1}));
+  EXPECT_EQ(rf::assignMinCost({{0.3, 2.0}}, 0.5), (std::vector<int>{0}));
+  EXPECT_EQ(rf::assignMinCost({{1.2}}, 0.5), (std::vector<int>{-1}));
+  EXPECT_EQ(rf::assignMinCost({{0.2, 0.1, 0.3}, {0.1, 0.3, 0.3}, {0.3, 0.3, 0.1}}, 0.5),
+            (std::vector<int>{1, 0, 2}));
+  EXPECT_TRUE(rf::assignMinCost({}, 0.5).empty());
+  EXPECT_EQ(rf::assignMinCost({{}, {}}, 0.5), (std::vector<int>{-1, -1}));
+}
+
+namespace {
+
+// Two movers (r 0.25) crossing each other in front of a standing robot, the nearer one
+// passing in front of the other (campaign world moving_019, seed 1: 2.05 and 1.35 m/s).
+// Per scan after the tracks are confirmed: is each mover covered by a published track
+// within 0.2 m whose velocity is within 0.4 m/s of the truth, and does the track that had
+// each mover at the start still have it at the end?
+struct CrossingScore {
+  int scans = 0, covered[2] = {0, 0};
+  bool ids_kept = false;
+};
+CrossingScore crossingMovers(const rf::OmniConfig& cfg) {
+  rf::OmniTracker tr(cfg);
+  const rf::Pose2 pose{0.5, -1.6, 0.3};
+  const Vector2d va(2.05, 0.0), vb(-0.9, 1.05), x(0.5, 0.4);
+  auto at = [&](int m, double t) { return Vector2d(x + (m == 0 ? va : vb) * (t - 0.8)); };
+  CrossingScore sc;
+  int id0[2] = {-1, -1}, id1[2] = {-2, -2};
+  for (int k = 0; k < 80; ++k) {
+    const double t = k * 0.02;
+    World w;
+    w.circles = {{at(0, t), 0.25}, {at(1, t), 0.25}};
+    const auto out = tr.update(t, castScan(w, pose, 360, 0.25, 6.0, 0.003, k + 1), pose);
+    if (k < 5) continue;
+    ++sc.scans;
+    for (int m = 0; m < 2; ++m) {
+      const Vector2d v = m == 0 ? va : vb;
+      int id = -1;
+      for (const auto& o : out)
+        if ((o.p - at(m, t)).norm() < 0.2 && (o.v - v).norm() < 0.4) id = o.id;
+      if (id >= 0) ++sc.covered[m];
+      if (k == 5) id0[m] = id;
+      if (k == 79) id1[m] = id;
+    }
+  }
+  sc.ids_kept = id0[0] >= 0 && id0[1] >= 0 && id0[0] == id1[0] && id0[1] == id1[1];
+  return sc;
+}
+
+}  // namespace
+
+TEST(OmniFusion, CrossingMoversKeepTheirTracks) {
+  rf::OmniConfig now;  // the defaults
+  rf::OmniConfig first = now;
+  first.assoc_global = false;
+  first.hidden_hold_s = 0.0;
+  const CrossingScore a = crossingMovers(now), b = crossingMovers(first);
+  std::printf(
+      "crossing movers, scans covered (of %d): defaults %d / %d ids kept %d; greedy, no hold "
+      "%d / %d ids kept %d\n",
+      a.scans, a.covered[0], a.covered[1], a.ids_kept, b.covered[0], b.covered[1], b.ids_kept);
+  EXPECT_TRUE(a.ids_kept);
+  EXPECT_GE(a.covered[0], a.scans - 3);
+  EXPECT_GE(a.covered[1], a.scans - 3);
 }

@@ -425,3 +425,55 @@ TEST(PostureController, FieldWallIsAnObstacle) {
                 k);
   }
 }
+
+namespace {
+
+// Two robots running the same controller meet head-on, their lanes `offset` apart, 1.5 m
+// from the south wall of the omni_team_10 field; each sees the other (r 0.25) at its true
+// position and velocity. Least distance between the bodies (m).
+double headOnPair(const mp::Config& cfg, double offset) {
+  mp::Controller a(cfg), b(cfg);
+  const double ya = -4.5, yb = -4.5 + offset;
+  EXPECT_EQ(a.setTask(stabilize(6.0, ya, 0.0)), "");
+  EXPECT_EQ(b.setTask(stabilize(-6.0, yb, 0.0)), "");
+  mp::StateIn sa, sb;
+  sa.x = -6.0;
+  sa.y = ya;
+  sb.x = 6.0;
+  sb.y = yb;
+  double least = 1e9;
+  for (int k = 0; k < 700; ++k) {
+    const mp::ObstacleIn oa{1, sb.x, sb.y, 0.25, sb.vx, sb.vy},
+        ob{2, sa.x, sa.y, 0.25, sa.vx, sa.vy};
+    const auto ca = a.step(sa, {oa});
+    const auto cb = b.step(sb, {ob});
+    plantStep(&sa, ca, cfg.T);
+    plantStep(&sb, cb, cfg.T);
+    least = std::min(least, std::hypot(sa.x - sb.x, sa.y - sb.y) - 0.5);
+  }
+  EXPECT_LT(std::hypot(sa.x - 6.0, sa.y - ya), 0.05);
+  EXPECT_LT(std::hypot(sb.x + 6.0, sb.y - yb), 0.05);
+  return least;
+}
+
+}  // namespace
+
+// issue 15's team layout with the oncoming lanes 0.3 m off (omni1 / omni6 of omni_team_10
+// touched there, -13 mm): both robots predicting the other at constant velocity each
+// swerve as if the other would not; with the reciprocal share (each robot assumes the other
+// takes its half, the reciprocal velocity obstacle) they pass apart.
+TEST(PostureController, ReciprocalHeadOnPairPassesApart) {
+  mp::Config cfg;
+  cfg.field = {-8.0, 8.0, -6.0, 6.0};
+  const double passive = headOnPair(cfg, 0.3);
+  cfg.avoid.reciprocal_share = 1.0;
+  const double recip = headOnPair(cfg, 0.3);
+  mp::Config seed = cfg;
+  seed.avoid.reciprocal_share = 0.0;
+  seed.avoid_dynamics = false;
+  const double eq26 = headOnPair(seed, 0.3);
+  std::printf(
+      "head-on pair 0.3 m off: least gap %.3f m passive, %.3f m reciprocal, %.3f m eq. 26\n",
+      passive, recip, eq26);
+  EXPECT_GT(recip, 0.05);
+}

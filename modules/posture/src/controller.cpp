@@ -282,7 +282,8 @@ Output Controller::step(const StateIn& s, const std::vector<ObstacleIn>& obstacl
       out.info = "stabilize: detour gamma=" + std::to_string(r.gamma) + " around obstacle " +
                  std::to_string(r.tangent_id) + " (cluster " + std::to_string(r.cluster_size) +
                  (r.moving ? ", moving" : "") +
-                 (r.speed >= 0 ? ", speed " + std::to_string(r.speed) + ")" : ")");
+                 (r.speed >= 0 ? ", speed " + std::to_string(r.speed) + ")" : ")") +
+                 (r.moving ? " " + r.reason : "");
     } else if (r.status == avoid::Status::Unreachable) {
       u.setZero();
       out.status = kFailed;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "ms/geometry.h"
@@ -147,6 +148,71 @@ struct Detector {
 };
 
 }  // namespace
+
+std::vector<int> assignMinCost(const std::vector<std::vector<double>>& cost, double unassigned) {
+  // Square problem of size n + m: rows = tracks then one dummy per circle (a new track),
+  // columns = circles then one dummy per track (not seen); a real pair costs its entry
+  // (infinite ones become a large number), leaving either side unassigned costs
+  // `unassigned`, dummy with dummy nothing. Hungarian method (Kuhn-Munkres with
+  // potentials), O(N^3).
+  const int n = static_cast<int>(cost.size());
+  const int m = n > 0 ? static_cast<int>(cost[0].size()) : 0;
+  std::vector<int> out(n, -1);
+  if (n == 0 || m == 0) return out;
+  const int N = n + m;
+  const double big = 1e6 * (1.0 + unassigned);
+  auto c = [&](int i, int j) -> double {  // 0-based
+    if (i < n && j < m) return std::isfinite(cost[i][j]) ? cost[i][j] : big;
+    if (i >= n && j >= m) return 0.0;
+    return unassigned;
+  };
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<double> u(N + 1, 0.0), v(N + 1, 0.0);
+  std::vector<int> p(N + 1, 0), way(N + 1, 0);
+  for (int i = 1; i <= N; ++i) {
+    p[0] = i;
+    int j0 = 0;
+    std::vector<double> minv(N + 1, inf);
+    std::vector<char> used(N + 1, 0);
+    do {
+      used[j0] = 1;
+      const int i0 = p[j0];
+      double delta = inf;
+      int j1 = 0;
+      for (int j = 1; j <= N; ++j) {
+        if (used[j]) continue;
+        const double cur = c(i0 - 1, j - 1) - u[i0] - v[j];
+        if (cur < minv[j]) {
+          minv[j] = cur;
+          way[j] = j0;
+        }
+        if (minv[j] < delta) {
+          delta = minv[j];
+          j1 = j;
+        }
+      }
+      for (int j = 0; j <= N; ++j) {
+        if (used[j]) {
+          u[p[j]] += delta;
+          v[j] -= delta;
+        } else {
+          minv[j] -= delta;
+        }
+      }
+      j0 = j1;
+    } while (p[j0] != 0);
+    do {
+      const int j1 = way[j0];
+      p[j0] = p[j1];
+      j0 = j1;
+    } while (j0);
+  }
+  for (int j = 1; j <= m; ++j) {
+    const int i = p[j] - 1;
+    if (i >= 0 && i < n && std::isfinite(cost[i][j - 1])) out[i] = j - 1;
+  }
+  return out;
+}
 
 int lineFitTrack(std::vector<std::pair<double, Eigen::Vector2d>>* hist, double tol,
                  Eigen::Vector2d* p, Eigen::Vector2d* v, int min_points) {
@@ -318,7 +384,8 @@ std::vector<Track> OmniTracker::update(double t, const ScanIn& scan, const Pose2
   for (auto& tr : tracks_)  // predict (tracks slower than the dead band are static)
     if (tr.v.norm() >= cfg_.v_deadband) tr.p += tr.v * dt;
   const auto circles = detectCircles(scan, pose, cfg_);
-  // Greedy nearest-neighbour association inside the gate.
+  // Association of the predicted tracks with the circles inside the gate: the assignment
+  // of least total distance (assoc_global), or greedy nearest neighbour (the first version).
   struct Pair {
     double d;
     std::size_t t, c;
@@ -329,6 +396,16 @@ std::vector<Track> OmniTracker::update(double t, const ScanIn& scan, const Pose2
       const double d = (tracks_[i].p - circles[j].c).norm();
       if (d < cfg_.gate) pairs.push_back({d, i, j});
     }
+  if (cfg_.assoc_global && !pairs.empty()) {
+    std::vector<std::vector<double>> cost(
+        tracks_.size(),
+        std::vector<double>(circles.size(), std::numeric_limits<double>::infinity()));
+    for (const auto& pr : pairs) cost[pr.t][pr.c] = pr.d;
+    const auto a = assignMinCost(cost, cfg_.gate);
+    pairs.clear();
+    for (std::size_t i = 0; i < a.size(); ++i)
+      if (a[i] >= 0) pairs.push_back({cost[i][a[i]], i, static_cast<std::size_t>(a[i])});
+  }
   std::sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.d < b.d; });
   std::vector<bool> t_used(tracks_.size(), false), c_used(circles.size(), false);
   for (const auto& pr : pairs) {
@@ -362,6 +439,7 @@ std::vector<Track> OmniTracker::update(double t, const ScanIn& scan, const Pose2
     if (!z.known_radius || tr.hits == 0) tr.r += cfg_.radius_gain * (z.r - tr.r);
     ++tr.hits;
     tr.missed = tr.missed_occluded = 0;
+    tr.t_seen = t;
   }
   // Unmatched tracks: hidden (the beam toward them is shorter) or seen through.
   const double step = beamStep(scan);
@@ -391,11 +469,13 @@ std::vector<Track> OmniTracker::update(double t, const ScanIn& scan, const Pose2
         else
           seen_through = scan.origin_radius + rr > near + 0.15;
       }
-      tr.v *= cfg_.miss_v_decay;  // unobserved: do not extrapolate far
       if (seen_through)
         ++tr.missed;
       else
         ++tr.missed_occluded;
+      // Unobserved: do not extrapolate far; a hidden one keeps its velocity a while.
+      if (seen_through || tr.missed > 0 || t - tr.t_seen > cfg_.hidden_hold_s + 1e-9)
+        tr.v *= cfg_.miss_v_decay;
       if (tr.missed > cfg_.max_missed_visible || tr.missed_occluded > cfg_.max_missed_occluded)
         continue;
     }
@@ -409,6 +489,7 @@ std::vector<Track> OmniTracker::update(double t, const ScanIn& scan, const Pose2
     tr.p = circles[j].c;
     tr.r = circles[j].r;
     tr.hits = 1;
+    tr.t_seen = t;
     tr.hist.push_back({t, tr.p});
     tracks_.push_back(tr);
   }

@@ -60,7 +60,11 @@ struct OmniConfig {
   // cylinders seen by 60 beams with 3 cm noise is straight within the noise (the optical
   // profile, robots/omni3/params/range_fusion_optical.yaml).
   bool flat_as_circles = false;
-  double gate = 0.5;   // m: association gate
+  double gate = 0.5;  // m: association gate
+  // Association: the assignment of least total distance between predicted tracks and
+  // circles (Hungarian method; two movers crossing each other swapped their tracks with
+  // the greedy nearest neighbour of the first version, false).
+  bool assoc_global = true;
   double alpha = 0.5;  // alpha-beta gains (per scan; v_window = 0 only)
   double beta = 0.02;
   int v_window = 8;         // measured centres in the velocity line fit (0: alpha-beta filter)
@@ -77,7 +81,12 @@ struct OmniConfig {
   int max_missed_visible = 5;     // scans a track survives when the beam sees through it
   int max_missed_occluded = 250;  // scans a track survives while hidden
   double miss_v_decay = 0.8;      // velocity factor per scan a track is not seen
-  double v_max = 4.0;             // m/s: velocity estimates are clamped to this
+  // A track hidden (not seen through) keeps its velocity for this long before the decay:
+  // a mover passing behind / through another one is predicted on at its velocity (0: the
+  // decay from the first missed scan, the first version; two crossing movers' tracks then
+  // slowed to "static" within 0.2 s and were lost or swapped).
+  double hidden_hold_s = 0.3;
+  double v_max = 4.0;  // m/s: velocity estimates are clamped to this
 
   template <class A>
   void visit(A& a) {
@@ -93,6 +102,7 @@ struct OmniConfig {
     a("max_extent", max_extent, "longer clusters are walls, m");
     a("flat_as_circles", flat_as_circles, "flat/long clusters: chains of circles, not dropped");
     a("gate", gate, "association gate, m");
+    a("assoc_global", assoc_global, "least-total-distance assignment (false: greedy)");
     a("alpha", alpha, "alpha-beta gain");
     a("beta", beta, "alpha-beta gain");
     a("v_window", v_window, "centres in the velocity line fit (0: alpha-beta filter)");
@@ -106,6 +116,7 @@ struct OmniConfig {
     a("max_missed_visible", max_missed_visible, "scans");
     a("max_missed_occluded", max_missed_occluded, "scans");
     a("miss_v_decay", miss_v_decay, "");
+    a("hidden_hold_s", hidden_hold_s, "a hidden track keeps its velocity this long, s");
     a("v_max", v_max, "velocity estimates are clamped to this, m/s");
     FieldRef field{use_field, field_x_min, field_x_max, field_y_min, field_y_max, field_margin};
     a.group("field", field);
@@ -143,6 +154,7 @@ struct Track {
   Eigen::Vector2d p = Eigen::Vector2d::Zero(), v = Eigen::Vector2d::Zero();
   double r = 0;
   int hits = 0, missed = 0, missed_occluded = 0;
+  double t_seen = 0;                                     // time of the last associated circle
   std::vector<std::pair<double, Eigen::Vector2d>> hist;  // (t, measured centre), oldest first
   std::vector<std::pair<double, Eigen::Vector2d>> span;  // the last v_static_s of centres
 };
@@ -155,6 +167,11 @@ struct Track {
 /// Returns the number of points kept.
 int lineFitTrack(std::vector<std::pair<double, Eigen::Vector2d>>* hist, double tol,
                  Eigen::Vector2d* p, Eigen::Vector2d* v, int min_points = 5);
+
+/// Least-cost assignment of rows (tracks) to columns (circles): out[i] = the column of row
+/// i or -1. Infinite entries are forbidden pairs; leaving a row or a column unassigned
+/// costs `unassigned` (so a pair costing more than 2 * unassigned is never taken).
+std::vector<int> assignMinCost(const std::vector<std::vector<double>>& cost, double unassigned);
 
 /// World-frame points of the returns, in beam order, with their beam index.
 struct ScanPoint {
