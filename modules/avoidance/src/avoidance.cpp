@@ -297,14 +297,8 @@ DynCheck dynCheck(const Eigen::Vector2d& p, const Eigen::Vector2d& v_cand,
   const double dist_goal = (goal - p).norm();
   out.clearance = std::numeric_limits<double>::infinity();
   out.t_enter = std::numeric_limits<double>::infinity();
-  out.t_enter_long = std::numeric_limits<double>::infinity();
   const double dt = cfg.dyn_step_s;
   const int steps = static_cast<int>(std::ceil(cfg.dyn_horizon_s / dt - 1e-9));
-  // Beyond the horizon (time-to-collision penalty): only the first entry is looked for.
-  const int steps_long =
-      cfg.dyn_w_tc > 0
-          ? std::max(steps, static_cast<int>(std::ceil(cfg.dyn_tc_horizon_s / dt - 1e-9)))
-          : steps;
   const Eigen::Vector2d dv = v_cand - dyn.v_now;
   const double t_acc = dyn.a_max > 0 ? dv.norm() / dyn.a_max : 0.0;
   // A candidate toward the goal (within 30 deg) stops there: the robot would not drive
@@ -321,34 +315,26 @@ DynCheck dynCheck(const Eigen::Vector2d& p, const Eigen::Vector2d& v_cand,
     if (tau >= t_acc || t_acc <= 0) return v_cand;
     return dyn.v_now + dv * (tau / t_acc);
   };
-  for (int k = 1; k <= steps_long; ++k) {
+  for (int k = 1; k <= steps; ++k) {
     const double t = k * dt;
-    const bool in_h = k <= steps;
     const Eigen::Vector2d step = velAt(t - 0.5 * dt) * dt;
     if (!to_goal || travelled + step.norm() <= dist_goal) {
       q += step;
       travelled += step.norm();
     }
-    double least = std::numeric_limits<double>::infinity();
-    if (cfg.walls) least = wallGap(q, cfg) - wall_now;  // the walls as one more boundary
-    // Reciprocal movers take their share of this robot's change of velocity, opposite.
-    const Eigen::Vector2d own_change = q - p - dyn.v_now * t;
+    if (cfg.walls) {  // the walls as one more safety boundary
+      const double dw = wallGap(q, cfg) - wall_now;
+      out.clearance = std::min(out.clearance, dw);
+      if (dw < 0 && t < out.t_enter) out.t_enter = t;
+    }
     for (const auto& o : obstacles) {
       const bool mover = o.v.norm() > cfg.moving_speed_min;
-      const Eigen::Vector2d c_t =
-          mover ? Eigen::Vector2d(o.c + o.v * t - cfg.reciprocal_share * own_change) : o.c;
+      const Eigen::Vector2d c_t = mover ? Eigen::Vector2d(o.c + o.v * t) : o.c;
       double d = (c_t - q).norm() - o.d_safe;
       // A receding mover may come back (a to-and-fro path, a player turning): its mirror.
       if (mover && t <= cfg.reversal_s) d = std::min(d, (o.c - o.v * t - q).norm() - o.d_safe);
-      least = std::min(least, d);
-    }
-    if (in_h) {
-      out.clearance = std::min(out.clearance, least);
-      if (least < 0 && t < out.t_enter) out.t_enter = t;
-    }
-    if (least < 0) {
-      out.t_enter_long = std::min(out.t_enter_long, t);
-      if (!in_h) break;
+      out.clearance = std::min(out.clearance, d);
+      if (d < 0 && t < out.t_enter) out.t_enter = t;
     }
   }
   return out;
@@ -361,8 +347,7 @@ namespace {
 // current one), else the one with the largest predicted clearance.
 Result dynamicSearch(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des,
                      const Eigen::Vector2d& goal, const std::vector<Obstacle>& obstacles,
-                     const Result& r_static, const Config& cfg, const Dynamics& dyn, int prefer,
-                     const Memory* mem) {
+                     const Result& r_static, const Config& cfg, const Dynamics& dyn, int prefer) {
   const double speed = v_des.norm(), dist_goal = (goal - p).norm();
   const double phi0 = angleOf(v_des);
   std::vector<double> heads = {phi0, angleOf(r_static.dir)};
@@ -391,44 +376,27 @@ Result dynamicSearch(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des,
   double best_clear = -std::numeric_limits<double>::infinity(), best_clear_cost = 0;
   Eigen::Vector2d best_v = Eigen::Vector2d::Zero(), fallback_v = Eigen::Vector2d::Zero();
   DynCheck best_dc, fallback_dc;
-  // Commitment: last cycle's choice first, its clearance raised by dyn_keep_clear.
-  const bool commit = mem && mem->has_v_dyn && (cfg.dyn_w_prev > 0 || cfg.dyn_keep_clear > 0);
-  std::vector<Eigen::Vector2d> cands;
-  if (commit) cands.push_back(mem->v_dyn);
   for (double sp : speeds) {
     for (double h : heads) {
-      cands.push_back(sp * unit(h));
-      if (sp == 0.0) break;  // one heading is enough for standing still
-    }
-  }
-  for (std::size_t ci = 0; ci < cands.size(); ++ci) {
-    {
-      const Eigen::Vector2d v = cands[ci];
-      const double sp = v.norm(), h = angleOf(v);
+      const Eigen::Vector2d v = sp * unit(h);
       double cost = (v - v_des).norm() + cfg.dyn_w_now * (v - dyn.v_now).norm();
-      if (commit) cost += cfg.dyn_w_prev * (v - mem->v_dyn).norm();
       if (prefer != 0 && sp > 0 && wrapAngle(h - phi0) * prefer < 0)
         cost += cfg.side_hysteresis * std::max(speed, 0.1);
       if (found && cost >= best_cost) continue;
-      DynCheck dc = dynCheck(p, v, goal, obstacles, cfg, dyn);
-      // Time-to-collision penalty (beyond the horizon; see Config::dyn_w_tc).
-      if (cfg.dyn_w_tc > 0 && std::isfinite(dc.t_enter_long))
-        cost += cfg.dyn_w_tc / std::max(dc.t_enter_long, cfg.dyn_step_s);
-      if (found && cost >= best_cost) continue;
-      // The last choice keeps its place unless another is clearly better (no safe one).
-      const double score = dc.clearance + (commit && ci == 0 ? cfg.dyn_keep_clear : 0.0);
+      const DynCheck dc = dynCheck(p, v, goal, obstacles, cfg, dyn);
       if (dc.clearance >= -kTolClear) {
         found = true;
         best_cost = cost;
         best_v = v;
         best_dc = dc;
-      } else if (!found && (score > best_clear + 1e-9 ||
-                            (score > best_clear - 1e-9 && cost < best_clear_cost))) {
-        best_clear = score;
+      } else if (!found && (dc.clearance > best_clear + 1e-9 ||
+                            (dc.clearance > best_clear - 1e-9 && cost < best_clear_cost))) {
+        best_clear = dc.clearance;
         best_clear_cost = cost;
         fallback_v = v;
         fallback_dc = dc;
       }
+      if (sp == 0.0) break;  // one heading is enough for standing still
     }
   }
   const Eigen::Vector2d v = found ? best_v : fallback_v;
@@ -463,11 +431,6 @@ Result plan(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des, const Eigen:
     }
   }
   const int prefer = mem ? mem->side : 0;
-  Memory last;  // the last cycle's dynamics choice (commitment); cleared unless chosen again
-  if (mem) {
-    last = *mem;
-    mem->has_v_dyn = false;
-  }
   Result r = plan(p, v_des, goal, all, cfg, mem);
   if (!movers) return r;
   if (r.status == Status::Unreachable) {
@@ -489,18 +452,13 @@ Result plan(const Eigen::Vector2d& p, const Eigen::Vector2d& v_des, const Eigen:
     for (const auto& o : near)
       if (o.v.norm() > cfg.moving_speed_min) mv.push_back(o);
     const DynCheck dc = dynCheck(p, speed * r.dir, goal, mv, cfg, dyn);
-    if (dc.clearance >= cfg.dyn_static_buffer &&
-        (cfg.dyn_w_tc <= 0 || !std::isfinite(dc.t_enter_long))) {
+    if (dc.clearance >= 0) {
       r.clearance = dc.clearance;
       return r;
     }
   }
-  Result m = dynamicSearch(p, v_des, goal, near, r, cfg, dyn, prefer, mem ? &last : nullptr);
-  if (mem) {
-    mem->side = m.speed > 1e-9 ? (m.gamma >= 0 ? 1 : -1) : prefer;
-    mem->v_dyn = m.speed * m.dir;
-    mem->has_v_dyn = true;
-  }
+  Result m = dynamicSearch(p, v_des, goal, near, r, cfg, dyn, prefer);
+  if (mem) mem->side = m.speed > 1e-9 ? (m.gamma >= 0 ? 1 : -1) : prefer;
   return m;
 }
 

@@ -71,35 +71,7 @@ struct Config {
   int dyn_speed_levels = 4;
   double dyn_w_now = 0.3;
   double dyn_buffer = 0.03;  // m: a candidate is safe with this predicted clearance left
-  // m: the static result (cluster procedure / desired velocity) is kept with movers around
-  // when its predicted clearance is at least this (0: the first version; the search itself
-  // asks dyn_buffer of its candidates).
-  double dyn_static_buffer = 0.0;
   double reversal_s = 0.0;
-  // Time-to-collision penalty of the dynamics search (issue 14, `moving` campaign): a
-  // candidate that is safe over dyn_horizon_s but enters a safety circle later, within
-  // dyn_tc_horizon_s, costs dyn_w_tc / t_enter more (the penalty of sampling-based
-  // reciprocal velocity obstacles, van den Berg et al. 2008: w / t_c + |v_pref - v|): a
-  // robot that flees along a faster mover's lane is "safe for 2 s" and caught later; the
-  // static result is also handed to the search when it enters a circle within that time.
-  // dyn_w_tc = 0: the first dynamics version (safe over dyn_horizon_s is enough).
-  double dyn_tc_horizon_s = 5.0;
-  double dyn_w_tc = 0.0;
-  // Reciprocal movers (other robots that avoid too; 0 = movers keep their velocity): the
-  // predicted path of a mover takes this share of the robot's own velocity change in the
-  // opposite direction (1 = the other does as much as this robot: the reciprocal velocity
-  // obstacle of van den Berg et al. 2008, each robot choosing 2 v' - v_A outside the
-  // other's velocity obstacle). Only for worlds whose movers are robots running the same
-  // law (robots/omni3/params/team_field.yaml); a passive mover would be under-avoided.
-  double reciprocal_share = 0.0;
-  // Commitment of the dynamics search (issue 14, `moving`): the last cycle's choice is a
-  // candidate again; a safe candidate costs dyn_w_prev * |v - v_last| more, and when no
-  // candidate is safe another one must beat the last choice's predicted clearance by
-  // dyn_keep_clear (m). Without it the "largest clearance" fallback flipped between
-  // near-equal escapes every cycle and the robot, under its acceleration limit, went
-  // nowhere in a mover's lane (campaign world moving_043, seed 1). 0 / 0: the first version.
-  double dyn_w_prev = 0.0;
-  double dyn_keep_clear = 0.0;
   // Field walls (issue 14; off = the seed, whose field has no walls for the avoidance):
   // an endpoint (tangent point) closer than wall_clearance to a wall is not a way (its
   // side costs 1 more in eq. 25), and with dynamics the predicted path keeps
@@ -120,17 +92,7 @@ struct Config {
     a("dyn_speed_levels", dyn_speed_levels, "moving, with dynamics: speeds v_max k/n tried");
     a("dyn_w_now", dyn_w_now, "moving, with dynamics: weight of |v - v_now| in the cost");
     a("dyn_buffer", dyn_buffer, "moving, with dynamics: clearance a safe candidate keeps, m");
-    a("dyn_static_buffer", dyn_static_buffer,
-      "moving, with dynamics: clearance the static result needs to be kept, m");
     a("reversal_s", reversal_s, "a receding mover may come back within this time, s (0 off)");
-    a("dyn_tc_horizon_s", dyn_tc_horizon_s,
-      "moving, with dynamics: look-ahead of the time-to-collision penalty, s");
-    a("dyn_w_tc", dyn_w_tc, "moving, with dynamics: penalty w / t_enter (m; 0 off)");
-    a("dyn_w_prev", dyn_w_prev, "moving, with dynamics: weight of |v - last choice| (safe)");
-    a("dyn_keep_clear", dyn_keep_clear,
-      "moving, with dynamics: no safe velocity: clearance gain needed to change the choice, m");
-    a("reciprocal_share", reciprocal_share,
-      "movers are robots that take this share of the avoidance (0: they keep their velocity)");
     a("walls", walls, "field walls as obstacles (endpoints, predicted paths)");
     a("wall_x_min", wall_x_min, "m");
     a("wall_x_max", wall_x_max, "m");
@@ -151,12 +113,6 @@ struct Config {
               "the walls must enclose a field (max > min)");
     c.require(dyn_w_now >= 0 && reversal_s >= 0, "reversal_s",
               "dyn_w_now and reversal_s must be >= 0");
-    c.require(dyn_w_tc >= 0 && dyn_tc_horizon_s >= 0, "dyn_w_tc",
-              "dyn_w_tc and dyn_tc_horizon_s must be >= 0");
-    c.require(dyn_w_prev >= 0 && dyn_keep_clear >= 0, "dyn_w_prev",
-              "dyn_w_prev and dyn_keep_clear must be >= 0");
-    c.require(reciprocal_share >= 0 && reciprocal_share <= 1, "reciprocal_share",
-              "must be in [0, 1]");
   }
 };
 
@@ -181,9 +137,6 @@ const char* statusName(Status s);
 /// State carried between control cycles (side hysteresis against oscillation).
 struct Memory {
   int side = 0;  // +1 / -1: side of last cycle's detour, 0: none
-  // The velocity the dynamics search chose last cycle (has_v_dyn: it was used).
-  Eigen::Vector2d v_dyn = Eigen::Vector2d::Zero();
-  bool has_v_dyn = false;
 };
 
 struct Result {
@@ -231,14 +184,10 @@ double wallGap(const Eigen::Vector2d& p, const Config& cfg);
 
 /// Predicted clearance of a candidate velocity (with dynamics): the least distance minus
 /// d_safe over the horizon (negative: the circle is entered) and the first time it is
-/// entered (infinity: never), and the first entry over the time-to-collision horizon.
-/// A candidate toward the goal (within 30 deg) stops there.
+/// entered (infinity: never). A candidate toward the goal (within 30 deg) stops there.
 struct DynCheck {
   double clearance = 0;
   double t_enter = 0;
-  // First entry over max(dyn_horizon_s, dyn_tc_horizon_s) (the robot and the movers going
-  // on at their velocities; infinity: never).
-  double t_enter_long = 0;
 };
 DynCheck dynCheck(const Eigen::Vector2d& p, const Eigen::Vector2d& v_cand,
                   const Eigen::Vector2d& goal, const std::vector<Obstacle>& obstacles,
