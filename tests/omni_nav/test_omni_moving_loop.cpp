@@ -211,6 +211,11 @@ int envInt(const char* name, int def) {
 
 }  // namespace
 
+// Seed 1 worlds 15-24 (as `ms-campaign moving --seed 1`; 19 is the world whose two crossing
+// movers' tracks were lost: with `hidden_hold_s: 0` the robot touches a mover there, in this
+// loop as in the campaign). All 50 worlds (MV_TO=49): 49 / 50 here (43: three fast movers'
+// lanes cross where the robot is; the campaign passes it), without the hold 47 / 50 (19, 33,
+// 39); seed 2: 47 / 50 (46 / 50 without).
 TEST(MovingCampaignLoop, ShippedParams) {
   mp::Config pc;
   const char* file = std::getenv("MV_PARAMS");
@@ -218,7 +223,9 @@ TEST(MovingCampaignLoop, ShippedParams) {
   rf::OmniConfig fc;
   const char* ffile = std::getenv("MV_FUSION");
   if (ffile) ms::loadParams(std::string(ffile), &fc);
-  const int seed = envInt("MV_SEED", 1), from = envInt("MV_FROM", 0), to = envInt("MV_TO", 19);
+  const int seed = envInt("MV_SEED", 1), from = envInt("MV_FROM", 15), to = envInt("MV_TO", 24);
+  const bool by_hand = file || ffile || std::getenv("MV_SEED") || std::getenv("MV_FROM") ||
+                       std::getenv("MV_TO") || std::getenv("MV_TRUTH");
   const bool verbose = std::getenv("MV_VERBOSE") != nullptr;
   const bool truth = std::getenv("MV_TRUTH") != nullptr;
   int pass = 0, n = 0;
@@ -230,6 +237,9 @@ TEST(MovingCampaignLoop, ShippedParams) {
     ++n;
     pass += o.pass() ? 1 : 0;
     if (!o.pass()) failed += " " + std::to_string(i);
+    if (!by_hand) {
+      EXPECT_TRUE(o.pass()) << "world " << i;
+    }
     std::printf("world %d: clearance %.3f contacts %d done %d t %.1f err %.3f %s\n", i, o.min_clear,
                 o.contacts, o.done, o.t, o.err, o.pass() ? "PASS" : "FAIL");
   }
