@@ -254,7 +254,8 @@ std::optional<DribbleMetrics> dribbleMetrics(const std::vector<BodySample>& robo
 }
 
 std::optional<InterceptSplit> interceptSplit(const std::vector<CmdSample>& cmds,
-                                             const std::vector<BodySample>& robot) {
+                                             const std::vector<BodySample>& robot,
+                                             const std::vector<BodySample>* ball, double R_f) {
   std::vector<const CmdSample*> a;
   for (const auto& c : cmds)
     if (c.status != 0 && std::isfinite(c.phase)) a.push_back(&c);  // not IDLE
@@ -285,12 +286,19 @@ std::optional<InterceptSplit> interceptSplit(const std::vector<CmdSample>& cmds,
       s.t_pt_s += dt;  // hold (first tick), PT, final PT
   }
   if (t_brake < 0) return s;
-  for (const auto& b : robot)
-    if (b.t >= t_brake && std::hypot(b.vx, b.vy) <= kStoppedMps) {
-      s.t_brake_s = b.t - t_brake;
-      s.intercept_total_s = s.t_pt_s + s.t_ipng_s + *s.t_brake_s;
-      break;
+  for (std::size_t i = 0; i < robot.size(); ++i) {
+    const auto& b = robot[i];
+    if (b.t < t_brake || std::hypot(b.vx, b.vy) > kStoppedMps) continue;
+    if (ball) {
+      if (i >= ball->size()) break;
+      const auto& q = (*ball)[i];
+      if (!ballHeldAtFront({b.x, b.y}, {b.vx, b.vy}, b.theta, R_f, {q.x, q.y}, {q.vx, q.vy}))
+        continue;
     }
+    s.t_brake_s = b.t - t_brake;
+    s.intercept_total_s = s.t_pt_s + s.t_ipng_s + *s.t_brake_s;
+    break;
+  }
   return s;
 }
 
@@ -488,12 +496,25 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
       // tightened capture (ball at the front, relative speed <= 0.1 m/s).
       if (rl != log.robots.end()) {
         auto ic = rl->second.cmds.find("INTERCEPT");
-        if (ic != rl->second.cmds.end() && !truth.empty() && !bs.empty())
-          if (auto fc = frontCaptureTime(
-                  truth, bs, truth.front().radius + kOmni3FrontProtrusionM + bs.front().radius))
-            rm.m["front_capture_time_s"] = num(*fc);
+        if (ic != rl->second.cmds.end() && !truth.empty() && !bs.empty()) {
+          const double R_f = truth.front().radius + kOmni3FrontProtrusionM + bs.front().radius;
+          if (auto fc = frontCaptureTime(truth, bs, R_f)) rm.m["front_capture_time_s"] = num(*fc);
+          // The sim's `ball_held` end condition (ms::ballHeldAtFront, robot stopped) on the
+          // last ground-truth sample: the task's outcome, whatever phase the controller says.
+          const std::size_t e = std::min(truth.size(), bs.size()) - 1;
+          const auto& re = truth[e];
+          const auto& be = bs[e];
+          const bool held_end = std::hypot(re.vx, re.vy) <= kStoppedMps &&
+                                ballHeldAtFront({re.x, re.y}, {re.vx, re.vy}, re.theta, R_f,
+                                                {be.x, be.y}, {be.vx, be.vy});
+          rm.m["ball_held_at_end"] = num(held_end ? 1 : 0);
+        }
         if (ic != rl->second.cmds.end())
-          if (auto sp = interceptSplit(ic->second, truth)) {
+          if (auto sp = interceptSplit(
+                  ic->second, truth, bs.empty() ? nullptr : &bs,
+                  truth.empty() || bs.empty()
+                      ? 0.0
+                      : truth.front().radius + kOmni3FrontProtrusionM + bs.front().radius)) {
             rm.m["t_pt_s"] = num(sp->t_pt_s);
             rm.m["t_ipng_s"] = num(sp->t_ipng_s);
             if (sp->t_brake_s) rm.m["t_brake_s"] = num(*sp->t_brake_s);
@@ -557,9 +578,10 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
   } else if (end == "ball_captured") {
     outcome = r.metrics["intercept_time_s"].num ? "success" : "timeout";
   } else if (end == "ball_held") {
-    outcome = r.metrics["intercept_total_s"].num && r.metrics["front_capture_time_s"].num
-                  ? "success"
-                  : "timeout";
+    // Ground truth, as the sim ends the run (a robot that stops with the ball held without
+    // ms-intercept's brake phase has done the task; intercept_total_s is then absent).
+    const auto& h = r.metrics["ball_held_at_end"];
+    outcome = h.num && *h.num == 1 ? "success" : "timeout";
   }
   r.metrics["outcome"] = str(outcome);
   if (spec) evaluateExpect(*spec, &r);

@@ -17,9 +17,16 @@ enum class Phase { Hold = 0, PtStart = 1, Ipng = 2, PtFinal = 3, Brake = 4, Done
 const char* phaseName(Phase p);
 
 struct ControllerParams {
-  Limits lim;                  // robot limits (omni3: <= 2.0 m/s, <= 2.5 m/s^2)
-  double omega_max = 4.0;      // rad/s
-  double k_theta = 4.0;        // 1/s, first-order orientation law (face the ball)
+  Limits lim;              // robot limits (omni3: <= 2.0 m/s, <= 2.5 m/s^2)
+  double omega_max = 4.0;  // rad/s
+  double k_theta = 4.0;    // 1/s, first-order orientation law (face the ball)
+  // Turn-rate budget (issue 14, a project departure; 0 = the seed's independent orientation
+  // law, tools/campaign/rules/intercept_paper.yaml):
+  // the omni3 base ramps its body-frame velocity at a_max, and a world velocity v held while
+  // turning at omega needs a body-frame change of |v| omega; |omega| <= share * a_max / |v|
+  // leaves the rest of a_max to the translation. Without it a robot turning at 3 rad/s at
+  // 1.7 m/s slid 0.35 m sideways into a wall (campaign intercept world 22).
+  double turn_accel_share = 0.5;
   double N = 3.0;              // navigation constant, eq. (5), N > 2
   bool boost = true;           // acceleration boost along the LOS (Section III.C)
   double robot_radius = 0.25;  // m
@@ -65,10 +72,13 @@ struct ControllerParams {
   // DONE (issue 12): braking has brought the robot to rest (|v_r| <= stop_speed, estimate)
   // with the ball at the front face: |p_b - p_r| within front_tol of d_I, within
   // front_angle of the heading, relative speed <= front_rel_speed. The runner checks the
-  // same on ground truth with 2 cm / 20 deg / 0.1 m/s (ms/capture.h); the estimate is
-  // noisier (1 cm detections), hence the wider defaults.
+  // same on ground truth with 2 cm / 20 deg / 0.1 m/s (ms/capture.h). The arbiter answers
+  // DONE with a stop, so the distance test is tighter than the runner's: with 3 cm a robot
+  // braked 2.2 cm short of a ball resting by a wall was DONE and stood there (campaign
+  // intercept world 10, seed 1); with 1 cm it stays in BRAKE, whose hold law (eq. 7 toward
+  // the point d_I behind the ball) docks the face, and DONE follows.
   double stop_speed = 0.03;       // m/s
-  double front_tol = 0.03;        // m
+  double front_tol = 0.01;        // m
   double front_angle = 0.35;      // rad
   double front_rel_speed = 0.15;  // m/s
   double ball_rest_speed = 0.02;  // m/s: DONE also needs the ball at rest (estimate)
@@ -81,6 +91,8 @@ struct ControllerParams {
     a("a_max", lim.a_max, "robot acceleration limit, m/s^2");
     a("omega_max", omega_max, "rad/s");
     a("k_theta", k_theta, "orientation law (face the ball), 1/s");
+    a("turn_accel_share", turn_accel_share,
+      "share of a_max a turn may take (|omega| <= share a_max / |v|); 0 = off");
     a("N", N, "navigation constant of eq. 5, > 2");
     a("boost", boost, "acceleration boost along the line of sight (Sec. III.C)");
     a("robot_radius", robot_radius, "m");
@@ -128,6 +140,8 @@ struct ControllerParams {
   void check(C& c) const {
     c.require(lim.v_max > 0, "v_max", "must be > 0");
     c.require(lim.a_max > 0, "a_max", "must be > 0");
+    c.require(turn_accel_share >= 0 && turn_accel_share <= 1, "turn_accel_share",
+              "must be in [0, 1]");
     c.require(N > 2, "N", "must be > 2 (IPNG, eq. 5)");
     c.require(d_I > 0, "d_I", "must be > 0");
     c.require(lambda_min > 0, "lambda_min", "must be > 0");
