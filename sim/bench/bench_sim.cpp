@@ -80,16 +80,15 @@ TickCost measure(const Scenario& sc, double sim_seconds) {
   for (std::size_t i = 0; i < w.robotCount(); ++i)
     w.setCommand(static_cast<int>(i), {0.5, 0.2, 0.3, 0.1});
   double t_steps = 0, t_sens = 0;
+  std::vector<std::vector<SensorMessage>> bufs(w.robotCount());
   for (int k = 0; k < ticks; ++k) {
     double t0 = cpuNow();
     for (int s = 0; s < steps_per_tick; ++s) w.step();
     t_steps += cpuNow() - t0;
     t0 = cpuNow();
     for (std::size_t i = 0; i < w.robotCount(); ++i) {
-      const int r = static_cast<int>(i);
-      // every sensor of the model, encoded, as ms-sim publishes them
-      const auto msgs = w.sense(r);
-      (void)msgs;
+      // every sensor of the model, encoded, as ms-sim publishes them (buffers reused)
+      w.sense(static_cast<int>(i), &bufs[i]);
     }
     w.groundTruth(k, false, 0, 0);
     t_sens += cpuNow() - t0;
@@ -98,6 +97,46 @@ TickCost measure(const Scenario& sc, double sim_seconds) {
   c.step_us = t_steps * 1e6 / (static_cast<double>(ticks) * steps_per_tick);
   c.sensor_us = t_sens * 1e6 / ticks;
   c.tick_us = (t_steps + t_sens) * 1e6 / ticks;
+  return c;
+}
+
+// Where the CPU of a cart control tick goes in process (robot 0 of the scenario, the
+// responder's command): physics steps, the sonar (16 cones x rays_per_cone ODE rays),
+// render + encode of IMAGE and DEPTH, STATE, ground truth + its encoding. Per tick, CPU.
+struct CartSplit {
+  double physics, sonar, camera, state, truth, total;
+};
+CartSplit cartSplit(const Scenario& sc, double sim_seconds) {
+  World w(sc, 1);
+  const int64_t period = w.periodUs(0);
+  const int ticks = static_cast<int>(sim_seconds * 1e6 / period);
+  w.setCommand(0, {0.3, 0, 0.2, 0});
+  CartSplit c{};
+  std::vector<SensorMessage> buf;
+  std::vector<uint8_t> enc;
+  for (int k = 0; k < ticks; ++k) {
+    double t0 = cpuNow();
+    w.advanceTo(w.timeUs() + period);
+    double t1 = cpuNow();
+    c.physics += t1 - t0;
+    const auto sonar = w.ranges(0);  // the SONAR message alone (draws noise as sense does)
+    double t2 = cpuNow();
+    c.sonar += t2 - t1;
+    const auto st = w.robotState(0);
+    double t3 = cpuNow();
+    c.state += t3 - t2;
+    w.sense(0, &buf);  // everything again: the camera is the difference
+    double t4 = cpuNow();
+    c.camera += (t4 - t3) - (t2 - t1) - (t3 - t2);
+    const auto gt = w.groundTruth(k, false, 0, 0);
+    enc.resize(static_cast<std::size_t>(gt.getEncodedSize()));
+    gt.encode(enc.data(), 0, static_cast<int>(enc.size()));
+    c.truth += cpuNow() - t4;
+    (void)sonar;
+    (void)st;
+  }
+  for (double* v : {&c.physics, &c.sonar, &c.camera, &c.state, &c.truth}) *v *= 1e6 / ticks;
+  c.total = c.physics + c.sonar + c.camera + c.state + c.truth;
   return c;
 }
 
@@ -186,7 +225,9 @@ int main(int argc, char** argv) {
   };
   const M models[] = {{"diffdrive", "sim_smoke_diffdrive.yaml", "dd1"},
                       {"omni3", "sim_smoke_omni.yaml", "omni1"},
-                      {"cart_pan", "sim_smoke_cart.yaml", "cart1"}};
+                      {"cart_pan", "sim_smoke_cart.yaml", "cart1"},
+                      {"cart_task1", "cart_task1.yaml", "cart1"}};
+  constexpr std::size_t kModels = sizeof(models) / sizeof(models[0]);
   std::vector<TickCost> costs;
   for (const auto& m : models) {
     const Scenario sc = loadScenario(std::string(MS_SOURCE_DIR) + "/sim/scenarios/" + m.file);
@@ -196,13 +237,23 @@ int main(int argc, char** argv) {
                 c.step_us, c.sensor_us, c.tick_us);
   }
 
+  {
+    const Scenario sc = loadScenario(std::string(MS_SOURCE_DIR) + "/sim/scenarios/cart_task1.yaml");
+    const CartSplit c = cartSplit(sc, sim_s);
+    std::printf(
+        "\n== the cart tick in process (cart_task1, 150 ms = 150 physics steps, CPU us/tick)\n"
+        "%10s %10s %16s %10s %18s %10s\n%10.1f %10.1f %16.1f %10.1f %18.1f %10.1f\n",
+        "physics", "sonar", "camera+encode", "state", "truth+encode", "total", c.physics, c.sonar,
+        c.camera, c.state, c.truth, c.total);
+  }
+
   std::printf("\n== lock-step ms-sim + trivial responder (ms-sim-responder), loopback LCM\n");
   std::printf("   (difference of a %.0f s and a 1 s run: start-up excluded; CPU = ms-sim's own)\n",
               quick ? 5.0 : 30.0);
   std::printf("%10s %8s %10s %12s %14s %14s %16s %18s\n", "model", "sim s", "wall s", "RT x (wall)",
               "sim CPU s", "RT x (CPU)", "wall us/tick", "CPU-phys us/tick");
   const std::string url = ms::isolatedUrl();
-  for (std::size_t k = 0; k < 3; ++k) {
+  for (std::size_t k = 0; k < kModels; ++k) {
     const auto& m = models[k];
     const double dur = quick ? 5.0 : 30.0;
     const std::string src = std::string(MS_SOURCE_DIR) + "/sim/scenarios/" + m.file;

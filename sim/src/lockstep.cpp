@@ -89,9 +89,15 @@ int runLoop(World& world, Mission& mission, ms::Node& node, const LoopOptions& o
     if (r != World::CmdResult::Ok) ++rejected;
   };
 
+  // Per robot: this instant's encoded sensor messages, their buffers reused from instant to
+  // instant (a cart's IMAGE + DEPTH are 1.5 MB).
+  std::vector<std::vector<SensorMessage>> sens(nr);
+  std::vector<std::size_t> n_sens(nr, 0);
+  std::vector<int> due;
+  due.reserve(nr);
   while (!ms::stopRequested()) {
     const int64_t t = world.timeUs();
-    std::vector<int> due;
+    due.clear();
     for (std::size_t i = 0; i < nr; ++i)
       if (t % world.periodUs(static_cast<int>(i)) == 0) due.push_back(static_cast<int>(i));
     if (!due.empty()) {
@@ -101,15 +107,16 @@ int runLoop(World& world, Mission& mission, ms::Node& node, const LoopOptions& o
       if (key.valid())
         for (auto& tm : tasks_now) ms::auth::sign(&tm, key, ms::auth::nextSeq(&task_seq));
       const auto status = world.groundTruth(tick++, done, missed, rejected + auth_rejected);
-      std::vector<std::pair<int, std::vector<SensorMessage>>> sens;
-      for (int i : due) sens.emplace_back(i, world.sense(i));
+      for (int i : due) n_sens[i] = world.sense(i, &sens[i]);
       auto publishAll = [&] {
         for (const auto& tm : tasks_now) lcm.publish(ms::channel(tm.robot, "TASK"), &tm);
         lcm.publish("SIM_STATUS", &status);
-        for (const auto& [i, msgs] : sens)
-          for (const auto& m : msgs)
+        for (int i : due)
+          for (std::size_t k = 0; k < n_sens[i]; ++k) {
+            const SensorMessage& m = sens[i][k];
             lcm.publish(ms::channel(sc.robots[i].name, m.topic), m.data.data(),
                         static_cast<unsigned>(m.data.size()));
+          }
       };
       publishAll();
       if (done) {

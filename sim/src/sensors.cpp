@@ -131,12 +131,41 @@ motionstack::ball_detection_t World::Impl::ballDetection(int i) {
 
 bool World::Impl::camera(int i, motionstack::image_t* rgb, motionstack::image_t* depth) {
 #ifdef MS_SIM_HAVE_RENDER
+  if (!renderCamera(i)) return false;
+  const ms::render::Frame& frame = *frame_;
+  auto fill = [&](motionstack::image_t* m, const cv::Mat& img, int8_t fmt) {
+    imageHeader(i, img, fmt, m);
+    m->size = m->stride * img.rows;
+    if (m->size > 0) m->data.assign(img.datastart, img.datastart + m->size);
+  };
+  fill(rgb, frame.rgb, motionstack::image_t::RGB8);
+  if (depth) fill(depth, frame.depth_mm, motionstack::image_t::DEPTH16_MM);
+  return true;
+#else
+  (void)i;
+  (void)rgb;
+  (void)depth;
+  return false;
+#endif
+}
+
+#ifdef MS_SIM_HAVE_RENDER
+bool World::Impl::renderCamera(int i) {
   const RobotSpec& spec = sc_.robots.at(i);
   const CameraCfg& c = spec.camera;
   double cx, cy, cz, yaw;
   if (!c.enabled || !robots_.at(i)->cameraPose(&cx, &cy, &cz, &yaw)) return false;
   namespace R = ms::render;
-  R::Scene scene;
+  // The scene and the frame are kept between instants (their buffers are reused).
+  static thread_local R::Scene scene;
+  static thread_local R::Frame frame;
+  static thread_local R::Intrinsics K;
+  frame_ = &frame;
+  K_ = &K;
+  scene.boxes.clear();
+  scene.cylinders.clear();
+  scene.spheres.clear();
+  scene.targets.clear();
   scene.max_depth = c.max_depth;
   for (std::size_t k = 0; k < obstacles_.size(); ++k) {
     const ObstacleSpec& s = obstacles_[k]->spec;
@@ -192,57 +221,80 @@ bool World::Impl::camera(int i, motionstack::image_t* rgb, motionstack::image_t*
     scene.targets.push_back(t);
   }
   const R::CameraPose pose = R::CameraPose::horizontal(Eigen::Vector3d(cx, cy, cz), yaw);
-  R::Intrinsics K;
   K.width = c.width;
   K.height = c.height;
   K.fx = c.fx;
   K.fy = c.fy;
   K.cx = c.cx;
   K.cy = c.cy;
-  static thread_local R::Frame frame;
   R::render(scene, pose, K, &frame);
-  auto fill = [&](motionstack::image_t* m, const cv::Mat& img, int8_t fmt) {
-    m->utime = t_us_;
-    m->robot = spec.name;
-    m->width = img.cols;
-    m->height = img.rows;
-    m->stride = static_cast<int32_t>(img.cols * img.elemSize());
-    m->pixel_format = fmt;
-    m->fx = K.fx;
-    m->fy = K.fy;
-    m->cx = K.cx;
-    m->cy = K.cy;
-    m->size = m->stride * img.rows;
-    m->data.resize(m->size);
-    for (int row = 0; row < img.rows; ++row)
-      std::memcpy(m->data.data() + row * m->stride, img.ptr(row), m->stride);
-  };
-  fill(rgb, frame.rgb, motionstack::image_t::RGB8);
-  if (depth) fill(depth, frame.depth_mm, motionstack::image_t::DEPTH16_MM);
   return true;
-#else
-  (void)i;
-  (void)rgb;
-  (void)depth;
-  return false;
-#endif
 }
 
+// Every field of the image message but the pixels (size 0, data empty).
+void World::Impl::imageHeader(int i, const cv::Mat& img, int8_t fmt,
+                              motionstack::image_t* m) const {
+  m->utime = t_us_;
+  m->robot = sc_.robots.at(i).name;
+  m->width = img.cols;
+  m->height = img.rows;
+  m->stride = static_cast<int32_t>(img.cols * img.elemSize());
+  m->pixel_format = fmt;
+  m->fx = K_->fx;
+  m->fy = K_->fy;
+  m->cx = K_->cx;
+  m->cy = K_->cy;
+  m->size = 0;
+  m->data.clear();
+}
+
+// The LCM encoding of the image message straight from the frame (one copy of the pixels,
+// none into image_t::data): `data` is image_t's last field and `size` the int32 before it,
+// so the message is the encoding of the header with size 0 whose last four bytes are then
+// set to the pixel count (big-endian, as LCM encodes int32), followed by the pixel rows.
+// Byte for byte what image_t::encode gives (tests/sim/test_sim_world.cpp checks it).
+void World::Impl::encodeImage(int i, const cv::Mat& img, int8_t fmt, const std::string& topic,
+                              SensorMessage* out) {
+  imageHeader(i, img, fmt, &img_hdr_);
+  const int hlen = img_hdr_.getEncodedSize();
+  const std::size_t n = img.total() * img.elemSize();
+  out->topic = topic;
+  out->data.resize(static_cast<std::size_t>(hlen) + n);
+  uint8_t* b = out->data.data();
+  img_hdr_.encode(b, 0, hlen);
+  const uint32_t size = static_cast<uint32_t>(n);
+  b[hlen - 4] = static_cast<uint8_t>(size >> 24);
+  b[hlen - 3] = static_cast<uint8_t>(size >> 16);
+  b[hlen - 2] = static_cast<uint8_t>(size >> 8);
+  b[hlen - 1] = static_cast<uint8_t>(size);
+  if (n > 0) std::memcpy(b + hlen, img.datastart, n);  // continuous (render.h)
+}
+#endif
+
 namespace {
+// m's LCM encoding into *out (its buffer reused).
 template <class T>
-SensorMessage encoded(const std::string& topic, const T& m) {
-  SensorMessage s;
-  s.topic = topic;
-  s.data.resize(static_cast<std::size_t>(m.getEncodedSize()));
-  m.encode(s.data.data(), 0, static_cast<int>(s.data.size()));
-  return s;
+void encodeInto(const std::string& topic, const T& m, SensorMessage* out) {
+  out->topic = topic;
+  out->data.resize(static_cast<std::size_t>(m.getEncodedSize()));
+  m.encode(out->data.data(), 0, static_cast<int>(out->data.size()));
 }
 }  // namespace
 
 std::vector<SensorMessage> World::sense(int i) {
+  std::vector<SensorMessage> out;
+  out.resize(sense(i, &out));
+  return out;
+}
+
+std::size_t World::sense(int i, std::vector<SensorMessage>* out) {
   Impl& w = *d_;
   const RobotSpec& spec = w.sc_.robots.at(i);
-  std::vector<SensorMessage> out;
+  std::size_t n = 0;
+  auto next = [&]() -> SensorMessage* {
+    if (out->size() <= n) out->resize(n + 1);
+    return &(*out)[n++];
+  };
   const SensorDecl* state = nullptr;
   for (const SensorDecl& s : spec.info->sensors) {
     switch (s.kind) {
@@ -250,27 +302,30 @@ std::vector<SensorMessage> World::sense(int i) {
         state = &s;  // read and published last
         break;
       case SensorKind::Ranges:
-        out.push_back(encoded(s.topics.at(0), w.ranges(i)));
+        encodeInto(s.topics.at(0), w.ranges(i), next());
         break;
       case SensorKind::Ball:
-        if (w.sc_.ball.present) out.push_back(encoded(s.topics.at(0), w.ballDetection(i)));
+        if (w.sc_.ball.present) encodeInto(s.topics.at(0), w.ballDetection(i), next());
         break;
       case SensorKind::Camera: {
         // Every `every`-th control instant only (camera.every; 1: each instant).
         const int64_t period = periodUs(i);
         if (spec.camera.every > 1 && period > 0 && (timeUs() / period) % spec.camera.every != 0)
           break;
-        motionstack::image_t rgb, depth;
-        if (w.camera(i, &rgb, &depth)) {
-          out.push_back(encoded(s.topics.at(0), rgb));
-          if (spec.camera.depth && s.topics.size() > 1) out.push_back(encoded(s.topics[1], depth));
+#ifdef MS_SIM_HAVE_RENDER
+        if (w.renderCamera(i)) {
+          w.encodeImage(i, w.frame_->rgb, motionstack::image_t::RGB8, s.topics.at(0), next());
+          if (spec.camera.depth && s.topics.size() > 1)
+            w.encodeImage(i, w.frame_->depth_mm, motionstack::image_t::DEPTH16_MM, s.topics[1],
+                          next());
         }
+#endif
         break;
       }
     }
   }
-  if (state) out.push_back(encoded(state->topics.at(0), w.robotState(i)));
-  return out;
+  if (state) encodeInto(state->topics.at(0), w.robotState(i), next());
+  return n;
 }
 
 motionstack::robot_state_t World::robotState(int i) {

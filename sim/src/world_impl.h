@@ -11,6 +11,9 @@
 #include <vector>
 
 #include "model.h"
+#ifdef MS_SIM_HAVE_RENDER
+#include "render.h"
+#endif
 #include "ms/sim/world.h"
 
 namespace ms::sim {
@@ -64,6 +67,17 @@ struct World::Impl final : Physics {
   motionstack::range_scan_t ranges(int i);
   motionstack::ball_detection_t ballDetection(int i);
   bool camera(int i, motionstack::image_t* rgb, motionstack::image_t* depth);
+#ifdef MS_SIM_HAVE_RENDER
+  // Renders robot i's camera into *frame_ (false: no camera); then encodeImage() writes
+  // the IMAGE/DEPTH encodings from it without an image_t in between.
+  bool renderCamera(int i);
+  void imageHeader(int i, const cv::Mat& img, int8_t fmt, motionstack::image_t* m) const;
+  void encodeImage(int i, const cv::Mat& img, int8_t fmt, const std::string& topic,
+                   SensorMessage* out);
+  const ms::render::Frame* frame_ = nullptr;
+  const ms::render::Intrinsics* K_ = nullptr;
+  motionstack::image_t img_hdr_;
+#endif
   motionstack::sim_status_t groundTruth(int64_t tick, bool done, int32_t missed, int32_t rejected);
 
   Scenario sc_;

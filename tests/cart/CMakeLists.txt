@@ -12,7 +12,7 @@ ms_add_gtest(test_cart_scenarios test_cart_scenarios.cpp LABELS scenario)
 add_dependencies(test_cart_scenarios ms-scenario ms-sim ms-launch ms-logger ms-arbiter
                  ms-vision ms-range-fusion ms-visual-servo ms-o2a)
 if(MS_BUILD_BENCHMARKS)
-  add_executable(bench_cart bench_cart.cpp)
+  add_executable(bench_cart bench_cart.cpp sonar_fusion_reference.cpp)
   target_link_libraries(bench_cart PRIVATE ms_vision ms_o2a ms_cart ms_range_fusion ms_render
                         benchmark::benchmark)
 endif()

@@ -1,11 +1,13 @@
 // Benchmarks of the cart modules (one core): vision ms per frame at 320x240, 640x480 and
-// 1280x960 on rendered task scenes, sonar fusion per tick, IBVS and O2A per tick.
+// 1280x960 on rendered task scenes, sonar fusion per tick (and the exhaustive search it
+// replaced), IBVS and O2A per tick.
 #include <benchmark/benchmark.h>
 
 #include "cart_world.h"
-#include "ms/visual_servo/ibvs.h"
 #include "ms/o2a/o2a_law.h"
 #include "ms/vision/vision.h"
+#include "ms/visual_servo/ibvs.h"
+#include "sonar_fusion_reference.h"
 
 using namespace cart_test;
 
@@ -31,14 +33,17 @@ void BM_Vision(benchmark::State& st) {
 }
 BENCHMARK(BM_Vision)->Arg(320)->Arg(640)->Arg(1280)->Unit(benchmark::kMillisecond);
 
-void BM_SonarFusion(benchmark::State& st) {
+// The sonar fusion per tick along a drive past the task scenes (history filled), and the
+// exhaustive search it replaced (tests/cart/sonar_fusion_reference.cpp) on the same scans.
+template <class Fusion>
+void sonarBench(benchmark::State& st) {
   const World w = st.range(0) == 0 ? task1World() : task2World();
   // Drive along a line so the history fills with returns of the obstacles.
   std::vector<Pose> poses;
   for (int k = 0; k < 40; ++k) poses.push_back(Pose{0.8 + 0.045 * k, 0.05, 0.0, 0.0});
   std::vector<ms::range_fusion::SonarScan> scans;
   for (const auto& p : poses) scans.push_back(w.sonar(p));
-  ms::range_fusion::SonarFusion fu;
+  Fusion fu;
   std::size_t i = 0;
   for (auto _ : st) {
     const auto& p = poses[i % poses.size()];
@@ -48,7 +53,14 @@ void BM_SonarFusion(benchmark::State& st) {
   }
   st.SetLabel(st.range(0) == 0 ? "task1 (cylinder + box)" : "task2 (walls)");
 }
-BENCHMARK(BM_SonarFusion)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+void BM_SonarFusion(benchmark::State& st) {
+  sonarBench<ms::range_fusion::SonarFusion>(st);
+}
+BENCHMARK(BM_SonarFusion)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+void BM_SonarFusionExhaustive(benchmark::State& st) {
+  sonarBench<ms::range_fusion::reference::SonarFusionRef>(st);
+}
+BENCHMARK(BM_SonarFusionExhaustive)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 void BM_Ibvs(benchmark::State& st) {
   ms::cart::Geometry g;

@@ -1,10 +1,23 @@
-// The optimized sonar fusion (modules/range_fusion/sonar_fusion.cpp) against the code it
-// replaced (sonar_fusion_reference.cpp): every output field identical, bit for bit, over
-// drives past walls, boxes and cylinders of many radii, with noise, dropouts and NaN beams.
+// The sonar fusion (modules/range_fusion/sonar_fusion.cpp: a coarse grid, then
+// Levenberg-Marquardt with the cone model's analytic Jacobian) against the exhaustive
+// search it replaced (sonar_fusion_reference.cpp: 13 radii x 77 bearings, numeric
+// Jacobian), on drives past walls, boxes and cylinders of many radii, with noise, dropouts
+// and NaN beams. What the faster search guarantees:
+//  - the same decisions: valid, and the same returns used (n_returns, n_history), every tick;
+//  - a minimum of the same objective as good: its residual (rms) at most the reference's
+//    + 0.1 mm on >= 85 % of the ticks, on average at most 2 mm above it (the cost has
+//    steps where a return switches between produced and not: on box corners the two
+//    searches can end on different steps);
+//  - the same obstacle: d_ob within 1 cm of the reference's on >= 85 % of the ticks, the
+//    tangent angle alpha within 2 deg on >= 90 %;
+//  - no less accurate: the mean |d_ob - true closest distance| at most the reference's
+//    + 0.5 mm (measured: 1.5 vs 2.2 mm past cylinders, 19.7 vs 22.0 mm past walls and boxes).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
-#include <cstring>
+#include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <vector>
 
@@ -51,6 +64,17 @@ struct Scene {
     }
     return best;
   }
+  // Distance from M to the nearest surface point.
+  double closest(const Eigen::Vector2d& M) const {
+    double d = 1e9;
+    for (const Circle& c : circles) d = std::min(d, (M - c.c).norm() - c.R);
+    for (const Segment& s : segments) {
+      const Eigen::Vector2d e = s.b - s.a;
+      const double t = std::clamp((M - s.a).dot(e) / e.squaredNorm(), 0.0, 1.0);
+      d = std::min(d, (s.a + t * e - M).norm());
+    }
+    return d;
+  }
 };
 
 // 16 cone sonars, 7 rays per cone (as the cart_pan sim model), optional noise and faults.
@@ -84,57 +108,94 @@ SonarScan scan(const Scene& sc, const Eigen::Vector2d& M, double th, std::mt1993
   return s;
 }
 
-bool same(double a, double b) {
-  return std::memcmp(&a, &b, sizeof a) == 0;
-}
-
-void expectIdentical(const ClosestObstacle& a, const ClosestObstacle& b, int tick) {
-  EXPECT_EQ(a.valid, b.valid) << tick;
-  EXPECT_TRUE(same(a.d_ob, b.d_ob)) << tick << ": " << a.d_ob << " vs " << b.d_ob;
-  EXPECT_TRUE(same(a.alpha, b.alpha)) << tick << ": " << a.alpha << " vs " << b.alpha;
-  EXPECT_TRUE(same(a.R, b.R)) << tick << ": " << a.R << " vs " << b.R;
-  EXPECT_EQ(a.sigma, b.sigma) << tick;
-  EXPECT_TRUE(same(a.psi, b.psi)) << tick;
-  EXPECT_TRUE(same(a.q_world.x(), b.q_world.x())) << tick;
-  EXPECT_TRUE(same(a.q_world.y(), b.q_world.y())) << tick;
-  EXPECT_EQ(a.n_returns, b.n_returns) << tick;
-  EXPECT_EQ(a.n_history, b.n_history) << tick;
-  EXPECT_TRUE(same(a.rms, b.rms)) << tick << ": " << a.rms << " vs " << b.rms;
-}
+// What the comparison counts over many ticks.
+struct Tally {
+  int valid = 0, ticks = 0;
+  int rms_ok = 0, d_ok = 0, alpha_ok = 0, alpha_n = 0;
+  double worst_rms = 0;             // max (rms_new - rms_ref), m
+  double rms_new = 0, rms_ref = 0;  // sums, m
+  double err_new = 0, err_ref = 0;  // sum |d_ob - true|, m (ticks with a true closest < 2 m)
+  int err_n = 0;
+  void add(const ClosestObstacle& a, const ClosestObstacle& b, double truth, int tick) {
+    ++ticks;
+    EXPECT_EQ(a.valid, b.valid) << tick;
+    EXPECT_EQ(a.n_returns, b.n_returns) << tick;
+    EXPECT_EQ(a.n_history, b.n_history) << tick;
+    if (!a.valid || !b.valid) return;
+    ++valid;
+    const double dr = a.rms - b.rms;
+    worst_rms = std::max(worst_rms, dr);
+    rms_new += a.rms;
+    rms_ref += b.rms;
+    if (std::getenv("SONAR_VERBOSE") && (dr > 1e-4 || std::abs(a.d_ob - b.d_ob) > 0.01))
+      std::printf(
+          "tick %d: new psi %.2f d %.4f R %.3g rms %.4f | ref psi %.2f d %.4f R %.3g rms "
+          "%.4f (returns %d + %d)\n",
+          tick, a.psi / kDeg, a.d_ob, a.R, a.rms, b.psi / kDeg, b.d_ob, b.R, b.rms, a.n_returns,
+          a.n_history);
+    rms_ok += dr <= 1e-4;
+    d_ok += std::abs(a.d_ob - b.d_ob) <= 0.01;
+    // Near psi = 0 / pi the side (sigma) flips and alpha jumps by design: compare elsewhere.
+    if (std::abs(std::sin(b.psi)) > 0.1) {
+      ++alpha_n;
+      alpha_ok += std::abs(std::remainder(a.alpha - b.alpha, 2 * M_PI)) <= 2 * kDeg;
+    }
+    if (truth < 2.0) {
+      err_new += std::abs(a.d_ob - truth);
+      err_ref += std::abs(b.d_ob - truth);
+      ++err_n;
+    }
+  }
+  void check(const char* what) const {
+    std::printf(
+        "%s: %d valid of %d ticks; rms <= ref + 0.1 mm: %d, mean %.2f mm (ref %.2f mm), worst "
+        "+%.2f mm; |d - d_ref| <= 1 cm: %d; |alpha - alpha_ref| <= 2 deg: %d of %d; mean |d - "
+        "truth| %.2f mm (ref %.2f mm)\n",
+        what, valid, ticks, rms_ok, rms_new / valid * 1e3, rms_ref / valid * 1e3, worst_rms * 1e3,
+        d_ok, alpha_ok, alpha_n, err_n ? err_new / err_n * 1e3 : 0.0,
+        err_n ? err_ref / err_n * 1e3 : 0.0);
+    EXPECT_GT(valid, 150) << "the comparison is over real fits, not empty outputs";
+    // the same objective: as good a minimum on most ticks, no worse on average
+    EXPECT_GE(rms_ok, 0.85 * valid);
+    EXPECT_LE(rms_new, rms_ref + 0.002 * valid);
+    // the same obstacle
+    EXPECT_GE(d_ok, 0.85 * valid);
+    EXPECT_GE(alpha_ok, 0.9 * alpha_n);
+    // and no less accurate against the true closest point
+    EXPECT_LE(err_new, err_ref + 0.0005 * err_n) << "less accurate than the exhaustive search";
+  }
+};
 
 // Drives a curved path through the scene and compares both fusions at every tick.
-int drive(const Scene& sc, unsigned seed, double noise, double fault, int ticks = 25) {
+void drive(const Scene& sc, unsigned seed, double noise, double fault, Tally* t, int ticks = 25) {
   std::mt19937 rng(seed), rng2(seed + 1);
   std::uniform_real_distribution<double> U(-1, 1);
   SonarFusion opt;
   SonarFusionRef ref;
   double x = -1.5 + 0.3 * U(rng2), y = 0.4 * U(rng2), th = 0.3 * U(rng2);
   const double v = 0.05, w = 0.04 * U(rng2);
-  int valid = 0;
   for (int k = 0; k < ticks; ++k) {
     const SonarScan s = scan(sc, {x, y}, th, rng, noise, fault);
     const ClosestObstacle a = opt.update(s, x, y, th), b = ref.update(s, x, y, th);
-    expectIdentical(a, b, k);
-    valid += a.valid;
+    t->add(a, b, sc.closest({x, y}), k);
     x += v * std::cos(th);
     y += v * std::sin(th);
     th = std::remainder(th + w, 2 * M_PI);
   }
-  return valid;
 }
 
 }  // namespace
 
 TEST(SonarFusionEquivalence, CylindersOfEveryRadius) {
-  int valid = 0;
+  Tally t;
   unsigned seed = 1;
   for (double R : {0.06, 0.18, 0.4, 1.6}) {
     Scene sc;
     sc.circles.push_back({{0.0, 0.55 + R}, R});
-    valid += drive(sc, seed++, 0.0, 0.0);
-    valid += drive(sc, seed++, 0.003, 0.0);
+    drive(sc, seed++, 0.0, 0.0, &t);
+    drive(sc, seed++, 0.003, 0.0, &t);
   }
-  EXPECT_GT(valid, 150);  // the comparison is over real fits, not empty outputs
+  t.check("cylinders");
 }
 
 TEST(SonarFusionEquivalence, WallsBoxesAndClutter) {
@@ -148,34 +209,42 @@ TEST(SonarFusionEquivalence, WallsBoxesAndClutter) {
   Scene clutter = box;
   clutter.circles = {{{-0.5, -0.8}, 0.25}, {{1.0, -0.6}, 0.12}};
   clutter.segments.push_back({{1.5, -2}, {1.5, 2}});
-  int valid = 0;
+  Tally t;
   unsigned seed = 100;
   for (const Scene* sc : {&corridor, &box, &clutter}) {
-    valid += drive(*sc, seed++, 0.0, 0.0);
-    valid += drive(*sc, seed++, 0.005, 0.0);
-    valid += drive(*sc, seed++, 0.003, 0.15);  // dropouts, NaN, inf, out of range
+    drive(*sc, seed++, 0.0, 0.0, &t);
+    drive(*sc, seed++, 0.005, 0.0, &t);
+    drive(*sc, seed++, 0.003, 0.15, &t);  // dropouts, NaN, inf, out of range
   }
-  EXPECT_GT(valid, 150);
+  t.check("walls, boxes, clutter");
 }
 
+// Degenerate scans: both agree on validity and on the returns used; no NaN comes out.
 TEST(SonarFusionEquivalence, DegenerateScans) {
   SonarFusion opt;
   SonarFusionRef ref;
   SonarScan s;
-  s.cone_half_angle = 0.0;  // a zero cone: the exact fallback everywhere
+  s.cone_half_angle = 0.0;  // a zero cone
   s.max_range = 3.0;
   s.origin_radius = 0.3;
   for (int i = 0; i < 16; ++i) {
     s.angles.push_back(std::remainder(i * 22.5 * kDeg, 2 * M_PI));
     s.ranges.push_back(i == 3 ? 0.5 : i == 4 ? 0.6 : -1.0);
   }
-  for (int k = 0; k < 5; ++k) expectIdentical(opt.update(s, 0, 0, 0), ref.update(s, 0, 0, 0), k);
-  s.cone_half_angle = 1.2;  // wider than the fast test handles
-  for (int k = 0; k < 5; ++k)
-    expectIdentical(opt.update(s, 0.01 * k, 0, 0), ref.update(s, 0.01 * k, 0, 0), k);
+  auto same = [&](const ClosestObstacle& a, const ClosestObstacle& b, int k) {
+    EXPECT_EQ(a.valid, b.valid) << k;
+    EXPECT_EQ(a.n_returns, b.n_returns) << k;
+    EXPECT_EQ(a.n_history, b.n_history) << k;
+    if (!a.valid) return;
+    EXPECT_TRUE(std::isfinite(a.d_ob) && std::isfinite(a.alpha) && std::isfinite(a.rms)) << k;
+    EXPECT_LE(a.rms, b.rms + 0.005) << k;
+  };
+  for (int k = 0; k < 5; ++k) same(opt.update(s, 0, 0, 0), ref.update(s, 0, 0, 0), k);
+  s.cone_half_angle = 1.2;  // a very wide cone
+  for (int k = 0; k < 5; ++k) same(opt.update(s, 0.01 * k, 0, 0), ref.update(s, 0.01 * k, 0, 0), k);
   s.ranges.assign(16, -1.0);  // nothing seen
-  expectIdentical(opt.update(s, 0, 0, 0), ref.update(s, 0, 0, 0), 99);
+  same(opt.update(s, 0, 0, 0), ref.update(s, 0, 0, 0), 99);
   s.ranges.resize(3);  // fewer ranges than angles
   s.ranges[1] = 0.4;
-  expectIdentical(opt.update(s, 0, 0, 0), ref.update(s, 0, 0, 0), 100);
+  same(opt.update(s, 0, 0, 0), ref.update(s, 0, 0, 0), 100);
 }

@@ -760,3 +760,52 @@ TEST(SimCartPan, CameraEveryNthInstant) {
                 .find("every"),
             std::string::npos);
 }
+
+// ms-sim's loop reuses the message buffers (World::sense(i, &buf)) and writes IMAGE/DEPTH
+// from the rendered frame without an image_t in between: every message must be, byte for
+// byte, what the plain path gives (sense(i) into fresh vectors; the image_t that
+// World::camera fills, encoded by LCM), at every instant, including those where the camera
+// is skipped (camera.every: 2, so the number of messages changes between instants).
+TEST(SimCartPan, ReusedBuffersGiveTheSameBytes) {
+  if (!haveRenderer()) GTEST_SKIP() << "renderer not built";
+  const std::string text = with(
+      "robots:\n  - {name: cart7, model: cart_pan, pose: [0, 0, 0.2],\n"
+      "     sensors: {camera: {width: 64, height: 48, every: 2}, sonar: {noise: 0.01}}}\n"
+      "obstacles:\n  - {shape: cylinder, pose: [1.0, 0.3], size: [0.2, 0.6]}\n"
+      "  - {shape: box, pose: [1.5, -0.5, 0.3], size: [0.3, 0.4, 0.9]}\n"
+      "targets:\n  - {pose: [3.0, 0.0, 0.5, 3.14159265]}\n");
+  const Scenario sc = parseScenario(text);
+  World a(sc, 5), b(sc, 5), c(sc, 5);
+  std::vector<SensorMessage> buf;
+  int images = 0;
+  for (int k = 0; k < 6; ++k) {
+    const std::vector<SensorMessage> fresh = a.sense(0);
+    const std::size_t n = b.sense(0, &buf);
+    ASSERT_EQ(n, fresh.size()) << k;
+    for (std::size_t m = 0; m < n; ++m) {
+      EXPECT_EQ(buf[m].topic, fresh[m].topic) << k;
+      EXPECT_TRUE(buf[m].data == fresh[m].data) << k << " " << fresh[m].topic;
+    }
+    motionstack::image_t rgb, depth;
+    if (k % 2 == 0) {
+      ASSERT_TRUE(c.camera(0, &rgb, &depth));
+      ASSERT_EQ(rgb.size, 64 * 48 * 3);
+      ASSERT_EQ(depth.size, 64 * 48 * 2);
+      for (std::size_t m = 0; m < n; ++m) {
+        const motionstack::image_t* im = fresh[m].topic == "IMAGE"   ? &rgb
+                                         : fresh[m].topic == "DEPTH" ? &depth
+                                                                     : nullptr;
+        if (!im) continue;
+        std::vector<uint8_t> enc(static_cast<std::size_t>(im->getEncodedSize()));
+        im->encode(enc.data(), 0, static_cast<int>(enc.size()));
+        EXPECT_TRUE(enc == fresh[m].data) << k << " " << fresh[m].topic;
+        ++images;
+      }
+    }
+    for (World* w : {&a, &b, &c}) {
+      w->setCommand(0, {0.3, 0, 0.2, 0.4});
+      w->advanceTo(w->timeUs() + w->periodUs(0));
+    }
+  }
+  EXPECT_EQ(images, 6);  // IMAGE and DEPTH at instants 0, 2, 4
+}

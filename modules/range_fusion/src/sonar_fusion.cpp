@@ -15,101 +15,122 @@ Eigen::Vector2d unit(double a) {
   return Eigen::Vector2d(std::cos(a), std::sin(a));
 }
 
-// Curvature radii tried (0 = flat). Beyond 2.5 m a sonar cannot tell a circle from a wall.
-constexpr double kRadii[] = {0.0, 0.08, 0.12, 0.16, 0.2, 0.25, 0.3, 0.4, 0.5, 0.7, 1.0, 1.5, 2.5};
+constexpr double kDeg = kPi / 180.0;
+
+// --- The search (issue 15: <= 100 us per tick; modules/range_fusion/README.md) ----------
+// 1. Grid: the bearing psi every kGridStepDeg over +-search_deg around the shortest beam,
+//    for the wall and for each radius of kGridRadii; at each grid point d by kGnIters
+//    Gauss-Newton step from the shortest return (analytic dpred/dd), then the cost, which
+//    stops summing once it exceeds what the point would have to beat (the best of its
+//    model, or the kRefine-th best circle): its terms are >= 0.
+// 2. For the wall's best grid point and the kRefine best circles': the bearings +-kPatDeg
+//    and +-2 kPatDeg (the cost has steps where a return switches between produced and
+//    not, which a gradient does not see), then Levenberg-Marquardt over (psi, d) for the
+//    wall and (psi, d, R) for the circle, R continuous in [kRMin, kRMax], with the analytic
+//    Jacobian of the cone model; a step is kept only when the full cost (penalties
+//    included) decreases, so a refined fit is never worse than its grid point.
+// The exhaustive search this replaces (13 radii x 36 + 41 bearings, numeric Jacobian) is
+// tests/cart/sonar_fusion_reference.cpp; test_sonar_fusion_equivalence compares the two.
+constexpr double kGridRadii[] = {0.0, 0.1, 0.2, 0.4, 0.8, 1.6};  // m; 0: the wall
+constexpr int kNumGrid = sizeof(kGridRadii) / sizeof(kGridRadii[0]);
+constexpr double kGridStepDeg = 3.0;
+constexpr int kGnIters = 1;       // Gauss-Newton steps on d per grid point
+constexpr double kPatDeg = 0.75;  // bearings tried between the grid's: +-1, 2 x this
+constexpr int kRefine = 2;        // circles refined (the best grid radii)
+constexpr int kLmIters = 12;
+constexpr double kRMin = 0.08,
+                 kRMax = 2.5;          // beyond 2.5 m a sonar cannot tell a circle from a wall
 constexpr double kMissPenalty = 0.25;  // m^2, a return the model cannot produce
 // m^2, a beam that saw nothing although the model puts a surface in range (negative
 // evidence: what tells a cylinder from a wall when few beams see it).
 constexpr double kNoReturnPenalty = 0.01;
+// cos(pi/2 - 1e-6): a wall seen at more than 90 deg past the cone edge is missed.
+const double kFlatEdge = std::sin(1e-6);
 
-// --- Speed (issue 15): the search below evaluates the cone model ~6000 times per return
-// and tick. It computes exactly what predictRange() computes, in the same floating-point
-// operations and order, but with what does not depend on the model parameters hoisted out:
-// per return unit(dir) and unit(dir +- cone); per bearing the flat model's angle terms;
-// the circle model's in-cone test decided from a dot and a cross product instead of atan2
-// whenever it is farther than kMargin rad from the cone edge or from the back direction
-// (otherwise the original atan2 expression decides, so every branch taken is the
-// original's). A residual stops summing once it reaches the best cost so far: its terms are
-// >= 0, so the sum cannot fall below the bound and the candidate could not have won.
-// test_sonar_fusion_equivalence checks the results bit for bit against the previous code.
-constexpr double kMargin = 1e-9;
-
-struct Pre {
-  Eigen::Vector2d o;  // beam origin (world)
-  double dir, cone, range, max_range;
-  double cd, sd;               // unit(dir)
-  Eigen::Vector2d up, um;      // unit(dir + cone), unit(dir - cone)
-  double t_in = 0, t_out = 0;  // tan(cone -+ kMargin)
-  bool fast = false;           // the dot/cross test applies (0 < cone < pi/2)
-  double ndo = 0, cosoff = 0;  // flat model, per bearing: n.o, cos(dl - cone)
-  int flat_kind = 0;           // 0 in the cone, 1 missed, 2 edge (h / cosoff)
-};
-
-// predictRange(r.o, r.dir, r.cone, cn, R, true).
-inline double predCircle(const Pre& r, const Eigen::Vector2d& cn, double R) {
-  const Eigen::Vector2d w = cn - r.o;
-  const double D = w.norm();
-  if (D <= R) return 0.0;
-  int where = 0;  // 1 in the cone, 2 outside with dl > 0, 3 outside with dl <= 0
-  if (r.fast) {
-    const double c = r.cd * w.x() + r.sd * w.y();  // |w| cos(phi), phi = angle(w) - dir
-    const double s = r.cd * w.y() - r.sd * w.x();  // |w| sin(phi)
-    const double as = std::abs(s);
-    if (c > 0) {
-      if (as < c * r.t_in)
-        where = 1;
-      else if (as > c * r.t_out)
-        where = s > 0 ? 2 : 3;
-    } else if (as > -c * kMargin + 1e-300) {
-      where = s > 0 ? 2 : 3;  // |phi| >= pi/2 > cone, away from the back direction
+// The cone model (the header's sensor model), one row: predicted range to the circle of
+// radius R centred at C = M + (d + R) n, n = unit(psi_world), and (with J) its derivatives
+// by (psi, d, R): dC/dpsi = t = (d + R) n_perp, dC/dd = dC/dR = n.
+//  - inside the circle: 0;
+//  - the direction to C within the cone (cos(angle) >= cos(cone)): |C - o| - R;
+//  - else the hit of the cone edge ray e nearest to that direction: b - sqrt(R^2 - q),
+//    b = e.w, q = |w|^2 - b^2, w = C - o; dpred = e.dw + (w_perp.dw - R dR) / sqrt(.),
+//    w_perp = w - b e; -1 when the edge ray misses.
+template <bool kJ>
+inline double predCircle(const Eigen::Vector2d& o, const Eigen::Vector2d& u,
+                         const Eigen::Vector2d& up, const Eigen::Vector2d& um, double cos_c,
+                         const Eigen::Vector2d& C, double R, const Eigen::Vector2d& n,
+                         const Eigen::Vector2d& t, double* J) {
+  const Eigen::Vector2d w = C - o;
+  const double D2 = w.squaredNorm();
+  if (D2 <= R * R) {
+    if (kJ) J[0] = J[1] = J[2] = 0;
+    return 0.0;
+  }
+  const double D = std::sqrt(D2);
+  const double c = u.dot(w);
+  if (c >= D * cos_c) {
+    if (kJ) {
+      const double wn = w.dot(n) / D;
+      J[0] = w.dot(t) / D;
+      J[1] = wn;
+      J[2] = wn - 1.0;
     }
+    return D - R;
   }
-  if (where == 0) {
-    const double dl = wrap(std::atan2(w.y(), w.x()) - r.dir);
-    if (std::abs(dl) <= r.cone) return D - R;
-    where = dl > 0 ? 2 : 3;
+  const double s = u.x() * w.y() - u.y() * w.x();
+  const Eigen::Vector2d& e = s > 0 ? up : um;
+  const double b = e.dot(w);
+  const double disc = R * R - (D2 - b * b);
+  if (b <= 0.0 || disc < 0.0) {
+    if (kJ) J[0] = J[1] = J[2] = 0;
+    return -1.0;
   }
-  if (where == 1) return D - R;
-  const Eigen::Vector2d& u = where == 2 ? r.up : r.um;
-  const double b = u.dot(w);
-  const double disc = R * R - (D * D - b * b);
-  if (b <= 0.0 || disc < 0.0) return -1.0;
-  return b - std::sqrt(disc);
+  const double sq = std::sqrt(disc);
+  if (kJ) {
+    const Eigen::Vector2d wp = w - b * e;
+    const double inv = 1.0 / std::max(sq, 1e-6);  // a grazing edge ray: steep, not infinite
+    J[0] = e.dot(t) + wp.dot(t) * inv;
+    J[1] = e.dot(n) + wp.dot(n) * inv;
+    J[2] = J[1] - R * inv;
+  }
+  return b - sq;
 }
 
-// The flat model's angle terms for normal n (predictRange with circle = false).
-void prepareFlat(std::vector<Pre>& rs, const Eigen::Vector2d& n) {
-  const double a = std::atan2(n.y(), n.x());
-  for (Pre& r : rs) {
-    r.ndo = n.dot(r.o);
-    const double dl = std::abs(wrap(a - r.dir));
-    if (dl <= r.cone) {
-      r.flat_kind = 0;
-    } else {
-      const double off = dl - r.cone;
-      if (off >= kPi / 2 - 1e-6) {
-        r.flat_kind = 1;
-      } else {
-        r.flat_kind = 2;
-        r.cosoff = std::cos(off);
-      }
-    }
-  }
-}
-
-// predictRange(r.o, r.dir, r.cone, n, Roff, false) after prepareFlat(n).
-inline double predFlat(const Pre& r, double Roff) {
-  const double h = Roff - r.ndo;
+// The wall {p : n.p >= n.M + d}: h = n.(M - o) + d, the beam at angle dl from n.
+//  - h <= 0 (the origin behind the wall): 0;
+//  - dl within the cone: h;
+//  - else h / cos(dl - cone), missed when dl - cone >= pi/2 - 1e-6;
+// derivatives by (psi, d): dh/dpsi = n_perp.(M - o), d cos(dl - cone)/dpsi =
+// -sin(dl - cone) sign(u x n).
+template <bool kJ>
+inline double predFlat(const Eigen::Vector2d& u, double cos_c, double sin_c, double h,
+                       double dh_dpsi, const Eigen::Vector2d& n, double* J) {
+  if (kJ) J[0] = J[1] = J[2] = 0;
   if (h <= 0.0) return 0.0;
-  if (r.flat_kind == 0) return h;
-  if (r.flat_kind == 1) return -1.0;
-  return h / r.cosoff;
+  const double cdl = u.dot(n);
+  if (cdl >= cos_c) {
+    if (kJ) {
+      J[0] = dh_dpsi;
+      J[1] = 1.0;
+    }
+    return h;
+  }
+  const double cr = u.x() * n.y() - u.y() * n.x();
+  const double sdl = std::abs(cr);
+  const double co = cdl * cos_c + sdl * sin_c;  // cos(dl - cone)
+  if (co <= kFlatEdge) return -1.0;
+  if (kJ) {
+    const double so = sdl * cos_c - cdl * sin_c;  // sin(dl - cone) >= 0
+    J[0] = dh_dpsi / co + h * so * (cr > 0 ? 1.0 : -1.0) / (co * co);
+    J[1] = 1.0 / co;
+  }
+  return h / co;
 }
 
-inline void addCost(const Pre& r, double pred, double* cost) {
-  if (r.range >= 0) {
-    *cost += pred < 0 ? kMissPenalty : (pred - r.range) * (pred - r.range);
-  } else if (pred >= 0 && pred < r.max_range - 0.05) {
+inline void addCost(double range, double max_range, double pred, double* cost) {
+  if (range >= 0) {
+    *cost += pred < 0 ? kMissPenalty : (pred - range) * (pred - range);
+  } else if (pred >= 0 && pred < max_range - 0.05) {
     *cost += kNoReturnPenalty;
   }
 }
@@ -139,150 +160,229 @@ double predictRange(const Eigen::Vector2d& o, double dir, double cone, const Eig
   return h / std::cos(off);
 }
 
+// Gauss-Newton on d (analytic dpred/dd) at bearing bw and radius R (0: the wall), `iters`
+// steps of at most 0.2 m, d >= 0; then the cost, which stops summing at `bound` (the best
+// cost so far: the terms are >= 0, so the candidate could not win).
+double SonarFusion::fitD(const Eigen::Vector2d& M, double bw, double R, double* d, int iters,
+                         double bound) const {
+  const Eigen::Vector2d n(std::cos(bw), std::sin(bw));
+  const double nM = n.dot(M);
+  double J[3];
+  for (int it = 0; it < iters; ++it) {
+    double num = 0, den = 0;
+    const Eigen::Vector2d C = M + (*d + R) * n;
+    for (std::size_t i = 0; i < n_hits_; ++i) {
+      const Row& r = rows_[i];
+      const double p = R > 0 ? predCircle<true>(r.o, r.u, r.up, r.um, r.cos_c, C, R, n, n, J)
+                             : predFlat<true>(r.u, r.cos_c, r.sin_c, nM - n.dot(r.o) + *d, 0, n, J);
+      if (p < 0) continue;
+      num += J[1] * (r.range - p);
+      den += J[1] * J[1];
+    }
+    if (den < 1e-12) break;
+    const double step = std::clamp(num / den, -0.2, 0.2);
+    *d = std::max(0.0, *d + step);
+    if (std::abs(step) < 1e-6) break;
+  }
+  double c = 0;
+  if (R > 0) {
+    const Eigen::Vector2d C = M + (*d + R) * n;
+    for (const Row& r : rows_) {
+      addCost(r.range, r.max_range,
+              predCircle<false>(r.o, r.u, r.up, r.um, r.cos_c, C, R, n, n, nullptr), &c);
+      if (c >= bound) return c;
+    }
+  } else {
+    for (const Row& r : rows_) {
+      addCost(r.range, r.max_range,
+              predFlat<false>(r.u, r.cos_c, r.sin_c, nM - n.dot(r.o) + *d, 0, n, nullptr), &c);
+      if (c >= bound) return c;
+    }
+  }
+  return c;
+}
+
+// Levenberg-Marquardt from *f over (psi, d) (wall, f->R = 0) or (psi, d, R) (circle), psi
+// kept in [psi_lo, psi_hi] (body), d >= 0, R in [kRMin, kRMax]: the Gauss-Newton normal
+// equations of the returns the model produces, damped by lambda * diag; a step is taken
+// only when the full cost decreases (so *f never gets worse).
+void SonarFusion::refine(const Eigen::Vector2d& M, double theta, double psi_lo, double psi_hi,
+                         Fit* f) const {
+  const bool circle = f->R > 0;
+  const int np = circle ? 3 : 2;
+  Eigen::Matrix3d A, A2;
+  Eigen::Vector3d g, g2;
+  // cost, J^T J and J^T (range - pred) at (psi, d, R)
+  auto eval = [&](double psi, double d, double R, Eigen::Matrix3d* JtJ, Eigen::Vector3d* Jtr) {
+    const double bw = theta + psi;
+    const Eigen::Vector2d n(std::cos(bw), std::sin(bw)), np_(-n.y(), n.x());
+    const Eigen::Vector2d C = M + (d + R) * n, t = (d + R) * np_;
+    const double nM = n.dot(M), pM = np_.dot(M);
+    double c = 0, J[3];
+    JtJ->setZero();
+    Jtr->setZero();
+    for (std::size_t i = 0; i < rows_.size(); ++i) {
+      const Row& r = rows_[i];
+      const double p = circle ? predCircle<true>(r.o, r.u, r.up, r.um, r.cos_c, C, R, n, t, J)
+                              : predFlat<true>(r.u, r.cos_c, r.sin_c, nM - n.dot(r.o) + d,
+                                               pM - np_.dot(r.o), n, J);
+      addCost(r.range, r.max_range, p, &c);
+      if (i >= n_hits_ || p < 0) continue;
+      const Eigen::Vector3d j(J[0], J[1], J[2]);
+      *JtJ += j * j.transpose();
+      *Jtr += j * (r.range - p);
+    }
+    return c;
+  };
+  double c = eval(f->psi, f->d, f->R, &A, &g);
+  if (c < f->cost) f->cost = c;  // (the grid's cost may have stopped at its bound)
+  double lambda = 1e-3;
+  for (int it = 0; it < kLmIters; ++it) {
+    Eigen::Matrix3d B = A;
+    for (int k = 0; k < np; ++k) B(k, k) += lambda * A(k, k) + 1e-12;
+    if (!circle) {
+      B.row(2).setZero();
+      B.col(2).setZero();
+      B(2, 2) = 1;
+      g(2) = 0;
+    }
+    const Eigen::Vector3d x = B.ldlt().solve(g);
+    if (!x.allFinite()) break;
+    const double psi = std::clamp(f->psi + std::clamp(x(0), -5 * kDeg, 5 * kDeg), psi_lo, psi_hi);
+    const double d = std::max(0.0, f->d + std::clamp(x(1), -0.2, 0.2));
+    const double R =
+        circle ? std::clamp(f->R + std::clamp(x(2), -0.5 * f->R, f->R), kRMin, kRMax) : 0.0;
+    const double c2 = eval(psi, d, R, &A2, &g2);
+    if (c2 < c) {
+      const double gain = c - c2;
+      *f = {c2, psi, d, R};
+      c = c2;
+      A = A2;
+      g = g2;
+      lambda = std::max(1e-7, lambda * 0.3);
+      if (gain <= 1e-12 + 1e-9 * c) break;
+    } else {
+      lambda *= 10;
+      if (lambda > 1e4) break;
+    }
+  }
+}
+
 ClosestObstacle SonarFusion::update(const SonarScan& s, double x, double y, double theta) {
   ClosestObstacle out;
   const Eigen::Vector2d M(x, y);
   const std::size_t n = std::min(s.angles.size(), s.ranges.size());
-  std::vector<Ret> now, silent;
-  now.reserve(n);
+  const std::size_t H = static_cast<std::size_t>(std::max(1, p_.history));
+  if (hist_.size() != H) {
+    hist_.assign(H, {});
+    hist_next_ = hist_size_ = 0;
+  }
+  std::vector<Ret>& now = hist_[hist_next_];
+  now.clear();
+  silent_.clear();
   int k = -1;
   for (std::size_t i = 0; i < n; ++i) {
     const double r = s.ranges[i];
     const double dir = theta + s.angles[i];
     const Ret ret{M + s.origin_radius * unit(dir), dir, s.cone_half_angle, r, s.max_range};
     if (!(r >= 0.0) || !std::isfinite(r) || r > s.max_range) {
-      if (!std::isnan(r)) silent.push_back(ret);  // NaN: no information at all
+      if (!std::isnan(r)) silent_.push_back(ret);  // NaN: no information at all
       continue;
     }
     now.push_back(ret);
     if (k < 0 || r < now[k].range) k = static_cast<int>(now.size()) - 1;
   }
-  hist_.push_back(now);
-  while (static_cast<int>(hist_.size()) > std::max(1, p_.history)) hist_.pop_front();
+  hist_next_ = (hist_next_ + 1) % H;
+  hist_size_ = std::min(hist_size_ + 1, H);
   if (k < 0) return out;
 
-  // Returns of the same obstacle: near the shortest return's hit, now and in the history.
-  const Ret& rk = now[k];
+  // Returns of the same obstacle: near the shortest return's hit, now and in the history
+  // (oldest first).
+  const Ret rk = now[k];
   const Eigen::Vector2d hk = rk.origin + rk.range * unit(rk.dir);
-  std::vector<Ret> use;
-  for (std::size_t t = 0; t < hist_.size(); ++t) {
-    const bool current = t + 1 == hist_.size();
-    for (const Ret& r : hist_[t]) {
+  auto row = [](const Ret& r) {
+    Row w;
+    w.o = r.origin;
+    w.range = r.range;
+    w.max_range = r.max_range;
+    w.u = unit(r.dir);
+    w.up = unit(r.dir + r.cone);
+    w.um = unit(r.dir - r.cone);
+    w.cos_c = std::cos(r.cone);
+    w.sin_c = std::sin(r.cone);
+    return w;
+  };
+  rows_.clear();
+  for (std::size_t a = 0; a < hist_size_; ++a) {
+    const bool current = a + 1 == hist_size_;
+    for (const Ret& r : hist_[(hist_next_ + H - hist_size_ + a) % H]) {
       const Eigen::Vector2d h = r.origin + r.range * unit(r.dir);
       if ((h - hk).norm() > p_.gate_m) continue;
       if (current && r.range > rk.range + p_.cluster_dr) continue;
-      use.push_back(r);
+      rows_.push_back(row(r));
       (current ? out.n_returns : out.n_history) += 1;
     }
   }
+  n_hits_ = rows_.size();
   // Silent beams of this tick near the shortest one (within 70 deg).
-  for (const Ret& r : silent)
-    if (std::abs(wrap(r.dir - rk.dir)) < 70.0 * kPi / 180.0) use.push_back(r);
+  for (const Ret& r : silent_)
+    if (std::abs(wrap(r.dir - rk.dir)) < 70.0 * kDeg) rows_.push_back(row(r));
 
-  // What the model evaluations need of each return, once per tick.
-  std::vector<Pre> pre(use.size());
-  for (std::size_t i = 0; i < use.size(); ++i) {
-    const Ret& r = use[i];
-    Pre& p = pre[i];
-    p.o = r.origin;
-    p.dir = r.dir;
-    p.cone = r.cone;
-    p.range = r.range;
-    p.max_range = r.max_range;
-    p.cd = std::cos(r.dir);
-    p.sd = std::sin(r.dir);
-    p.up = unit(r.dir + r.cone);
-    p.um = unit(r.dir + -r.cone);
-    p.fast = r.cone > 1e-6 && r.cone < kPi / 2 - 1e-6;
-    if (p.fast) {
-      p.t_in = std::tan(r.cone - kMargin);
-      p.t_out = std::tan(r.cone + kMargin);
-    }
-  }
-  std::vector<const Pre*> hits;  // the returns (silent beams only enter the residual)
-  for (const Pre& p : pre)
-    if (p.range >= 0) hits.push_back(&p);
-
-  // Search: bearing psi (body) around the shortest beam, d by Gauss-Newton, each radius.
+  // 1. The grid.
   const double a_k = wrap(rk.dir - theta);
   const double d_init = rk.range + s.origin_radius;
-  // Gauss-Newton on d for bearing bw (world) and radius R, then the residual; `bound`: the
-  // best cost so far (the residual may stop at it, see kMargin above).
-  auto fitD = [&](double bw, double R, double* d, int iters, double bound) {
-    const Eigen::Vector2d nn = unit(bw);
-    if (R <= 0) prepareFlat(pre, nn);
-    const double nM = nn.dot(M);
-    for (int it = 0; it < iters; ++it) {
-      const double h = 1e-4;
-      double num = 0, den = 0;
-      const double d0 = *d, d1 = *d + h;
-      if (R > 0) {
-        const Eigen::Vector2d c0 = M + (d0 + R) * nn, c1 = M + (d1 + R) * nn;
-        for (const Pre* r : hits) {
-          const double p0 = predCircle(*r, c0, R), p1 = predCircle(*r, c1, R);
-          if (p0 < 0 || p1 < 0) continue;
-          const double J = (p1 - p0) / h;
-          num += J * (r->range - p0);
-          den += J * J;
-        }
-      } else {
-        const double o0 = nM + d0, o1 = nM + d1;
-        for (const Pre* r : hits) {
-          const double p0 = predFlat(*r, o0), p1 = predFlat(*r, o1);
-          if (p0 < 0 || p1 < 0) continue;
-          const double J = (p1 - p0) / h;
-          num += J * (r->range - p0);
-          den += J * J;
-        }
-      }
-      if (den < 1e-12) break;
-      const double step = std::clamp(num / den, -0.2, 0.2);
-      *d = std::max(0.0, *d + step);
-      if (std::abs(step) < 1e-6) break;
-    }
-    // residual(use, M, bw, *d, R)
-    double cost = 0;
-    if (R > 0) {
-      const Eigen::Vector2d c = M + (*d + R) * nn;
-      for (const Pre& r : pre) {
-        addCost(r, predCircle(r, c, R), &cost);
-        if (cost >= bound) return cost;
-      }
-    } else {
-      const double off = nM + *d;
-      for (const Pre& r : pre) {
-        addCost(r, predFlat(r, off), &cost);
-        if (cost >= bound) return cost;
-      }
-    }
-    return cost;
-  };
-  struct Best {
-    double cost = std::numeric_limits<double>::infinity(), psi = 0, d = 0, R = 0;
-  };
-  Best flat, curved;
-  const double span = p_.search_deg * kPi / 180.0;
-  for (double R : kRadii) {
-    Best b;
-    for (double ps = -span; ps <= span + 1e-9; ps += 2.0 * kPi / 180.0) {
+  const double span = p_.search_deg * kDeg;
+  const double inf = std::numeric_limits<double>::infinity();
+  Fit grid[kNumGrid];
+  double top[2] = {inf, inf};  // the two best circle costs so far
+  for (int g = 0; g < kNumGrid; ++g) {
+    const double R = kGridRadii[g];
+    Fit b{inf, a_k, d_init, R};
+    for (double ps = -span; ps <= span + 1e-9; ps += kGridStepDeg * kDeg) {
       double d = d_init;
-      const double c = fitD(theta + a_k + ps, R, &d, 2, b.cost);
-      if (c < b.cost) b = {c, a_k + ps, d, R};
+      // a circle that cannot enter the two best is not needed to the end
+      const double bound = g == 0 ? b.cost : std::min(b.cost, top[kRefine - 1]);
+      const double c = fitD(M, theta + a_k + ps, R, &d, kGnIters, bound);
+      if (c < b.cost && c < bound) b = {c, a_k + ps, d, R};
     }
-    const double p0 = b.psi;
-    for (double ps = -2.0; ps <= 2.0 + 1e-9; ps += 0.1) {
-      double d = b.d;
-      const double psi = p0 + ps * kPi / 180.0;
-      const double c = fitD(theta + psi, R, &d, 3, b.cost);
-      if (c < b.cost) b = {c, psi, d, R};
+    grid[g] = b;
+    if (g > 0 && b.cost < top[kRefine - 1]) {
+      if (b.cost < top[0]) {
+        top[1] = top[0];
+        top[0] = b.cost;
+      } else {
+        top[1] = b.cost;
+      }
     }
-    Best& slot = R > 0 ? curved : flat;
-    if (b.cost < slot.cost) slot = b;
   }
+  // 2. Around the wall's and the kRefine best circles' grid points: the bearings between
+  // the grid's (a model's cost has steps where a return switches between produced and
+  // not), then Levenberg-Marquardt.
+  const double lo = a_k - span - 2 * kDeg, hi = a_k + span + 2 * kDeg;
+  auto polish = [&](Fit* f) {
+    const Fit f0 = *f;
+    for (double off : {-kPatDeg, kPatDeg, -2 * kPatDeg, 2 * kPatDeg}) {
+      double d = f0.d;
+      const double c = fitD(M, theta + f0.psi + off * kDeg, f0.R, &d, 2, f->cost);
+      if (c < f->cost) *f = {c, f0.psi + off * kDeg, d, f0.R};
+    }
+    refine(M, theta, lo, hi, f);
+  };
+  Fit flat = grid[0];
+  polish(&flat);
+  std::sort(grid + 1, grid + kNumGrid, [](const Fit& a, const Fit& b) { return a.cost < b.cost; });
+  Fit curved{inf, 0, 0, 0};
+  for (int g = 1; g <= kRefine && g < kNumGrid; ++g) {
+    Fit f = grid[g];
+    if (!std::isfinite(f.cost)) break;
+    polish(&f);
+    if (f.cost < curved.cost) curved = f;
+  }
+
   // Prefer flat unless a circle is clearly better than flat and flat is worse than noise.
   const double noise = (out.n_returns + out.n_history) * 4.0 * p_.range_sigma * p_.range_sigma;
   const bool take_curved = curved.cost < p_.curved_gain * flat.cost && flat.cost > noise;
-  const Best& b = take_curved ? curved : flat;
+  const Fit& b = take_curved ? curved : flat;
 
   out.valid = true;
   out.psi = wrap(b.psi);

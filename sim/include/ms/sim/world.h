@@ -95,6 +95,10 @@ class World {
   /// Every sensor of robot i's model (ModelInfo::sensors) read now, in the model's order,
   /// STATE last: what the simulator publishes for robot i at a control instant.
   std::vector<SensorMessage> sense(int i);
+  /// The same messages into *out, reusing its elements' buffers (no allocation per instant
+  /// once warm; ms-sim's loop): returns n, this instant's messages being (*out)[0, n)
+  /// (later elements are spare buffers).
+  std::size_t sense(int i, std::vector<SensorMessage>* out);
   motionstack::robot_state_t robotState(int i);
   /// The model's Ranges sensor (omni3: SCAN; diffdrive: RANGES3; cart_pan: SONAR).
   motionstack::range_scan_t ranges(int i);

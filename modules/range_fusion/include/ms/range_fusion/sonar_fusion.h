@@ -15,8 +15,10 @@
 // neighbouring beams at this tick and of the same obstacle in the last `history` ticks
 // (those re-expressed in the world frame: the obstacle is static, the robot moves), which
 // is what resolves the curvature. A flat model is preferred unless a circle fits clearly
-// better.
-//
+// better. The search (modules/range_fusion/README.md "Sonar fusion"): a coarse grid over
+// the bearing (and a few radii) with d by Gauss-Newton, then Levenberg-Marquardt over
+// (psi, d) for the wall and (psi, d, R) for the circle with the cone model's analytic
+// Jacobian, from the best grid points. No allocation per tick once the history is full.
 // Outputs (the convention of closest_obstacle_t, used by o2a_law.h): sigma = +1 when Q is
 // on the left of the heading (bearing >= 0), -1 on the right; the tangent t at Q is the
 // travel direction keeping the obstacle on side sigma; alpha = sigma * (theta_t - theta)
@@ -24,7 +26,6 @@
 #pragma once
 
 #include <Eigen/Dense>
-#include <deque>
 #include <vector>
 
 namespace ms::range_fusion {
@@ -84,7 +85,7 @@ class SonarFusion {
   explicit SonarFusion(const SonarParams& p = {}) : p_(p) {}
   /// One tick: the scan and the robot pose (world) at the same utime.
   ClosestObstacle update(const SonarScan& scan, double x, double y, double theta);
-  void reset() { hist_.clear(); }
+  void reset() { hist_next_ = hist_size_ = 0; }
 
  private:
   struct Ret {
@@ -93,8 +94,27 @@ class SonarFusion {
     double cone, range;      // range < 0: this beam saw nothing
     double max_range;
   };
+  /// A return as the model evaluations need it (per tick, sonar_fusion.cpp).
+  struct Row {
+    Eigen::Vector2d o;        // beam origin (world)
+    double range, max_range;  // range < 0: a silent beam (negative evidence only)
+    Eigen::Vector2d u;        // unit(dir)
+    Eigen::Vector2d up, um;   // unit(dir + cone), unit(dir - cone): the cone's edge rays
+    double cos_c, sin_c;      // cos(cone), sin(cone)
+  };
+  struct Fit {
+    double cost, psi, d, R;  // R = 0: flat
+  };
+  double fitD(const Eigen::Vector2d& M, double bw, double R, double* d, int iters,
+              double bound) const;
+  void refine(const Eigen::Vector2d& M, double theta, double psi_lo, double psi_hi, Fit* f) const;
+
   SonarParams p_;
-  std::deque<std::vector<Ret>> hist_;
+  std::vector<std::vector<Ret>> hist_;  // ring of the last `history` ticks' returns
+  std::size_t hist_next_ = 0, hist_size_ = 0;
+  std::vector<Ret> silent_;  // scratch: this tick's silent beams
+  std::vector<Row> rows_;    // scratch: the returns of the fit (hits first, then silent)
+  std::size_t n_hits_ = 0;   // rows_[0, n_hits_) are returns
 };
 
 }  // namespace ms::range_fusion
