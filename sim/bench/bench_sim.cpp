@@ -1,7 +1,8 @@
 // ms-sim benchmark (not a test): prints
 //  1. physics step cost vs number of obstacles (10, 100, 1000), omni3 + ball, and the cost
 //     of the omni sensors (180-beam scan + ball detection) per control tick;
-//  2. physics + sensors per control tick for each model (in process, no LCM);
+//  2. physics + sensors per control tick for each model (in process, no LCM), and where a
+//     cart_task1 tick goes (physics, sonar, camera render + encode, STATE, ground truth);
 //  3. lock-step real-time factor of ms-sim per model with the trivial responder
 //     (ms-sim-responder), and the per-tick wall time not spent in physics/sensors (the
 //     LCM round trip and process scheduling).
