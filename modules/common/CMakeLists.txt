@@ -1,6 +1,8 @@
 add_library(ms_common
   src/cli.cpp
   src/bus.cpp
+  src/channel_filter.cpp
+  src/udpm_receiver.cpp
   src/lcm_url.cpp
   src/log.cpp
   src/module.cpp

@@ -1,17 +1,32 @@
 #include "ms/bus.h"
 
+#include <dirent.h>
+#include <linux/sock_diag.h>
+#include <netinet/in.h>
 #include <poll.h>
 #include <sys/epoll.h>
+#include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "ms/channel_filter.h"
+#include "ms/udpm_receiver.h"
 
 namespace ms {
 
 Bus::Bus(const std::string& base_url)
     : base_(withRecvBuf(base_url.empty() ? defaultUrl() : base_url)),
       placed_(placementEnabled(base_)) {
+  const char* f = std::getenv("MS_LCM_KERNEL_FILTER");
+  filter_enabled_ = !(f && std::strcmp(f, "0") == 0);
+  const char* d = std::getenv("MS_LCM_DIRECT");
+  direct_enabled_ = !(d && std::strcmp(d, "0") == 0);
   std::lock_guard<std::mutex> lk(mu_);
   port(0);
 }
@@ -28,13 +43,23 @@ void Bus::watch(Port* p, bool on) {
   epoll_ctl(epfd_, on ? EPOLL_CTL_ADD : EPOLL_CTL_DEL, p->fd, &ev);
 }
 
+void Bus::watchFd(int fd, bool on) {
+  if (epfd_ < 0 || fd < 0) return;
+  epoll_event ev{};
+  ev.events = EPOLLIN;
+  ev.data.fd = fd;
+  epoll_ctl(epfd_, on ? EPOLL_CTL_ADD : EPOLL_CTL_DEL, fd, &ev);
+}
+
 int Bus::getFileno() {
   std::lock_guard<std::mutex> lk(mu_);
   if (epfd_ >= 0) return epfd_;
   epfd_ = epoll_create1(EPOLL_CLOEXEC);
   if (epfd_ < 0) return -1;
-  for (auto& [off, p] : ports_)
+  for (auto& [off, p] : ports_) {
     if (p.lcm && p.subs > 0) watch(&p, true);
+    if (p.direct) watchFd(p.direct->fd(), true);
+  }
   return epfd_;
 }
 
@@ -53,6 +78,7 @@ Bus::Port* Bus::port(int offset) {
   if (it != ports_.end()) return it->second.lcm ? &it->second : nullptr;
   Port& p = ports_[offset];
   const std::string u = urlAtOffset(base_, offset);
+  p.number = udpmPort(u);
   auto l = std::make_unique<lcm::LCM>(u);
   if (!l->good()) {
     std::fprintf(stderr,
@@ -68,7 +94,148 @@ Bus::Port* Bus::port(int offset) {
 lcm::LCM* Bus::at(const std::string& channel) {
   std::lock_guard<std::mutex> lk(mu_);
   Port* p = port(placed_ ? channelOffset(channel) : 0);
-  return p ? p->lcm.get() : nullptr;
+  if (!p) return nullptr;
+  p->raw = true;  // subscriptions we do not see: pass everything
+  updateFilter(p);
+  return p->lcm.get();
+}
+
+std::vector<int> Bus::offsetsFor(const std::string& channel) const {
+  if (!placed_) return {0};
+  if (isChannelPattern(channel))
+    return pattern_robots_.empty() ? allOffsets(base_) : robotOffsets(pattern_robots_);
+  return {channelOffset(channel)};
+}
+
+std::mutex& Bus::discoveryMutex() {
+  static std::mutex m;
+  return m;
+}
+
+std::vector<int> Bus::socketFds() {
+  std::vector<int> fds;
+  DIR* d = opendir("/proc/self/fd");
+  if (!d) return fds;
+  while (dirent* e = readdir(d)) {
+    char* end = nullptr;
+    const long fd = std::strtol(e->d_name, &end, 10);
+    if (end == e->d_name || *end) continue;
+    struct stat st {};
+    if (fstat(static_cast<int>(fd), &st) == 0 && S_ISSOCK(st.st_mode))
+      fds.push_back(static_cast<int>(fd));
+  }
+  closedir(d);
+  std::sort(fds.begin(), fds.end());
+  return fds;
+}
+
+int Bus::findRecvSocket(const std::vector<int>& before, int port_number) const {
+  if (port_number <= 0) return -1;
+  int found = -1;
+  for (int fd : socketFds()) {
+    if (std::binary_search(before.begin(), before.end(), fd)) continue;
+    int type = 0;
+    socklen_t tl = sizeof type;
+    if (getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &tl) != 0 || type != SOCK_DGRAM) continue;
+    sockaddr_in a{};
+    socklen_t al = sizeof a;
+    if (getsockname(fd, reinterpret_cast<sockaddr*>(&a), &al) != 0 || a.sin_family != AF_INET ||
+        ntohs(a.sin_port) != port_number)
+      continue;
+    if (found >= 0) return -1;  // ambiguous (another thread opened one too): no filter
+    found = fd;
+  }
+  return found;
+}
+
+void Bus::noteSubscribed(Port* p, const std::string& channel) {
+  if (isChannelPattern(channel))
+    ++p->patterns;
+  else
+    p->channels.push_back(channel);
+  updateFilter(p);
+}
+
+void Bus::noteUnsubscribed(Port* p, const std::string& channel) {
+  if (isChannelPattern(channel)) {
+    --p->patterns;
+  } else {
+    auto it = std::find(p->channels.begin(), p->channels.end(), channel);
+    if (it != p->channels.end()) p->channels.erase(it);
+  }
+  updateFilter(p);
+}
+
+void Bus::updateFilter(Port* p) {
+  if (p->recv_fd < 0) return;
+  const bool want = filter_enabled_ && !p->raw && p->patterns == 0;
+  if (want) {
+    p->filtered = attachChannelFilter(p->recv_fd, p->channels);
+  } else if (p->filtered) {
+    detachChannelFilter(p->recv_fd);
+    p->filtered = false;
+  }
+}
+
+bool Bus::kernelFiltered(const std::string& channel) const {
+  std::lock_guard<std::mutex> lk(mu_);
+  auto it = ports_.find(placed_ ? channelOffset(channel) : 0);
+  return it != ports_.end() && it->second.filtered;
+}
+
+bool Bus::direct(const std::string& channel) const {
+  std::lock_guard<std::mutex> lk(mu_);
+  auto it = ports_.find(placed_ ? channelOffset(channel) : 0);
+  return it != ports_.end() && it->second.direct != nullptr;
+}
+
+long Bus::kernelDrops(const std::string& channel) const {
+  std::lock_guard<std::mutex> lk(mu_);
+  auto it = ports_.find(placed_ ? channelOffset(channel) : 0);
+  if (it == ports_.end() || it->second.recv_fd < 0) return -1;
+  uint32_t mem[SK_MEMINFO_VARS] = {};
+  socklen_t len = sizeof mem;
+  if (getsockopt(it->second.recv_fd, SOL_SOCKET, SO_MEMINFO, mem, &len) != 0) return -1;
+  return static_cast<long>(mem[SK_MEMINFO_DROPS]);
+}
+
+bool Bus::subscribeRaw(const std::string& channel, lcm_msg_handler_t handler, void* user,
+                       int queue_capacity) {
+  std::lock_guard<std::mutex> lk(mu_);
+  bool any = false;
+  const bool direct = direct_enabled_ && !isChannelPattern(channel) && udpmPort(base_) > 0;
+  for (int off : offsetsFor(channel)) {
+    Port* p = port(off);
+    if (!p) continue;
+    if (direct) {
+      // Read by this thread from a socket of our own (udpm_receiver.h): one wake-up per
+      // message instead of LCM's receive thread + pipe.
+      if (!p->direct) {
+        std::lock_guard<std::mutex> dl(discoveryMutex());  // see subscribeOn
+        auto d =
+            std::make_unique<UdpmReceiver>(urlAtOffset(base_, off), p->lcm->getUnderlyingLCM());
+        if (d->good()) {
+          p->direct = std::move(d);
+          poll_dirty_ = true;
+          watchFd(p->direct->fd(), true);
+        }
+      }
+      if (p->direct) {
+        p->direct->add(channel, handler, user);
+        any = true;
+        continue;
+      }
+    }
+    lcm_subscription_t* s = subscribeOn<lcm_subscription_t>(p, channel, [&](lcm::LCM& l) {
+      return lcm_subscribe(l.getUnderlyingLCM(), channel.c_str(), handler, user);
+    });
+    if (!s) continue;
+    const int cap = queue_capacity >= 0 ? queue_capacity : default_capacity_;
+    if (cap >= 0) lcm_subscription_set_queue_capacity(s, cap);
+    countSubscription(p);
+    any = true;
+  }
+  return any;
 }
 
 int Bus::publish(const std::string& channel, const void* data, unsigned len) {
@@ -84,12 +251,16 @@ int Bus::publishLocked(const std::string& channel, const void* data, unsigned le
 lcm::Subscription* Bus::added(Port* p, lcm::Subscription* s) {
   if (!s) return nullptr;
   if (default_capacity_ >= 0) s->setQueueCapacity(default_capacity_);
+  countSubscription(p);
+  return s;
+}
+
+void Bus::countSubscription(Port* p) {
   if (p->subs++ == 0) {
     p->fd = p->lcm->getFileno();
     poll_dirty_ = true;
     watch(p, true);
   }
-  return s;
 }
 
 int Bus::unsubscribe(lcm::Subscription* s) {
@@ -97,8 +268,11 @@ int Bus::unsubscribe(lcm::Subscription* s) {
   auto it = subs_.find(s);
   if (it == subs_.end()) return -1;
   int rc = 0;
+  const std::string chan = sub_channel_[s];
+  sub_channel_.erase(s);
   for (auto& [p, sub] : it->second) {
     if (p->lcm->unsubscribe(sub) != 0) rc = -1;
+    noteUnsubscribed(p, chan);
     if (--p->subs == 0) {
       poll_dirty_ = true;
       watch(p, false);
@@ -111,11 +285,16 @@ int Bus::unsubscribe(lcm::Subscription* s) {
 void Bus::rebuildPollSet() {
   pollfds_.clear();
   pollwho_.clear();
-  for (auto& [off, p] : ports_)
+  for (auto& [off, p] : ports_) {
     if (p.lcm && p.subs > 0 && p.fd >= 0) {
       pollfds_.push_back({p.fd, POLLIN, 0});
-      pollwho_.push_back(&p);
+      pollwho_.push_back({&p, false});
     }
+    if (p.direct) {
+      pollfds_.push_back({p.direct->fd(), POLLIN, 0});
+      pollwho_.push_back({&p, true});
+    }
+  }
   poll_dirty_ = false;
 }
 
@@ -136,10 +315,10 @@ int Bus::handleTimeout(int timeout_millis) {
     if (!w) return -1;
     return w->handleTimeout(timeout_millis < 0 ? 1000 : timeout_millis) < 0 ? -1 : 0;
   }
-  // The common case (one port with subscriptions) costs what lcm::LCM's own does.
-  if (pollwho_.size() == 1) {
-    if (timeout_millis < 0) return pollwho_[0]->lcm->handle() == 0 ? 1 : -1;
-    return pollwho_[0]->lcm->handleTimeout(timeout_millis);
+  // The common case (one LCM port with subscriptions) costs what lcm::LCM's own does.
+  if (pollwho_.size() == 1 && !pollwho_[0].direct) {
+    if (timeout_millis < 0) return pollwho_[0].port->lcm->handle() == 0 ? 1 : -1;
+    return pollwho_[0].port->lcm->handleTimeout(timeout_millis);
   }
   for (auto& f : pollfds_) f.revents = 0;
   int n = poll(pollfds_.data(), pollfds_.size(), timeout_millis);
@@ -150,7 +329,13 @@ int Bus::handleTimeout(int timeout_millis) {
   // next call), so this round finishes over the set it polled.
   for (std::size_t i = 0; i < pollfds_.size(); ++i) {
     if (!(pollfds_[i].revents & (POLLIN | POLLERR | POLLHUP))) continue;
-    if (pollwho_[i]->lcm->handle() != 0) return -1;
+    if (pollwho_[i].direct) {
+      const int r = pollwho_[i].port->direct->handleReady();
+      if (r < 0) return -1;
+      handled += r;
+      continue;
+    }
+    if (pollwho_[i].port->lcm->handle() != 0) return -1;
     ++handled;
   }
   return handled;

@@ -16,6 +16,7 @@
 #include <mutex>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 namespace ms {
 
@@ -148,12 +149,27 @@ std::string newIsolatedUrl() {
   return p < 0 ? std::string() : udpmUrl(kDefaultGroup, p);
 }
 
-Lane channelLane(const std::string& ch) {
+namespace {
+// The lane and robot of a channel without building strings (every publish asks).
+Lane laneOf(std::string_view ch) {
   const auto dot = ch.find('.');
-  if (dot == std::string::npos || dot == 0) return Lane::World;
-  const std::string topic = ch.substr(dot + 1);
+  if (dot == std::string_view::npos || dot == 0) return Lane::World;
+  const std::string_view topic = ch.substr(dot + 1);
   if (topic == "IMAGE" || topic == "DEPTH" || topic == "SCAN") return Lane::Heavy;
   return Lane::Robot;
+}
+int slotOf(std::string_view robot) {
+  uint32_t h = 2166136261u;  // FNV-1a, 32 bit
+  for (unsigned char c : robot) {
+    h ^= c;
+    h *= 16777619u;
+  }
+  return static_cast<int>(h % static_cast<uint32_t>(kRobotSlots));
+}
+}  // namespace
+
+Lane channelLane(const std::string& ch) {
+  return laneOf(ch);
 }
 
 std::string channelRobot(const std::string& ch) {
@@ -163,12 +179,7 @@ std::string channelRobot(const std::string& ch) {
 }
 
 int robotSlot(const std::string& robot) {
-  uint32_t h = 2166136261u;  // FNV-1a, 32 bit
-  for (unsigned char c : robot) {
-    h ^= c;
-    h *= 16777619u;
-  }
-  return static_cast<int>(h % static_cast<uint32_t>(kRobotSlots));
+  return slotOf(robot);
 }
 
 int laneOffset(Lane lane, const std::string& robot) {
@@ -177,7 +188,18 @@ int laneOffset(Lane lane, const std::string& robot) {
 }
 
 int channelOffset(const std::string& ch) {
-  return laneOffset(channelLane(ch), channelRobot(ch));
+  const Lane lane = laneOf(ch);
+  if (lane == Lane::World) return 0;
+  const std::string_view robot = std::string_view(ch).substr(0, ch.find('.'));
+  return 1 + 2 * slotOf(robot) + (lane == Lane::Heavy ? 1 : 0);
+}
+
+int udpmPort(const std::string& url) {
+  if (url.rfind("udpm://", 0) != 0) return -1;
+  const std::size_t q = url.find('?', 7);
+  const std::string addr = url.substr(7, q == std::string::npos ? std::string::npos : q - 7);
+  const auto colon = addr.rfind(':');
+  return colon == std::string::npos ? kDefaultPort : std::atoi(addr.c_str() + colon + 1);
 }
 
 bool placementEnabled(const std::string& base) {

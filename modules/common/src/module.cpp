@@ -5,9 +5,9 @@
 namespace ms {
 
 namespace {
-// Utimes remembered per input; an input whose last kMismatch utimes (or more) match none
-// of the trigger's recent utimes is reported as stamped off the tick.
-constexpr std::size_t kRecent = 16;
+// Utimes remembered per input: Module::Recent::kRecentMax (16); an input whose last
+// kMismatch utimes (or more) match none of the trigger's recent utimes is reported as
+// stamped off the tick.
 constexpr std::size_t kMismatch = 5;
 
 bool sameTask(const motionstack::task_t& a, const motionstack::task_t& b) {
@@ -110,10 +110,16 @@ int Module::run() {
   return node_->run();
 }
 
+const std::string& Module::publishChannel(const std::string& topic) {
+  auto it = pub_channels_.find(topic);
+  if (it == pub_channels_.end()) it = pub_channels_.emplace(topic, channel(topic)).first;
+  return it->second;
+}
+
 void Module::pushed(const std::string& topic, int64_t utime) {
-  auto& r = recent_[topic];
-  r.push_back(utime);
-  while (r.size() > kRecent) r.pop_front();
+  auto it = recent_.find(topic);
+  if (it == recent_.end()) it = recent_.emplace(topic, Recent{}).first;
+  it->second.push(utime);
   if (topic == trigger_) {
     last_trigger_ = utime;
     if (mode_ == TickSync::Mode::Exact) checkStamps(utime);
@@ -127,10 +133,10 @@ void Module::checkStamps(int64_t trigger_utime) {
   for (const auto& d : inputs_) {
     if (d.need != Need::Required || d.topic == trigger_) continue;
     const auto it = recent_.find(d.topic);
-    if (it == recent_.end() || it->second.size() < kMismatch) continue;
+    if (it == recent_.end() || it->second.n < kMismatch) continue;
     bool match = false;
-    for (int64_t u : it->second)
-      for (int64_t t : trig) match = match || u == t;
+    for (std::size_t a = 0; a < it->second.n && !match; ++a)
+      for (std::size_t b = 0; b < trig.n && !match; ++b) match = it->second.at(a) == trig.at(b);
     if (match) continue;
     warning_ = d.topic + " utime never equals a " + trigger_ + " utime (latest " + d.topic + " " +
                std::to_string(it->second.back()) + ", " + trigger_ + " " +
@@ -150,14 +156,14 @@ void Module::warn(const std::string& key, const std::string& text) {
 void Module::absent(const std::string& topic, int64_t utime) {
   if (topic == trigger_) return;  // no tick to complete: it is given up when a later one fires
   if (utime >= 0 && utime > sync_->lastFired()) {
-    sync_->pushAny(topic, utime, std::any());
+    sync_->pushAbsent(topic, utime);
     return;
   }
   // Undecodable: it stands for the newest tick still waiting for it (an input computed
   // from the trigger arrives after it), else for the next tick (a sensor published before
   // the trigger, as the sim publishes STATE last).
   if (last_trigger_ > sync_->lastFired() && !sync_->hasPending(last_trigger_, topic)) {
-    sync_->pushAny(topic, last_trigger_, std::any());
+    sync_->pushAbsent(topic, last_trigger_);
     return;
   }
   absent_next_.insert(topic);

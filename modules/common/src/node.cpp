@@ -97,7 +97,7 @@ void Node::enableStatus(const std::string& chan) {
 
 void Node::publishStatus() {
   if (status_channel_.empty()) return;
-  motionstack::node_status_t s;
+  motionstack::node_status_t& s = status_msg_;  // every field set: as a fresh message
   s.utime = std::chrono::duration_cast<std::chrono::microseconds>(
                 std::chrono::system_clock::now().time_since_epoch())
                 .count();
@@ -105,6 +105,9 @@ void Node::publishStatus() {
   s.received = received_total_;
   s.rejected = rejected_total_;
   s.last_reject = last_reject_;
+  s.ticks_fired = s.ticks_dropped = s.inputs_late = 0;
+  s.sync_mode.clear();
+  s.warning.clear();
   if (status_fill_) status_fill_(&s);
   bus_->publish(status_channel_, &s);
 }

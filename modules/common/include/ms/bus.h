@@ -7,12 +7,22 @@
 // instances that have subscriptions together. Typed publish encodes into a buffer reused
 // across messages (lcm::LCM::publish allocates one per message).
 //
+// Kernel channel filter (issue 15.2): every socket on a port receives every datagram of
+// that port (a wake-up of LCM's receive thread each), and LCM drops the channels nobody in
+// the process subscribed only then. When every subscription of this Bus on a port names a
+// channel (no pattern), Bus attaches a classic BPF socket filter to LCM's receive socket of
+// that port that passes only those channels' datagrams (LCM's own match: a '.' in a name
+// matches any one character) and every fragment of a large message (the channel is only in
+// the first), so the kernel drops the others without waking the process. A port handed out
+// raw by at() is never filtered; MS_LCM_KERNEL_FILTER=0 turns the filter off.
+//
 // Threads: publish/subscribe/unsubscribe may be called from any thread, also while another
 // thread is in handleTimeout() (as with lcm::LCM); handleTimeout() itself from one thread
 // at a time. Handlers run inside handleTimeout() without any Bus lock held, so they may
 // publish, subscribe and unsubscribe.
 #pragma once
 
+#include <lcm/lcm.h>
 #include <poll.h>
 
 #include <lcm/lcm-cpp.hpp>
@@ -24,6 +34,7 @@
 #include <vector>
 
 #include "ms/lcm_url.h"
+#include "ms/udpm_receiver.h"
 
 namespace ms {
 
@@ -41,8 +52,26 @@ class Bus {
   const std::string& url() const { return base_; }
   /// The URL where `channel` lives.
   std::string urlOf(const std::string& channel) const;
-  /// The instance of the port where `channel` lives (nullptr if it cannot be opened).
+  /// The instance of the port where `channel` lives (nullptr if it cannot be opened). The
+  /// caller may subscribe on it directly: that port is then never kernel-filtered.
   lcm::LCM* at(const std::string& channel);
+  /// Subscribes a C handler on the channel's port(s). A plain channel on a udpm URL is read
+  /// from this Bus's own socket on the port (UdpmReceiver: by the handling thread, no LCM
+  /// receive thread, kernel-filtered, the message handed over from the datagram buffer);
+  /// MS_LCM_DIRECT=0, a pattern or another provider: lcm_subscribe (no std::string built per
+  /// message either, unlike lcm::LCM's typed handlers), `queue_capacity` as
+  /// lcm::Subscription::setQueueCapacity (< 0: the default; the direct path's queue is the
+  /// socket's receive buffer). False when nothing subscribed. Not undone by unsubscribe().
+  bool subscribeRaw(const std::string& channel, lcm_msg_handler_t handler, void* user,
+                    int queue_capacity = -1);
+  /// True when subscribeRaw reads `channel`'s port from this Bus's own socket.
+  bool direct(const std::string& channel) const;
+  /// True when the kernel filter is attached on the port where `channel` lives (LCM's
+  /// receive socket; the direct socket is always filtered).
+  bool kernelFiltered(const std::string& channel) const;
+  /// Datagrams the kernel dropped on this Bus's receive socket of `channel`'s port (filtered
+  /// out, or a full buffer: SO_MEMINFO), -1 when that socket is not known.
+  long kernelDrops(const std::string& channel) const;
 
   template <class T>
   int publish(const std::string& channel, const T* msg) {
@@ -95,12 +124,32 @@ class Bus {
     std::unique_ptr<lcm::LCM> lcm;
     int subs = 0;
     int fd = -1;
+    int number = 0;                        // the UDP port
+    int recv_fd = -1;                      // LCM's receive socket (found at the first subscribe)
+    bool searched = false;                 // looked for recv_fd already
+    bool raw = false;                      // handed out by at(): never filtered
+    int patterns = 0;                      // pattern subscriptions on this port
+    std::vector<std::string> channels;     // exact subscriptions on this port
+    bool filtered = false;                 // the kernel filter is attached
+    std::unique_ptr<UdpmReceiver> direct;  // subscribeRaw's own socket on this port
   };
-  Port* port(int offset);  // mu_ held
+  Port* port(int offset);                                         // mu_ held
+  std::vector<int> offsetsFor(const std::string& channel) const;  // mu_ held
+  // mu_ held: subscribe through `make` on port p, finding LCM's receive socket of a port's
+  // first subscription; then records the channel and updates the kernel filter.
+  template <class S, class F>
+  S* subscribeOn(Port* p, const std::string& channel, F&& make);
+  void noteSubscribed(Port* p, const std::string& channel);    // mu_ held
+  void noteUnsubscribed(Port* p, const std::string& channel);  // mu_ held
+  void updateFilter(Port* p);                                  // mu_ held
+  static std::vector<int> socketFds();
+  static std::mutex& discoveryMutex();
+  int findRecvSocket(const std::vector<int>& before, int port_number) const;
   int publishLocked(const std::string& channel, const void* data, unsigned len);
   template <class F>
   lcm::Subscription* subscribeWith(const std::string& channel, F&& make);
   lcm::Subscription* added(Port* p, lcm::Subscription* s);
+  void countSubscription(Port* p);  // mu_ held
 
   mutable std::mutex mu_;  // ports_, subs_, buf_, the poll set's dirty flag, options
   std::string base_;
@@ -108,39 +157,67 @@ class Bus {
   std::map<int, Port> ports_;
   // Subscription handed out -> every (port, subscription) behind it.
   std::map<lcm::Subscription*, std::vector<std::pair<Port*, lcm::Subscription*>>> subs_;
+  std::map<lcm::Subscription*, std::string> sub_channel_;
+  bool filter_enabled_ = true;
+  bool direct_enabled_ = true;
   std::vector<uint8_t> buf_;
   int default_capacity_ = -1;
   std::vector<std::string> pattern_robots_;
   // The poll set of the ports with subscriptions, rebuilt only when that set changes.
   std::vector<pollfd> pollfds_;
-  std::vector<Port*> pollwho_;
+  struct PollWho {
+    Port* port;
+    bool direct;  // the port's UdpmReceiver, else its LCM instance
+  };
+  std::vector<PollWho> pollwho_;
   bool poll_dirty_ = true;
   void rebuildPollSet();
-  int epfd_ = -1;                // getFileno()'s epoll set, created on first use
-  void watch(Port* p, bool on);  // mu_ held
+  int epfd_ = -1;                 // getFileno()'s epoll set, created on first use
+  void watch(Port* p, bool on);   // mu_ held
+  void watchFd(int fd, bool on);  // mu_ held
 };
+
+template <class S, class F>
+S* Bus::subscribeOn(Port* p, const std::string& channel, F&& make) {
+  if (p->subs == 0 && !p->searched && p->recv_fd < 0 && !isChannelPattern(channel)) {
+    // LCM opens its receive socket on a port's first subscription: the new UDP socket
+    // bound to this port is it.
+    p->searched = true;
+    // One discovery at a time in the process: another Bus's new socket on this port must
+    // not be taken for ours.
+    std::lock_guard<std::mutex> dl(discoveryMutex());
+    const std::vector<int> before = socketFds();
+    S* s = make(*p->lcm);
+    if (!s) return nullptr;
+    p->recv_fd = findRecvSocket(before, p->number);
+    noteSubscribed(p, channel);
+    return s;
+  }
+  p->searched = true;
+  // The filter passes the channel before LCM has the subscription: nothing for it is lost.
+  noteSubscribed(p, channel);
+  S* s = make(*p->lcm);
+  if (!s) noteUnsubscribed(p, channel);
+  return s;
+}
 
 template <class F>
 lcm::Subscription* Bus::subscribeWith(const std::string& channel, F&& make) {
   std::lock_guard<std::mutex> lk(mu_);
-  std::vector<int> offsets;
-  if (!placed_)
-    offsets = {0};
-  else if (isChannelPattern(channel))
-    offsets = pattern_robots_.empty() ? allOffsets(base_) : robotOffsets(pattern_robots_);
-  else
-    offsets = {channelOffset(channel)};
   lcm::Subscription* first = nullptr;
   std::vector<std::pair<Port*, lcm::Subscription*>> all;
-  for (int off : offsets) {
+  for (int off : offsetsFor(channel)) {
     Port* p = port(off);
     if (!p) continue;
-    lcm::Subscription* s = added(p, make(*p->lcm));
+    lcm::Subscription* s = added(p, subscribeOn<lcm::Subscription>(p, channel, make));
     if (!s) continue;
     if (!first) first = s;
     all.emplace_back(p, s);
   }
-  if (first) subs_[first] = std::move(all);
+  if (first) {
+    subs_[first] = std::move(all);
+    sub_channel_[first] = channel;
+  }
   return first;
 }
 

@@ -79,6 +79,8 @@ int laneOffset(Lane lane, const std::string& robot);
 int channelOffset(const std::string& channel);
 /// Whether channels are placed for this base URL (udpm, MS_LCM_PLACEMENT != flat).
 bool placementEnabled(const std::string& base_url);
+/// The port of a udpm URL (udpm://GROUP:PORT?...; 7667 when absent), -1 for other providers.
+int udpmPort(const std::string& url);
 /// The base URL with its port moved by `offset` (recv_buf_size added when missing).
 std::string urlAtOffset(const std::string& base_url, int offset);
 /// The URL where `channel` lives for a base URL (the base itself when placement is off).

@@ -40,7 +40,6 @@
 #pragma once
 
 #include <cstdio>
-#include <deque>
 #include <exception>
 #include <functional>
 #include <map>
@@ -132,7 +131,7 @@ class Module {
 
   template <class T>
   int publish(const std::string& topic, const T& msg) {
-    return node_->publish(channel(topic), msg);
+    return node_->publish(publishChannel(topic), msg);
   }
   /// Opens LCM, subscribes the inputs and the task, enables NODE_STATUS. False when LCM
   /// could not be opened (the error has been printed). run() calls it when needed.
@@ -158,7 +157,26 @@ class Module {
   void pushed(const std::string& topic, int64_t utime);
   void handleTask(const motionstack::task_t& t, bool valid, const std::string& why);
   template <class T>
-  void pushInput(const std::string& topic, const T& msg);
+  void pushInput(const std::string& topic, T* msg);
+  /// <robot>.<topic>, built once per topic (publish runs every tick).
+  const std::string& publishChannel(const std::string& topic);
+  std::map<std::string, std::string, std::less<>> pub_channels_;
+  // The last kRecentMax utimes of one input, oldest first (no allocation per message).
+  struct Recent {
+    static constexpr std::size_t kRecentMax = 16;
+    int64_t v[kRecentMax] = {};
+    std::size_t start = 0, n = 0;
+    void push(int64_t u) {
+      if (n < kRecentMax) {
+        v[(start + n++) % kRecentMax] = u;
+      } else {
+        v[start] = u;
+        start = (start + 1) % kRecentMax;
+      }
+    }
+    int64_t at(std::size_t i) const { return v[(start + i) % kRecentMax]; }
+    int64_t back() const { return at(n - 1); }
+  };
 
   std::string program_;
   Cli cli_;
@@ -176,7 +194,7 @@ class Module {
   int64_t last_trigger_ = -1;
   std::set<std::string> absent_next_;
   void checkStamps(int64_t trigger_utime);
-  std::map<std::string, std::deque<int64_t>> recent_;  // recent utimes per input (trigger too)
+  std::map<std::string, Recent> recent_;  // recent utimes per input (trigger too)
   std::string warning_;
   RateLimiter warn_limiter_{1.0};
   bool have_task_ = false;
@@ -234,13 +252,14 @@ bool Module::robotSection(const std::string& key, S* s) {
 }
 
 template <class T>
-void Module::pushInput(const std::string& topic, const T& msg) {
+void Module::pushInput(const std::string& topic, T* msg) {
+  const int64_t utime = msg->utime;
   if (topic == trigger_ && !absent_next_.empty()) {
-    for (const auto& a : absent_next_) sync_->pushAny(a, msg.utime, std::any());
+    for (const auto& a : absent_next_) sync_->pushAbsent(a, utime);
     absent_next_.clear();
   }
-  pushed(topic, msg.utime);
-  sync_->push(topic, msg.utime, msg);
+  pushed(topic, utime);
+  sync_->give(topic, utime, msg);  // swapped in: no copy (a camera image is a megabyte)
 }
 
 template <class T>
@@ -250,9 +269,9 @@ void Module::input(const std::string& topic, Need need,
   d.topic = topic;
   d.need = need;
   d.subscribe = [this, topic, need, check] {
-    node_->subscribe<T>(
+    node_->subscribeSink<T>(
         channel(topic),
-        [this, topic, need, check](const T& m, const std::string& chan) {
+        [this, topic, need, check](T& m, const std::string& chan) {
           if (check) {
             const std::string why = check(m);
             if (!why.empty()) {
@@ -261,7 +280,7 @@ void Module::input(const std::string& topic, Need need,
               return;
             }
           }
-          pushInput(topic, m);
+          pushInput(topic, &m);
         },
         [this, topic, need](const T* decoded, const std::string&, const std::string&) {
           if (need == Need::Required) absent(topic, decoded ? decoded->utime : -1);

@@ -4,6 +4,11 @@
 // throws on a corrupt length field), then checked with ms::validate(). Rejected
 // messages are counted per channel, logged at most once per second per channel, and
 // never passed to the callback.
+//
+// The message path allocates nothing in steady state (issue 15.2): each subscription decodes
+// into one reused message object (lcmtypes' decoders keep the arrays' capacity), through
+// LCM's C handler (lcm::LCM's typed handlers build a std::string of the channel per message);
+// a subscribeSink() handler may take the decoded object's contents (swap) instead of copying.
 #pragma once
 
 #include <atomic>
@@ -15,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "motionstack/node_status_t.hpp"
 #include "ms/bus.h"
 #include "ms/log.h"
 #include "ms/validate.h"
@@ -67,6 +73,15 @@ class Node {
 
   static constexpr int kQueueCapacity = 1000;
 
+  /// As subscribe(), but the handler gets the decoded message mutable: it may swap its
+  /// contents away (ms::Module swaps it into the tick synchronizer, which hands back a used
+  /// object's storage). The object is reused for the next message of the channel.
+  template <class T>
+  using Sink = std::function<void(T& msg, const std::string& channel)>;
+  template <class T>
+  void subscribeSink(const std::string& channel, Sink<T> fn, RejectHandler<T> on_reject = {},
+                     int queue_capacity = kQueueCapacity);
+
   template <class T>
   int publish(const std::string& channel, const T& msg) {
     return bus_->publish(channel, &msg);
@@ -105,15 +120,34 @@ class Node {
   };
   template <class T>
   struct Sub : SubBase {
-    Node* node;
+    Node* node = nullptr;
     Handler<T> fn;
+    Sink<T> sink;
     RejectHandler<T> on_reject;
-    void handle(const lcm::ReceiveBuffer* rbuf, const std::string& chan) {
-      T msg;
+    T msg{};            // decoded into, message after message
+    std::string chan;   // the channel of the message being handled (capacity reused)
+    bool busy = false;  // a handler re-entered the bus: decode into a fresh object then
+    static void onMessage(const lcm_recv_buf_t* rbuf, const char* channel, void* user) {
+      auto* self = static_cast<Sub*>(user);
+      if (!self->busy) {
+        struct Busy {
+          bool* b;
+          ~Busy() { *b = false; }
+        } guard{&self->busy};
+        self->busy = true;
+        self->chan.assign(channel);
+        self->handle(rbuf, &self->msg, self->chan);
+      } else {  // a handler spun the bus again: leave what it is looking at alone
+        T fresh{};
+        const std::string ch(channel);
+        self->handle(rbuf, &fresh, ch);
+      }
+    }
+    void handle(const lcm_recv_buf_t* rbuf, T* m, const std::string& ch) {
       std::string why;
       bool decoded = false;
       try {
-        const int n = msg.decode(rbuf->data, 0, rbuf->data_size);
+        const int n = m->decode(rbuf->data, 0, static_cast<int>(rbuf->data_size));
         if (n < 0)
           why = "decode failed (truncated or wrong type)";
         else
@@ -123,18 +157,23 @@ class Node {
       } catch (...) {
         why = "decode threw";
       }
-      if (why.empty() && !validate(msg, &why)) {
+      if (why.empty() && !validate(*m, &why)) {
         // why filled by validate
       }
       if (!why.empty()) {
-        node->reject(chan, why);
-        if (on_reject) on_reject(decoded ? &msg : nullptr, chan, why);
+        node->reject(ch, why);
+        if (on_reject) on_reject(decoded ? m : nullptr, ch, why);
         return;
       }
       ++node->received_total_;
-      fn(msg, chan);
+      if (sink)
+        sink(*m, ch);
+      else
+        fn(*m, ch);
     }
   };
+  template <class T>
+  void add(const std::string& channel, std::unique_ptr<Sub<T>> s, int queue_capacity);
   struct Periodic {
     double period;
     std::chrono::steady_clock::time_point next;
@@ -150,6 +189,7 @@ class Node {
   long received_total_ = 0;
   std::string last_reject_;
   std::string status_channel_;
+  motionstack::node_status_t status_msg_;  // reused: no allocation per status
   std::function<void(const std::string&, const std::string&)> on_reject_;
   std::function<void(motionstack::node_status_t*)> status_fill_;
   RateLimiter limiter_{1.0};
@@ -161,15 +201,29 @@ void Node::subscribe(const std::string& channel, Handler<T> fn, int queue_capaci
 }
 
 template <class T>
+void Node::add(const std::string& channel, std::unique_ptr<Sub<T>> s, int queue_capacity) {
+  s->node = this;
+  s->chan = channel;
+  bus_->subscribeRaw(channel, &Sub<T>::onMessage, s.get(), queue_capacity);
+  subs_.push_back(std::move(s));
+}
+
+template <class T>
 void Node::subscribe(const std::string& channel, Handler<T> fn, RejectHandler<T> on_reject,
                      int queue_capacity) {
   auto s = std::make_unique<Sub<T>>();
-  s->node = this;
   s->fn = std::move(fn);
   s->on_reject = std::move(on_reject);
-  lcm::Subscription* sub = bus_->subscribe(channel, &Sub<T>::handle, s.get());
-  if (sub) sub->setQueueCapacity(queue_capacity);
-  subs_.push_back(std::move(s));
+  add<T>(channel, std::move(s), queue_capacity);
+}
+
+template <class T>
+void Node::subscribeSink(const std::string& channel, Sink<T> fn, RejectHandler<T> on_reject,
+                         int queue_capacity) {
+  auto s = std::make_unique<Sub<T>>();
+  s->sink = std::move(fn);
+  s->on_reject = std::move(on_reject);
+  add<T>(channel, std::move(s), queue_capacity);
 }
 
 }  // namespace ms

@@ -1,0 +1,80 @@
+// ms::UdpmReceiver: LCM udpm messages read directly from a socket by the thread that
+// handles the bus (issue 15.2), for ms::Bus::subscribeRaw (ms::Node's subscriptions).
+//
+// LCM 1.3.1's udpm provider reads every datagram in its own receive thread, queues it and
+// wakes the handling thread through a pipe: two wake-ups and two context switches per
+// message. This receiver has its own socket on the port (SO_REUSEADDR, the group joined,
+// SO_RCVBUF = the URL's recv_buf_size, the kernel channel filter of channel_filter.h), and
+// the handling thread reads it when it polls readable: one wake-up, a short message is
+// decoded straight from the datagram buffer (no copy beyond the kernel's), a fragmented one
+// is reassembled into a reused buffer. Same wire format, same matching as LCM (a plain
+// subscription "R.STATE" is LCM's regular expression "^R.STATE$": '.' is any character), and
+// like LCM it takes each datagram as it comes: fragments of several messages may interleave.
+// Only exact channel names (no patterns); publishing stays with LCM.
+#pragma once
+
+#include <lcm/lcm.h>
+#include <netinet/in.h>
+
+#include <cstdint>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace ms {
+
+class UdpmReceiver {
+ public:
+  /// Opens the socket for the udpm URL (udpm://GROUP:PORT?recv_buf_size=N...). good() is
+  /// false when that fails (the reason is printed). `lcm` goes into every lcm_recv_buf_t.
+  UdpmReceiver(const std::string& url, lcm_t* lcm);
+  ~UdpmReceiver();
+  UdpmReceiver(const UdpmReceiver&) = delete;
+  UdpmReceiver& operator=(const UdpmReceiver&) = delete;
+
+  bool good() const { return fd_ >= 0; }
+  int fd() const { return fd_; }
+  /// Adds a handler for an exact channel (may be called from any thread).
+  void add(const std::string& channel, lcm_msg_handler_t fn, void* user);
+  /// Reads waiting datagrams until one complete message has been dispatched or none is left.
+  /// Returns 1 when a message was dispatched, 0 when none, -1 on a socket error.
+  int handleReady();
+  /// Messages dispatched / datagrams dropped as malformed so far.
+  long dispatched() const { return dispatched_; }
+  long malformed() const { return malformed_; }
+
+  /// LCM's match of a plain subscription: same length, '.' matches any one character.
+  static bool channelMatches(const std::string& subscription, const char* channel, std::size_t len);
+
+ private:
+  struct Handler {
+    std::string channel;
+    lcm_msg_handler_t fn;
+    void* user;
+  };
+  struct Frag {
+    bool used = false;
+    sockaddr_in from{};
+    uint32_t seqno = 0;
+    uint32_t size = 0;
+    uint32_t remaining = 0;
+    std::string channel;
+    bool have_channel = false;
+    std::vector<uint8_t> data;  // capacity kept for the next message
+    uint64_t last_use = 0;
+  };
+  int datagram(std::size_t n, const sockaddr_in& from);  // 1 when a message was dispatched
+  void dispatch(const char* channel, std::size_t len, const uint8_t* data, uint32_t size);
+
+  int fd_ = -1;
+  lcm_t* lcm_;
+  std::mutex mu_;  // handlers_
+  std::vector<Handler> handlers_;
+  std::vector<Handler> scratch_;  // the handlers of one message (handling thread only)
+  std::vector<uint8_t> buf_;
+  std::vector<Frag> frags_;
+  uint64_t use_ = 0;
+  long dispatched_ = 0, malformed_ = 0;
+};
+
+}  // namespace ms

@@ -1,0 +1,236 @@
+#include "ms/udpm_receiver.h"
+
+#include <arpa/inet.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "ms/channel_filter.h"
+
+namespace ms {
+
+namespace {
+constexpr uint32_t kMagicLong = 0x4c433033u;  // "LC03"
+constexpr std::size_t kShortHeader = 8;       // magic, seqno
+constexpr std::size_t kLongHeader = 20;       // magic, seqno, size, offset, fragment no, count
+constexpr std::size_t kMaxChannel = LCM_MAX_CHANNEL_NAME_LENGTH;
+constexpr std::size_t kFragSlots = 8;
+constexpr int kMaxBatch = 1024;  // datagrams read per call at most
+
+uint32_t be32(const uint8_t* p) {
+  return (uint32_t{p[0]} << 24) | (uint32_t{p[1]} << 16) | (uint32_t{p[2]} << 8) | p[3];
+}
+uint16_t be16(const uint8_t* p) {
+  return static_cast<uint16_t>((p[0] << 8) | p[1]);
+}
+int64_t nowUs() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return int64_t{ts.tv_sec} * 1000000 + ts.tv_nsec / 1000;
+}
+
+// udpm://GROUP:PORT?a=b&recv_buf_size=N
+bool parseUrl(const std::string& url, in_addr* group, int* port, int* rcvbuf) {
+  if (url.rfind("udpm://", 0) != 0) return false;
+  const std::size_t q = url.find('?', 7);
+  std::string addr = url.substr(7, q == std::string::npos ? std::string::npos : q - 7);
+  *port = 7667;
+  const auto colon = addr.rfind(':');
+  if (colon != std::string::npos) {
+    *port = std::atoi(addr.c_str() + colon + 1);
+    addr = addr.substr(0, colon);
+  }
+  if (addr.empty()) addr = "239.255.76.67";
+  if (inet_aton(addr.c_str(), group) == 0) return false;
+  *rcvbuf = 0;
+  const auto pos = url.find("recv_buf_size=", q == std::string::npos ? url.size() : q);
+  if (pos != std::string::npos) *rcvbuf = std::atoi(url.c_str() + pos + 14);
+  return *port > 0 && *port < 65536;
+}
+}  // namespace
+
+bool UdpmReceiver::channelMatches(const std::string& sub, const char* ch, std::size_t len) {
+  if (sub.size() != len) return false;
+  for (std::size_t i = 0; i < len; ++i)
+    if (sub[i] != ch[i] && sub[i] != '.') return false;
+  return true;
+}
+
+UdpmReceiver::UdpmReceiver(const std::string& url, lcm_t* lcm) : lcm_(lcm) {
+  in_addr group{};
+  int port = 0, rcvbuf = 0;
+  if (!parseUrl(url, &group, &port, &rcvbuf)) {
+    std::fprintf(stderr, "error: not a udpm URL for a direct receiver: %s\n", url.c_str());
+    return;
+  }
+  const int fd = socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+  if (fd < 0) {
+    std::perror("ms::UdpmReceiver socket");
+    return;
+  }
+  const int one = 1;
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr = group;  // only this group's datagrams (LCM binds the group too)
+  a.sin_port = htons(static_cast<uint16_t>(port));
+  ip_mreq mreq{};
+  mreq.imr_multiaddr = group;
+  mreq.imr_interface.s_addr = htonl(INADDR_ANY);
+  if (setsockopt(fd, SOL_SOCKET, SO_REUSEADDR, &one, sizeof one) != 0 ||
+      bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
+      setsockopt(fd, IPPROTO_IP, IP_ADD_MEMBERSHIP, &mreq, sizeof mreq) != 0) {
+    std::fprintf(stderr, "error: cannot receive on %s: %s\n", url.c_str(), std::strerror(errno));
+    close(fd);
+    return;
+  }
+  if (rcvbuf > 0) setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
+  attachChannelFilter(fd, {});  // nothing until the first handler
+  fd_ = fd;
+  buf_.resize(65536);
+  frags_.resize(kFragSlots);
+  scratch_.reserve(8);
+}
+
+UdpmReceiver::~UdpmReceiver() {
+  if (fd_ >= 0) close(fd_);
+}
+
+void UdpmReceiver::add(const std::string& channel, lcm_msg_handler_t fn, void* user) {
+  std::lock_guard<std::mutex> lk(mu_);
+  handlers_.push_back({channel, fn, user});
+  std::vector<std::string> chans;
+  for (const auto& h : handlers_) chans.push_back(h.channel);
+  if (fd_ >= 0 && !attachChannelFilter(fd_, chans)) detachChannelFilter(fd_);
+}
+
+void UdpmReceiver::dispatch(const char* channel, std::size_t len, const uint8_t* data,
+                            uint32_t size) {
+  scratch_.clear();
+  {
+    std::lock_guard<std::mutex> lk(mu_);
+    for (const auto& h : handlers_)
+      if (channelMatches(h.channel, channel, len)) scratch_.push_back(h);
+  }
+  if (scratch_.empty()) return;
+  lcm_recv_buf_t rb{};
+  rb.data = const_cast<uint8_t*>(data);
+  rb.data_size = size;
+  rb.recv_utime = nowUs();
+  rb.lcm = lcm_;
+  // The channel NUL-terminated for the handlers (it is in the datagram / the fragment slot).
+  for (const auto& h : scratch_) h.fn(&rb, channel, h.user);
+  ++dispatched_;
+}
+
+int UdpmReceiver::datagram(std::size_t n, const sockaddr_in& from) {
+  const uint8_t* d = buf_.data();
+  if (n < kShortHeader) {
+    ++malformed_;
+    return 0;
+  }
+  const uint32_t magic = be32(d);
+  if (magic == kLcmMagicShort) {
+    const char* ch = reinterpret_cast<const char*>(d + kShortHeader);
+    const std::size_t room = n - kShortHeader;
+    const std::size_t len = strnlen(ch, room);
+    if (len == room || len > kMaxChannel) {
+      ++malformed_;
+      return 0;
+    }
+    const std::size_t off = kShortHeader + len + 1;
+    dispatch(ch, len, d + off, static_cast<uint32_t>(n - off));
+    return scratch_.empty() ? 0 : 1;
+  }
+  if (magic != kMagicLong || n < kLongHeader) {
+    ++malformed_;
+    return 0;
+  }
+  const uint32_t seqno = be32(d + 4);
+  const uint32_t size = be32(d + 8);
+  const uint32_t offset = be32(d + 12);
+  const uint16_t frag_no = be16(d + 16);
+  const uint16_t nfrags = be16(d + 18);
+  if (size > LCM_MAX_MESSAGE_SIZE || nfrags == 0) {
+    ++malformed_;
+    return 0;
+  }
+  const uint8_t* start = d + kLongHeader;
+  std::size_t frag_size = n - kLongHeader;
+  const char* ch = nullptr;
+  std::size_t ch_len = 0;
+  if (frag_no == 0) {
+    ch = reinterpret_cast<const char*>(start);
+    ch_len = strnlen(ch, frag_size);
+    if (ch_len == frag_size || ch_len > kMaxChannel) {
+      ++malformed_;
+      return 0;
+    }
+    start += ch_len + 1;
+    frag_size -= ch_len + 1;
+  }
+  // The message's slot: same sender and sequence number; a stale one of another size goes.
+  Frag* f = nullptr;
+  for (auto& s : frags_)
+    if (s.used && s.seqno == seqno && s.from.sin_port == from.sin_port &&
+        s.from.sin_addr.s_addr == from.sin_addr.s_addr)
+      f = &s;
+  if (f && f->size != size) {
+    f->used = false;
+    f = nullptr;
+  }
+  if (!f) {
+    for (auto& s : frags_)
+      if (!s.used) f = &s;
+    if (!f) {  // all busy: the least recently used goes (its message is lost, as in LCM)
+      f = &frags_[0];
+      for (auto& s : frags_)
+        if (s.last_use < f->last_use) f = &s;
+    }
+    f->used = true;
+    f->from = from;
+    f->seqno = seqno;
+    f->size = size;
+    f->remaining = nfrags;
+    f->have_channel = false;
+    f->data.resize(size);
+  }
+  f->last_use = ++use_;
+  if (ch) {
+    f->channel.assign(ch, ch_len);
+    f->have_channel = true;
+  }
+  if (static_cast<uint64_t>(offset) + frag_size > f->size) {
+    f->used = false;  // an invalid fragment: the message is dropped, as in LCM
+    ++malformed_;
+    return 0;
+  }
+  if (frag_size) std::memcpy(f->data.data() + offset, start, frag_size);
+  if (--f->remaining > 0) return 0;
+  f->used = false;
+  if (!f->have_channel) return 0;
+  dispatch(f->channel.c_str(), f->channel.size(), f->data.data(), f->size);
+  return scratch_.empty() ? 0 : 1;
+}
+
+int UdpmReceiver::handleReady() {
+  if (fd_ < 0) return -1;
+  for (int k = 0; k < kMaxBatch; ++k) {
+    sockaddr_in from{};
+    socklen_t fl = sizeof from;
+    const ssize_t n = recvfrom(fd_, buf_.data(), buf_.size(), MSG_DONTWAIT,
+                               reinterpret_cast<sockaddr*>(&from), &fl);
+    if (n < 0) {
+      if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) return 0;
+      return -1;
+    }
+    if (datagram(static_cast<std::size_t>(n), from) > 0) return 1;
+  }
+  return 0;
+}
+
+}  // namespace ms
