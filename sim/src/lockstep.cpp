@@ -49,9 +49,12 @@ int runLoop(World& world, Mission& mission, ms::Node& node, const LoopOptions& o
     ctx[i] = {&inbox[i], &corrupt, &key, {}, &auth_rejected};
     // Decoded by hand (not through ms::Node's validation) so that a NaN command still
     // answers its tick: it is counted as rejected and replaced by a zero command.
-    auto* sub = lcm.subscribeFunction(
+    // subscribeRaw: read by this thread from the Bus's own socket (no LCM receive thread;
+    // issue 15.2), LCM's default queue of 30 replaced by the socket's receive buffer.
+    lcm.subscribeRaw(
         ms::channel(sc.robots[i].name, "ACTUATION"),
-        +[](const lcm::ReceiveBuffer* rb, const std::string&, SubCtx* c) {
+        +[](const lcm_recv_buf_t* rb, const char*, void* user) {
+          auto* c = static_cast<SubCtx*>(user);
           motionstack::actuation_t m;
           try {
             if (m.decode(rb->data, 0, rb->data_size) < 0) {
@@ -74,8 +77,7 @@ int runLoop(World& world, Mission& mission, ms::Node& node, const LoopOptions& o
           b.estop = m.estop;
           b.bad = !ms::allFinite({m.vx, m.vy, m.omega, m.pan_rate});
         },
-        &ctx[i]);
-    sub->setQueueCapacity(1000);  // LCM's default of 30 drops messages under load
+        &ctx[i], 1000);  // LCM's default of 30 drops messages under load
   }
 
   int64_t tick = 0;
