@@ -5,9 +5,13 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <cctype>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <random>
 #include <regex>
+#include <sstream>
 
 #include "harness.h"
 #include "motionstack/actuation_t.hpp"
@@ -35,11 +39,11 @@ const char* kStack =
 std::string scenarioYaml(const std::string& stack) {
   return "name: faults\nduration_s: 20\nseed: 3\nphysics_hz: 500\n"
          "field: {x_min: -4, x_max: 4, y_min: -3, y_max: 3, walls: true}\n"
-         "robots:\n  - name: omni1\n    model: omni3\n    pose: [-1.5, 0.0, 0.0]\n"
+         "robots:\n  - name: omni1\n    model: omni3\n    pose: [-3.0, 0.0, 0.0]\n"
          "    control_period_s: 0.02\n    sensors: {scan: {n: 90, max_range: 6.0}}\n"
          "    stack: " +
          stack +
-         "\n    task: {task: stabilize, goal: [0.0, 0.0, 0.0]}\n"
+         "\n    task: {task: stabilize, goal: [3.0, 0.0, 0.0]}\n"
          "end: {type: at_goal, robot: omni1, tol_m: 0.05, settle_s: 0.2}\n"
          "expect:\n  outcome: {equals: success}\n";
 }
@@ -67,24 +71,49 @@ struct FaultRun {
     }
   }
   std::string out() { return readFile(dir + "/runner.out"); }
-  // The pid of a launch entry once the sim has run for at least sim_t_s.
-  pid_t pidOnceRunning(const std::string& name, double sim_t_s) {
+  // The pid of the runner's descendant process `exe` (e.g. ms-posture), returned once the
+  // sim has run for at least sim_t_s. The pid comes from /proc (ppid chains), not from
+  // PROCMAN_STATUS: at 5 Hz that can come after a whole lock-step run (tens of milliseconds
+  // of wall time), and the caller must act at once.
+  pid_t pidOnceRunning(const std::string& exe, double sim_t_s) {
     if (url.empty()) return -1;
     Listener l(url);
-    l.listen("PROCMAN_STATUS");
+    l.listen("SIM_STATUS");
+    pid_t pid = -1;
+    for (int i = 0; i < 3000 && pid < 0; ++i) {
+      pid = descendant(runner, exe);
+      if (pid < 0) usleep(2000);
+    }
+    if (pid < 0) return -1;
     auto st = l.waitFor<motionstack::sim_status_t>(
         "SIM_STATUS", 60,
         [&](const motionstack::sim_status_t& s) { return s.sim_time >= sim_t_s; });
-    if (!st) return -1;
-    auto pm = l.waitFor<motionstack::procman_status_t>(
-        "PROCMAN_STATUS", 5, [&](const motionstack::procman_status_t& m) {
-          for (const auto& p : m.procs)
-            if (p.name == name && p.state == "running") return true;
-          return false;
-        });
-    if (!pm) return -1;
-    for (const auto& p : pm->procs)
-      if (p.name == name) return p.pid;
+    return st ? pid : -1;
+  }
+  static pid_t descendant(pid_t root, const std::string& exe) {
+    std::map<pid_t, pid_t> parent;
+    std::map<pid_t, std::string> comm;
+    for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+      const std::string n = e.path().filename();
+      if (n.empty() || !std::isdigit(static_cast<unsigned char>(n[0]))) continue;
+      std::ifstream f(e.path() / "stat");
+      std::string line;
+      if (!std::getline(f, line)) continue;
+      const auto l = line.find('('), r = line.rfind(')');
+      if (l == std::string::npos || r == std::string::npos) continue;
+      std::istringstream rest(line.substr(r + 2));
+      char state;
+      pid_t ppid;
+      if (!(rest >> state >> ppid)) continue;
+      const pid_t pid = std::stoi(n);
+      parent[pid] = ppid;
+      comm[pid] = line.substr(l + 1, r - l - 1);
+    }
+    for (const auto& [pid, c] : comm) {
+      if (c != exe.substr(0, 15) || parent.count(pid) == 0) continue;
+      for (pid_t p = parent[pid]; p > 1; p = parent.count(p) ? parent[p] : 0)
+        if (p == root) return pid;
+    }
     return -1;
   }
   int finish(double timeout_s = 150) {
@@ -98,7 +127,7 @@ struct FaultRun {
 TEST(Faults, KilledControllerFailsTheRunNamingIt) {
   FaultRun r("faults_kill");
   r.start({});
-  const pid_t posture = r.pidOnceRunning("posture", 0.3);
+  const pid_t posture = r.pidOnceRunning("ms-posture", 0.3);
   ASSERT_GT(posture, 0) << r.out();
   ASSERT_EQ(kill(posture, SIGKILL), 0);
   EXPECT_EQ(r.finish(), 3) << r.out();
@@ -109,7 +138,7 @@ TEST(Faults, KilledControllerFailsTheRunNamingIt) {
 TEST(Faults, RestartedControllerGetsTheTaskAgainAndTheRunSucceeds) {
   FaultRun r("faults_restart");
   r.start({"--allow-exit", "posture"});
-  const pid_t posture = r.pidOnceRunning("posture", 0.3);
+  const pid_t posture = r.pidOnceRunning("ms-posture", 0.3);
   ASSERT_GT(posture, 0) << r.out();
   ASSERT_EQ(kill(posture, SIGKILL), 0);
   EXPECT_EQ(r.finish(), 0) << r.out();
@@ -124,7 +153,7 @@ TEST(Faults, RestartedControllerGetsTheTaskAgainAndTheRunSucceeds) {
 TEST(Faults, StoppedArbiterEndsTheRunFast) {
   FaultRun r("faults_stop");
   r.start({"--deadline-ms", "200", "--max-missed", "3"});
-  const pid_t arb = r.pidOnceRunning("arbiter", 0.3);
+  const pid_t arb = r.pidOnceRunning("ms-arbiter", 0.3);
   ASSERT_GT(arb, 0) << r.out();
   ASSERT_EQ(kill(arb, SIGSTOP), 0);
   const int code = r.finish(60);
