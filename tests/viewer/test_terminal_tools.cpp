@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <lcm/lcm-cpp.hpp>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <thread>
@@ -38,6 +39,21 @@ std::vector<json> jsonLines(const std::string& out) {
 TEST(LogTool, InfoEchoCutOnAScenarioLog) {
   const std::string dir = tempDir("logtool");
   const std::string log = scenarioLog(dir, 1.0);
+  {
+    // A message of a type motionstack does not know, appended to the run's log (a scenario
+    // log holds LCM_SELF_TEST only when the logger happened to start before another
+    // process's LCM: not since the stacks start while the logger starts).
+    lcm::LogFile f(log, "a");
+    ASSERT_TRUE(f.good());
+    uint8_t data[16] = {0x6c, 0x63, 0x6d, 0x20, 0x73, 0x65, 0x6c, 0x66, 1, 2, 3, 4, 5, 6, 7, 8};
+    lcm::LogEvent ev;
+    ev.eventnum = 0;
+    ev.timestamp = 0;
+    ev.channel = "FOREIGN";
+    ev.datalen = sizeof data;
+    ev.data = data;
+    f.writeEvent(&ev);
+  }
   ProcessGroup pg(ms::isolatedUrl());
 
   // info: 1 s at 50 Hz = 51 ticks (t = 0 .. 1.0), by the messages' own clock 50 Hz.
@@ -47,8 +63,9 @@ TEST(LogTool, InfoEchoCutOnAScenarioLog) {
   EXPECT_TRUE(std::regex_search(st, std::regex(R"(robot_state_t\s+51\s+\S+\s+50\.00\s)"))) << r.out;
   EXPECT_NE(row(r.out, "SIM_STATUS").find("sim_status_t"), std::string::npos) << r.out;
   EXPECT_NE(row(r.out, "dd1.TASK").find("task_t"), std::string::npos) << r.out;
-  // LCM's own self-test message is not a motionstack type: said so, with its fingerprint.
-  EXPECT_NE(row(r.out, "LCM_SELF_TEST").find("unknown type 0x"), std::string::npos) << r.out;
+  // A message that is not a motionstack type: said so, with its fingerprint.
+  EXPECT_NE(row(r.out, "FOREIGN").find("unknown type 0x6c636d2073656c66"), std::string::npos)
+      << r.out;
 
   r = runTool(pg, "ms-log", {"info", log, "--json"}, dir + "/info.json");
   ASSERT_EQ(r.code, 0) << r.out;
@@ -76,7 +93,7 @@ TEST(LogTool, InfoEchoCutOnAScenarioLog) {
   EXPECT_NE(r.out.find("--- SIM_STATUS"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("  - name: obstacle0"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("--- SIM_STATUS", 5), std::string::npos) << "only one message: " << r.out;
-  r = runTool(pg, "ms-log", {"echo", log, "LCM_SELF_TEST", "-n", "1"}, dir + "/unk.out");
+  r = runTool(pg, "ms-log", {"echo", log, "FOREIGN", "-n", "1"}, dir + "/unk.out");
   EXPECT_NE(r.out.find("# unknown type (fingerprint 0x"), std::string::npos) << r.out;
 
   // cut: only the robot's channels of the first half second of sim time are kept.
