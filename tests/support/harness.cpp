@@ -1,6 +1,7 @@
 #include "harness.h"
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -10,6 +11,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <thread>
 
@@ -36,11 +38,37 @@ std::string src(const std::string& rel) {
   return std::string(MS_SOURCE_DIR) + "/" + rel;
 }
 
+namespace {
+// The temp dirs this test process made. Removed when the process ends and every test passed
+// (a full suite left ~10 000 dirs and ~45 GB of cart logs in /tmp); kept when a test failed,
+// for its logs, and with MS_KEEP_TEST_DIRS=1. Only the creating process removes them (a
+// forked child that exits must not).
+struct TempDirs {
+  std::mutex m;
+  std::vector<std::string> dirs;
+  pid_t owner = getpid();
+  ~TempDirs() {
+    if (getpid() != owner || std::getenv("MS_KEEP_TEST_DIRS")) return;
+    const auto* u = ::testing::UnitTest::GetInstance();
+    if (!u || !u->Passed()) return;
+    std::error_code ec;
+    for (const auto& d : dirs) std::filesystem::remove_all(d, ec);
+  }
+};
+TempDirs& tempDirs() {
+  static TempDirs t;
+  return t;
+}
+}  // namespace
+
 std::string tempDir(const std::string& tag) {
   std::string t = (std::filesystem::temp_directory_path() / ("ms-" + tag + "-XXXXXX")).string();
   std::vector<char> buf(t.begin(), t.end());
   buf.push_back('\0');
   if (!mkdtemp(buf.data())) return "/tmp";
+  auto& td = tempDirs();
+  std::lock_guard<std::mutex> lock(td.m);
+  td.dirs.push_back(buf.data());
   return buf.data();
 }
 
