@@ -329,9 +329,11 @@ TEST_F(RunnerTest, ReportSplitsCpuTimeByGroup) {
 
 // Issue 16.4: two stacks answering one robot (here two arbiters on one URL) are reported by
 // the arbiters' NODE_STATUS and by ms-scenario at the end of the run; one arbiter is not.
+// Real time (2 s of wall time): the warning reaches NODE_STATUS within its status period,
+// and a lock-step run of this stack is now over in a fraction of that (failed once so).
 TEST_F(RunnerTest, SecondActuationPublisherIsReportedByTheRunner) {
   auto yaml = [&](const std::string& stack) {
-    return "name: runner_twins\nduration_s: 10.0\nseed: 3\nphysics_hz: 1000\n"
+    return "name: runner_twins\nduration_s: 2.0\nseed: 3\nphysics_hz: 1000\n"
            "field: {x_min: -3, x_max: 3, y_min: -2, y_max: 2, walls: true}\n"
            "robots:\n  - name: dd1\n    model: diffdrive\n    pose: [-1.0, 0.0, 0.0]\n"
            "    control_period_s: 0.02\n    stack: " +
@@ -339,10 +341,10 @@ TEST_F(RunnerTest, SecondActuationPublisherIsReportedByTheRunner) {
            "\n    task: {task: stop}\n"
            "end: {type: duration}\n";
   };
-  EXPECT_EQ(run(yaml("tests/tools/data/arbiter_stack.yaml"), {"--no-plots"}, true), 0) << out();
+  const std::vector<std::string> rt = {"--no-plots", "--realtime", "1.0"};
+  EXPECT_EQ(run(yaml("tests/tools/data/arbiter_stack.yaml"), rt, true), 0) << out();
   EXPECT_EQ(out().find("another process publishes"), std::string::npos) << out();
-  EXPECT_EQ(run(yaml("tests/tools/data/two_arbiters_stack.yaml"), {"--no-plots"}, true), 0)
-      << out();
+  EXPECT_EQ(run(yaml("tests/tools/data/two_arbiters_stack.yaml"), rt, true), 0) << out();
   EXPECT_NE(out().find("(dd1) warned in"), std::string::npos) << out();
   EXPECT_NE(out().find("another process publishes dd1.ACTUATION"), std::string::npos) << out();
 }
