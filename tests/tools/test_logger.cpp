@@ -1,6 +1,8 @@
 // ms-logger records every message exactly once, in order, and refuses to overwrite.
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/mount.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -80,6 +82,46 @@ std::optional<int> feedUntilExit(ProcessGroup& pg, pid_t p, double timeout_s, in
 
 // Issue 11.3, injected at the device: every write fails with ENOSPC (/dev/full). The old
 // logger counted the messages and exited 0.
+// A stalled logger (SIGSTOP: descheduled under load) while 20 messages of 1 MB arrive, as
+// a fast lock-step cart run sends its camera: with only the URL's 4 MiB receive buffer
+// (net.core.rmem_max) most were lost; ms-logger raises its sockets to 64 MiB (root) and
+// records them all once it runs again.
+TEST(Logger, StalledLoggerKeepsABurstOfMegabyteMessages) {
+  if (geteuid() != 0) GTEST_SKIP() << "SO_RCVBUFFORCE needs root (CAP_NET_ADMIN)";
+  const std::string dir = tempDir("logger_mb");
+  ProcessGroup pg(ms::isolatedUrl());
+  const std::string log = dir + "/rec.lcm";
+  const pid_t p = pg.spawn(bin("ms-logger"), {log}, dir + "/logger.out");
+  ms::Bus l(pg.url());
+  motionstack::ping_t m{};
+  m.size = 100;
+  m.payload.resize(100);
+  for (int i = 0;
+       i < 200 && (!std::filesystem::exists(log) || std::filesystem::file_size(log) == 0); ++i) {
+    m.seq = -1;
+    l.publish("WARMUP", &m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_EQ(kill(p, SIGSTOP), 0);
+  const int n = 20;
+  m.size = 1 << 20;
+  m.payload.assign(m.size, 7);
+  for (int i = 0; i < n; ++i) {
+    m.seq = i;
+    l.publish("BIG", &m);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  ASSERT_EQ(kill(p, SIGCONT), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  EXPECT_EQ(pg.stop(p), 0);
+  lcm::LogFile f(log, "r");
+  ASSERT_TRUE(f.good());
+  int got = 0;
+  while (const lcm::LogEvent* ev = f.readNextEvent())
+    if (ev->channel == "BIG" && ev->datalen > (1 << 20)) ++got;
+  EXPECT_EQ(got, n) << readFile(dir + "/logger.out");
+}
+
 TEST(Logger, WriteFailureSaysLogIncompleteAndExitsThree) {
   const std::string dir = tempDir("logger_full");
   ProcessGroup pg(ms::isolatedUrl());

@@ -17,6 +17,7 @@
 // runner never takes a torn log for a complete one. Exit 0 only when every received message
 // is in the file.
 #include <stdio_ext.h>
+#include <sys/socket.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -62,6 +63,28 @@ std::string describe(int err) {
                                         : std::string("write error (") + std::strerror(err) + ")";
 }
 }  // namespace
+
+// Sets SO_RCVBUFFORCE on every UDP socket of this process (LCM's receive sockets, opened at
+// the first subscription). Returns how many were raised, -1 when the kernel refused
+// (no CAP_NET_ADMIN: the URL's recv_buf_size, capped by rmem_max, stays).
+static int forceReceiveBuffers(int bytes) {
+  int raised = 0;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/fd", ec)) {
+    int fd = -1;
+    try {
+      fd = std::stoi(e.path().filename().string());
+    } catch (...) {
+      continue;
+    }
+    int type = 0;
+    socklen_t len = sizeof type;
+    if (getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &len) != 0 || type != SOCK_DGRAM) continue;
+    if (setsockopt(fd, SOL_SOCKET, SO_RCVBUFFORCE, &bytes, sizeof bytes) != 0) return -1;
+    ++raised;
+  }
+  return raised;
+}
 
 int main(int argc, char** argv) {
   std::string file, channel = ".*";
@@ -136,6 +159,15 @@ int main(int argc, char** argv) {
       },
       &ctx);
   sub->setQueueCapacity(0);  // unlimited: never drop
+  // A lock-step sim no longer waits for anyone but the stack: 1.5 MB of camera per tick at
+  // hundreds of ticks a second overran the 4 MiB receive buffer (net.core.rmem_max here)
+  // whenever the logger was descheduled, and a cart log kept 236 of 301 IMAGEs. Root (or
+  // CAP_NET_ADMIN) may exceed rmem_max: every receive socket of this process gets 64 MiB.
+  const int forced = forceReceiveBuffers(64 << 20);
+  if (forced < 0)
+    std::fprintf(stderr,
+                 "ms-logger: warning: cannot raise the UDP receive buffers beyond "
+                 "net.core.rmem_max (not root): large messages may be lost under load\n");
   const std::size_t nports = !ms::placementEnabled(url) || !ms::isChannelPattern(channel) ? 1
                              : robots.empty() ? ms::allOffsets(url).size()
                                               : ms::robotOffsets(robots).size();
