@@ -18,6 +18,21 @@
 
 using namespace ms::test;
 
+namespace {
+// Publishes small WARMUP messages until the logger has written something to `log`.
+void warmUp(ms::Bus& l, const std::string& log) {
+  motionstack::ping_t m{};
+  m.seq = -1;
+  m.size = 100;
+  m.payload.resize(100);
+  for (int i = 0;
+       i < 200 && (!std::filesystem::exists(log) || std::filesystem::file_size(log) == 0); ++i) {
+    l.publish("WARMUP", &m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+}  // namespace
+
 TEST(Logger, RecordsABurstCompletelyAndInOrder) {
   const std::string dir = tempDir("logger");
   ProcessGroup pg(ms::isolatedUrl());
@@ -28,12 +43,7 @@ TEST(Logger, RecordsABurstCompletelyAndInOrder) {
   m.size = 100;
   m.payload.resize(100);
   // Warm up until the logger writes, then a burst without pauses.
-  for (int i = 0;
-       i < 200 && (!std::filesystem::exists(log) || std::filesystem::file_size(log) == 0); ++i) {
-    m.seq = -1;
-    l.publish("WARMUP", &m);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
+  warmUp(l, log);
   const int n = 5000;
   for (int i = 0; i < n; ++i) {
     m.seq = i;
@@ -93,15 +103,10 @@ TEST(Logger, StalledLoggerKeepsABurstOfMegabyteMessages) {
   const std::string log = dir + "/rec.lcm";
   const pid_t p = pg.spawn(bin("ms-logger"), {log}, dir + "/logger.out");
   ms::Bus l(pg.url());
+  warmUp(l, log);
   motionstack::ping_t m{};
   m.size = 100;
   m.payload.resize(100);
-  for (int i = 0;
-       i < 200 && (!std::filesystem::exists(log) || std::filesystem::file_size(log) == 0); ++i) {
-    m.seq = -1;
-    l.publish("WARMUP", &m);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
   ASSERT_EQ(kill(p, SIGSTOP), 0);
   const int n = 20;
   m.size = 1 << 20;

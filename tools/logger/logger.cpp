@@ -69,14 +69,7 @@ std::string describe(int err) {
 // (no CAP_NET_ADMIN: the URL's recv_buf_size, capped by rmem_max, stays).
 static int forceReceiveBuffers(int bytes) {
   int raised = 0;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator("/proc/self/fd", ec)) {
-    int fd = -1;
-    try {
-      fd = std::stoi(e.path().filename().string());
-    } catch (...) {
-      continue;
-    }
+  for (int fd : ms::Bus::socketFds()) {
     int type = 0;
     socklen_t len = sizeof type;
     if (getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &len) != 0 || type != SOCK_DGRAM) continue;

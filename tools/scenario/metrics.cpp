@@ -496,8 +496,10 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
       // tightened capture (ball at the front, relative speed <= 0.1 m/s).
       if (rl != log.robots.end()) {
         auto ic = rl->second.cmds.find("INTERCEPT");
+        const double R_f = truth.empty() || bs.empty()
+                               ? 0.0
+                               : truth.front().radius + kOmni3FrontProtrusionM + bs.front().radius;
         if (ic != rl->second.cmds.end() && !truth.empty() && !bs.empty()) {
-          const double R_f = truth.front().radius + kOmni3FrontProtrusionM + bs.front().radius;
           if (auto fc = frontCaptureTime(truth, bs, R_f)) rm.m["front_capture_time_s"] = num(*fc);
           // The sim's `ball_held` end condition (ms::ballHeldAtFront, robot stopped) on the
           // last ground-truth sample: the task's outcome, whatever phase the controller says.
@@ -510,11 +512,7 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
           rm.m["ball_held_at_end"] = num(held_end ? 1 : 0);
         }
         if (ic != rl->second.cmds.end())
-          if (auto sp = interceptSplit(
-                  ic->second, truth, bs.empty() ? nullptr : &bs,
-                  truth.empty() || bs.empty()
-                      ? 0.0
-                      : truth.front().radius + kOmni3FrontProtrusionM + bs.front().radius)) {
+          if (auto sp = interceptSplit(ic->second, truth, bs.empty() ? nullptr : &bs, R_f)) {
             rm.m["t_pt_s"] = num(sp->t_pt_s);
             rm.m["t_ipng_s"] = num(sp->t_ipng_s);
             if (sp->t_brake_s) rm.m["t_brake_s"] = num(*sp->t_brake_s);

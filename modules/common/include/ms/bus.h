@@ -119,6 +119,9 @@ class Bus {
   /// -1 on error.
   int getFileno();
 
+  /// This process's open sockets (fds from /proc/self/fd), sorted.
+  static std::vector<int> socketFds();
+
  private:
   struct Port {
     std::unique_ptr<lcm::LCM> lcm;
@@ -142,7 +145,6 @@ class Bus {
   void noteSubscribed(Port* p, const std::string& channel);    // mu_ held
   void noteUnsubscribed(Port* p, const std::string& channel);  // mu_ held
   void updateFilter(Port* p);                                  // mu_ held
-  static std::vector<int> socketFds();
   static std::mutex& discoveryMutex();
   int findRecvSocket(const std::vector<int>& before, int port_number) const;
   int publishLocked(const std::string& channel, const void* data, unsigned len);
