@@ -61,8 +61,8 @@ bool Mission::done(const World& w, int64_t t) {
     const double R_f = rs.radius + rs.customParam("front_protrusion", 0.0) + sc_.ball.radius;
     const auto tr = w.truth(end_robot_);
     double bx, by, bvx, bvy;
-    if (w.ball(&bx, &by, &bvx, &bvy) && std::hypot(tr.vx, tr.vy) <= ms::kStoppedMps &&
-        ms::ballHeldAtFront({tr.x, tr.y}, {tr.vx, tr.vy}, tr.theta, R_f, {bx, by}, {bvx, bvy}))
+    if (w.ball(&bx, &by, &bvx, &bvy) &&
+        ms::ballHeldAtRest({tr.x, tr.y}, {tr.vx, tr.vy}, tr.theta, R_f, {bx, by}, {bvx, bvy}))
       done = true;
   }
   return done;

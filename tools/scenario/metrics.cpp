@@ -501,14 +501,13 @@ Report computeReport(const LogData& log, const ScenarioSpec* spec, double wall_t
                                : truth.front().radius + kOmni3FrontProtrusionM + bs.front().radius;
         if (ic != rl->second.cmds.end() && !truth.empty() && !bs.empty()) {
           if (auto fc = frontCaptureTime(truth, bs, R_f)) rm.m["front_capture_time_s"] = num(*fc);
-          // The sim's `ball_held` end condition (ms::ballHeldAtFront, robot stopped) on the
+          // The sim's `ball_held` end condition (ms::ballHeldAtRest) on the
           // last ground-truth sample: the task's outcome, whatever phase the controller says.
           const std::size_t e = std::min(truth.size(), bs.size()) - 1;
           const auto& re = truth[e];
           const auto& be = bs[e];
-          const bool held_end = std::hypot(re.vx, re.vy) <= kStoppedMps &&
-                                ballHeldAtFront({re.x, re.y}, {re.vx, re.vy}, re.theta, R_f,
-                                                {be.x, be.y}, {be.vx, be.vy});
+          const bool held_end = ballHeldAtRest({re.x, re.y}, {re.vx, re.vy}, re.theta, R_f,
+                                               {be.x, be.y}, {be.vx, be.vy});
           rm.m["ball_held_at_end"] = num(held_end ? 1 : 0);
         }
         if (ic != rl->second.cmds.end())

@@ -51,6 +51,15 @@ inline bool ballHeldAtFront(const Eigen::Vector2d& robot_p, const Eigen::Vector2
          (ball_v - robot_v).norm() <= kFrontRelSpeedMps;
 }
 
+/// The end of an interception (end `ball_held`): the robot stopped (≤ kStoppedMps) with the
+/// ball held at its front face. The sim's end condition and the runner's outcome.
+inline bool ballHeldAtRest(const Eigen::Vector2d& robot_p, const Eigen::Vector2d& robot_v,
+                           double robot_theta, double R_f, const Eigen::Vector2d& ball_p,
+                           const Eigen::Vector2d& ball_v) {
+  return robot_v.norm() <= kStoppedMps &&
+         ballHeldAtFront(robot_p, robot_v, robot_theta, R_f, ball_p, ball_v);
+}
+
 /// A robot-obstacle contact counts as a collision (metric `collisions`); this is the
 /// clearance below which ground truth reports one even when ODE reports no contact.
 constexpr double kCollisionClearanceM = 0.0;
