@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <thread>
 
 #include "motionstack/actuation_t.hpp"
@@ -20,6 +22,42 @@ struct Inbox {
   Command cmd;
   bool estop = false;
   bool bad = false;  // non-finite fields: rejected, zero command
+};
+
+// --profile: thread CPU and wall time per phase of the loop, printed at the end.
+struct PhaseProfile {
+  enum Phase { Sense, Publish, Wait, Step, kPhases };
+  double cpu[kPhases] = {}, wall[kPhases] = {};
+  long n[kPhases] = {};
+  timespec c0{}, w0{};
+  bool on = false;
+  void start() {
+    if (!on) return;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
+    clock_gettime(CLOCK_MONOTONIC, &w0);
+  }
+  static double us(const timespec& a, const timespec& b) {
+    return (b.tv_sec - a.tv_sec) * 1e6 + (b.tv_nsec - a.tv_nsec) * 1e-3;
+  }
+  void stop(Phase k) {
+    if (!on) return;
+    timespec c1{}, w1{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+    clock_gettime(CLOCK_MONOTONIC, &w1);
+    cpu[k] += us(c0, c1);
+    wall[k] += us(w0, w1);
+    ++n[k];
+  }
+  void print() const {
+    if (!on) return;
+    static const char* const what[kPhases] = {
+        "sense (end conditions, tasks, ground truth, sensors)",
+        "publish (TASK, SIM_STATUS, sensors)", "wait (for the stacks' ACTUATION)", "physics step"};
+    std::fprintf(stderr, "ms-sim profile: phase, calls, CPU us / call, wall us / call\n");
+    for (int k = 0; k < kPhases; ++k)
+      std::fprintf(stderr, "ms-sim profile: %-54s %7ld %9.1f %9.1f\n", what[k], n[k],
+                   n[k] ? cpu[k] / n[k] : 0.0, n[k] ? wall[k] / n[k] : 0.0);
+  }
 };
 
 struct SubCtx {
@@ -81,6 +119,12 @@ int runLoop(World& world, Mission& mission, ms::Node& node, const LoopOptions& o
   }
 
   int64_t tick = 0;
+  PhaseProfile prof;
+  prof.on = o.profile;
+  struct PrintAtEnd {
+    const PhaseProfile& p;
+    ~PrintAtEnd() { p.print(); }
+  } print_at_end{prof};
   const auto wall0 = Clock::now();
   bool first = true;
   ms::RateLimiter limiter(1.0);
@@ -104,6 +148,7 @@ int runLoop(World& world, Mission& mission, ms::Node& node, const LoopOptions& o
       if (t % world.periodUs(static_cast<int>(i)) == 0) due.push_back(static_cast<int>(i));
     if (!due.empty()) {
       // --- end conditions, then tasks, SIM_STATUS, sensors (STATE last) ----------------
+      prof.start();
       const bool done = mission.done(world, t);
       std::vector<motionstack::task_t> tasks_now = mission.tasks(t, due);
       if (key.valid())
@@ -120,7 +165,11 @@ int runLoop(World& world, Mission& mission, ms::Node& node, const LoopOptions& o
                         static_cast<unsigned>(m.data.size()));
           }
       };
+      prof.stop(PhaseProfile::Sense);
+      prof.start();
       publishAll();
+      prof.stop(PhaseProfile::Publish);
+      prof.start();
       if (done) {
         ms::logInfo("done at t=%.3f s (%s), %d missed deadlines, %d rejected/saturated commands",
                     t * 1e-6, mission.reason(t).c_str(), missed, rejected);
@@ -192,8 +241,11 @@ int runLoop(World& world, Mission& mission, ms::Node& node, const LoopOptions& o
         }
       }
       first = false;
+      prof.stop(PhaseProfile::Wait);
     }
+    prof.start();
     world.step();
+    prof.stop(PhaseProfile::Step);
     if (rt) {
       const auto target =
           wall0 + std::chrono::duration_cast<Clock::duration>(

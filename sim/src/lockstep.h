@@ -19,6 +19,9 @@ struct LoopOptions {
   // Issue 11 (docs/SECURITY.md): with a valid key, TASKs are signed and only authenticated
   // ACTUATION reaches the robots (forged / replayed ones counted in rejected_actuation).
   const ms::auth::Key* key = nullptr;
+  // --profile: where the sim's time goes per control instant (sense, publish, waiting for
+  // the stacks) and per physics step, thread CPU and wall, printed to stderr at the end.
+  bool profile = false;
 };
 
 /// Runs until the mission is done (returns 0) or a stop is requested (0); throws

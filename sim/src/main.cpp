@@ -35,6 +35,11 @@ int main(int argc, char** argv) {
              "key file: sign TASKs, accept only authenticated ACTUATION (default "
              "$MS_AUTH_KEY_FILE)",
              &auth_key_file);
+  bool profile = false;
+  cli.flag("--profile",
+           "print where the loop's time goes at the end (per control instant: sense, "
+           "publish, wait for the stacks; per physics step), thread CPU and wall us",
+           &profile);
   cli.parse(argc, argv);
   ms::setLogName("ms-sim");
   if (lockstep && realtime > 0) {
@@ -79,6 +84,7 @@ int main(int argc, char** argv) {
   lo.deadline_ms = deadline_ms;
   lo.startup_timeout_s = startup_timeout_s;
   lo.key = &key;
+  lo.profile = profile;
   try {
     return ms::sim::runLoop(world, mission, node, lo);
   } catch (const std::exception& e) {

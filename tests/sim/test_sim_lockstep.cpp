@@ -334,6 +334,34 @@ TEST(SimLockstep, DyingStackAndNanCommandsAreCounted) {
   }
 }
 
+// --profile prints where the loop's time went: one line per phase with its number of calls
+// (201 control instants sensed and published, 200 waits for the answer, 4000 physics steps
+// of 1 ms) and CPU / wall microseconds per call.
+TEST(SimLockstep, ProfilePrintsEveryPhaseWithItsCalls) {
+  ProcessGroup g(ms::isolatedUrl());
+  g.spawn(bin("ms-sim-responder"), {"--robots", "dd1", "--vx", "0.2"});
+  Recorder rec(g.url());
+  const pid_t sim = g.spawn(bin("ms-sim"), {scen("sim_smoke_diffdrive.yaml"), "--profile"});
+  int code = -1;
+  rec.until(g, sim, 60, &code);
+  ASSERT_EQ(code, 0) << g.logOf(sim);
+  const std::string out = g.logOf(sim);
+  for (const auto& [phase, calls] : std::vector<std::pair<std::string, long>>{
+           {"sense", 201}, {"publish", 201}, {"wait", 200}, {"physics step", 4000}}) {
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(
+        out, m,
+        std::regex("ms-sim profile: " + phase + "[^0-9\\n]* ([0-9]+) +([0-9.]+) +([0-9.]+)")))
+        << phase << "\n"
+        << out;
+    const long n = std::stol(m[1]);
+    const double cpu = std::stod(m[2]), wall = std::stod(m[3]);
+    EXPECT_EQ(n, calls) << phase << "\n" << out;
+    EXPECT_GE(cpu, 0.0);
+    EXPECT_GE(wall, cpu * 0.5) << phase;
+  }
+}
+
 // Two runs with the same seed: bit-identical ground truth and sensors. Another seed: the
 // same ground truth, different noise.
 TEST(SimLockstep, SameSeedBitIdenticalOtherSeedChangesNoiseOnly) {

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <optional>
 #include <thread>
 
@@ -175,4 +176,125 @@ TEST(Logger, FullFilesystemLeavesACleanPrefixAndExitsThree) {
   }
   EXPECT_GT(got, 0);
   EXPECT_EQ(got, claimed);
+}
+
+// Issue 15.2: ms-logger reads its own sockets in batches. One thread publishing on two
+// ports (the world lane and a robot lane) in turn: every message is in the log, in the
+// order it was published (the batch is written in kernel receive-time order across ports),
+// with non-decreasing timestamps. Without batching (--batch-ms 0: LCM's own path, one LCM
+// instance per port) every message is there too, but not in time order across ports: the
+// order check fails there (it did on the first run of this test).
+TEST(Logger, BatchedRecordingKeepsThePublishOrderAcrossPorts) {
+  for (const char* batch : {"5", "0"}) {
+    SCOPED_TRACE(std::string("--batch-ms ") + batch);
+    const std::string dir = tempDir("logger_order");
+    ProcessGroup pg(ms::isolatedUrl());
+    const std::string log = dir + "/rec.lcm";
+    const pid_t p = pg.spawn(bin("ms-logger"), {log, "--batch-ms", batch}, dir + "/logger.out");
+    ms::Bus l(pg.url());
+    ASSERT_NE(ms::channelOffset("LOG_WORLD"), ms::channelOffset("r1.LOG_ROBOT"));
+    warmUp(l, log);
+    motionstack::ping_t m{};
+    m.size = 100;
+    m.payload.resize(100);
+    const int n = 2000;
+    for (int i = 0; i < n; ++i) {
+      m.seq = i;
+      l.publish(i % 2 ? "r1.LOG_ROBOT" : "LOG_WORLD", &m);
+      if (i % 200 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(3));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    EXPECT_EQ(pg.stop(p), 0);
+    lcm::LogFile f(log, "r");
+    ASSERT_TRUE(f.good());
+    int64_t expect = 0, last_ts = 0;
+    int got = 0, out_of_order = 0;
+    while (const lcm::LogEvent* ev = f.readNextEvent()) {
+      if (ev->channel != "LOG_WORLD" && ev->channel != "r1.LOG_ROBOT") continue;
+      motionstack::ping_t r;
+      ASSERT_GE(r.decode(ev->data, 0, ev->datalen), 0);
+      if (r.seq != expect || ev->timestamp < last_ts) ++out_of_order;
+      expect = r.seq + 1;
+      last_ts = ev->timestamp;
+      ++got;
+    }
+    EXPECT_EQ(got, n) << readFile(dir + "/logger.out");
+    if (std::string(batch) != "0") EXPECT_EQ(out_of_order, 0);
+  }
+}
+
+// The timestamps are when a message arrived, not when a batch was read: with the logger
+// stopped (SIGSTOP) between two messages 150 ms apart, they are still 150 ms apart in the
+// log.
+TEST(Logger, TimestampsAreReceiveTimesNotReadTimes) {
+  const std::string dir = tempDir("logger_ts");
+  ProcessGroup pg(ms::isolatedUrl());
+  const std::string log = dir + "/rec.lcm";
+  const pid_t p = pg.spawn(bin("ms-logger"), {log}, dir + "/logger.out");
+  ms::Bus l(pg.url());
+  warmUp(l, log);
+  motionstack::ping_t m{};
+  m.size = 10;
+  m.payload.resize(10);
+  ASSERT_EQ(kill(p, SIGSTOP), 0);
+  m.seq = 1;
+  l.publish("TS_A", &m);
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  m.seq = 2;
+  l.publish("r1.TS_B", &m);
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  ASSERT_EQ(kill(p, SIGCONT), 0);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(pg.stop(p), 0);
+  lcm::LogFile f(log, "r");
+  ASSERT_TRUE(f.good());
+  int64_t ta = -1, tb = -1;
+  while (const lcm::LogEvent* ev = f.readNextEvent()) {
+    if (ev->channel == "TS_A") ta = ev->timestamp;
+    if (ev->channel == "r1.TS_B") tb = ev->timestamp;
+  }
+  ASSERT_GE(ta, 0) << readFile(dir + "/logger.out");
+  ASSERT_GE(tb, 0) << readFile(dir + "/logger.out");
+  EXPECT_GE(tb - ta, 140000);
+  EXPECT_LE(tb - ta, 240000);
+}
+
+// --channel REGEX in the batched path: only matching channels (LCM's full match).
+TEST(Logger, ChannelRegexSelectsChannelsAndBadOptionsAreUsageErrors) {
+  const std::string dir = tempDir("logger_re");
+  ProcessGroup pg(ms::isolatedUrl());
+  const std::string log = dir + "/rec.lcm";
+  const pid_t p = pg.spawn(bin("ms-logger"), {log, "--channel", "r1\\..*"}, dir + "/logger.out");
+  ms::Bus l(pg.url());
+  motionstack::ping_t m{};
+  m.size = 10;
+  m.payload.resize(10);
+  for (int i = 0;
+       i < 200 && (!std::filesystem::exists(log) || std::filesystem::file_size(log) == 0); ++i) {
+    l.publish("r1.WARM", &m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  for (int i = 0; i < 50; ++i) {
+    l.publish("r1.KEEP", &m);
+    l.publish("OTHER", &m);
+    l.publish("r2.KEEP", &m);
+    l.publish("xr1.KEEP", &m);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  EXPECT_EQ(pg.stop(p), 0);
+  lcm::LogFile f(log, "r");
+  ASSERT_TRUE(f.good());
+  std::map<std::string, int> seen;
+  while (const lcm::LogEvent* ev = f.readNextEvent()) ++seen[ev->channel];
+  EXPECT_EQ(seen["r1.KEEP"], 50);
+  EXPECT_EQ(seen.count("OTHER") + seen.count("r2.KEEP") + seen.count("xr1.KEEP"), 0u);
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{dir + "/a.lcm", "--batch-ms", "-1"},
+        std::vector<std::string>{dir + "/b.lcm", "--channel", "("}}) {
+    const pid_t q = pg.spawn(bin("ms-logger"), args, dir + "/bad.out");
+    auto code = pg.wait(q, 10);
+    ASSERT_TRUE(code);
+    EXPECT_EQ(*code, 2) << readFile(dir + "/bad.out");
+    EXPECT_FALSE(std::filesystem::exists(args[0]));
+  }
 }

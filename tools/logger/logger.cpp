@@ -11,21 +11,38 @@
 // the base URL (lcm_url.h "Channel placement"), or with --robots on the world port and those
 // robots' ports only.
 //
+// Batched receive (issue 15.2): on a udpm URL the logger reads its own socket per port
+// (ms::UdpmReceiver, kernel receive timestamps: SO_TIMESTAMP, as LCM's udpm provider) and
+// drains every socket at most every --batch-ms (default 5 ms): one wake-up per batch instead
+// of two per message (LCM's receive thread, then its pipe to the main thread), which made the
+// logger cost as much CPU as the simulator in a lock-step run. The events of a batch are
+// written in receive-time order across ports; an event received after the batch began waits
+// for the next one, so the file stays in time order. A batch that read more than a quarter of
+// a socket's receive buffer is followed by the next at once. --batch-ms 0, MS_LCM_DIRECT=0 or
+// another provider: LCM's own receive path as before.
+//
 // Every write and flush is checked: when one fails (a full disk, an I/O error) the file is
 // cut back to the last event known to be complete, the logger prints
 // "ms-logger: log incomplete: disk full ..." (or the error) and exits with code 3, so a
 // runner never takes a torn log for a complete one. Exit 0 only when every received message
 // is in the file.
+#include <poll.h>
 #include <stdio_ext.h>
 #include <sys/socket.h>
+#include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <lcm/lcm-cpp.hpp>
+#include <map>
+#include <memory>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -33,6 +50,7 @@
 #include "ms/cli.h"
 #include "ms/lcm_url.h"
 #include "ms/node.h"
+#include "ms/udpm_receiver.h"
 
 namespace {
 struct Ctx {
@@ -64,6 +82,90 @@ std::string describe(int err) {
 }
 }  // namespace
 
+// Writes one event; false (and c->error set) when the file refused it.
+bool writeEvent(Ctx* c, int64_t utime, const std::string& channel, const void* data,
+                uint32_t size) {
+  if (c->error) {
+    ++c->received_after;
+    return false;
+  }
+  lcm::LogEvent ev;
+  ev.eventnum = c->n;
+  ev.timestamp = utime;
+  ev.channel = channel;
+  ev.datalen = static_cast<int32_t>(size);
+  ev.data = const_cast<void*>(data);
+  if (c->log->writeEvent(&ev) != 0 || std::ferror(c->log->getFilePtr())) {
+    c->error = errno ? errno : EIO;
+    ++c->received_after;
+    return false;
+  }
+  ++c->n;
+  c->bytes += size;
+  return true;
+}
+
+int64_t realtimeNs() {
+  timespec ts{};
+  clock_gettime(CLOCK_REALTIME, &ts);
+  return int64_t{ts.tv_sec} * 1000000000 + ts.tv_nsec;
+}
+
+// The messages read in one batch, copied out of the receivers' buffers (storage reused).
+struct Batch {
+  struct Event {
+    int64_t utime = 0;
+    int64_t ns = 0;  // the kernel's receive time in ns: the order (utime ties)
+    std::string channel;
+    std::vector<uint8_t> data;
+  };
+  std::vector<Event> events;  // [0, n) in use
+  std::size_t n = 0;
+  std::vector<std::size_t> order;
+  std::unique_ptr<std::regex> re;                    // --channel (null: every channel)
+  std::map<std::string, bool, std::less<>> matches;  // re's answer per channel seen
+  const ms::UdpmReceiver* current = nullptr;         // the receiver being drained
+
+  static void onMessage(const lcm_recv_buf_t* rb, const char* channel, void* user) {
+    auto* b = static_cast<Batch*>(user);
+    if (b->re) {
+      auto it = b->matches.find(std::string_view(channel));
+      if (it == b->matches.end())
+        it = b->matches.emplace(channel, std::regex_match(channel, *b->re)).first;
+      if (!it->second) return;
+    }
+    if (b->n == b->events.size()) b->events.emplace_back();
+    Event& e = b->events[b->n++];
+    e.utime = rb->recv_utime;
+    e.ns = b->current && b->current->datagramNs() > 0 ? b->current->datagramNs()
+                                                      : int64_t{rb->recv_utime} * 1000;
+    e.channel.assign(channel);
+    const auto* d = static_cast<const uint8_t*>(rb->data);
+    e.data.assign(d, d + rb->data_size);
+  }
+  // Writes the events received up to `upto_ns` (all with upto_ns < 0) in receive-time order
+  // and keeps the later ones for the next batch.
+  void write(Ctx* c, int64_t upto_ns) {
+    order.resize(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [this](std::size_t a, std::size_t b) { return events[a].ns < events[b].ns; });
+    std::size_t kept = 0;
+    std::vector<bool> held(n, false);
+    for (std::size_t i : order) {
+      const Event& e = events[i];
+      if (upto_ns >= 0 && e.ns > upto_ns) {
+        held[i] = true;
+        continue;
+      }
+      writeEvent(c, e.utime, e.channel, e.data.data(), static_cast<uint32_t>(e.data.size()));
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      if (held[i]) std::swap(events[kept++], events[i]);
+    n = kept;
+  }
+};
+
 // Sets SO_RCVBUFFORCE on every UDP socket of this process (LCM's receive sockets, opened at
 // the first subscription). Returns how many were raised, -1 when the kernel refused
 // (no CAP_NET_ADMIN: the URL's recv_buf_size, capped by rmem_max, stays).
@@ -94,7 +196,25 @@ int main(int argc, char** argv) {
              "record the world channels and these robots' only (1 + 2 per robot ports "
              "instead of every port of the base URL; ms-scenario passes its robots)",
              &robots_csv);
+  int batch_ms = 5;
+  cli.option("--batch-ms", "MS",
+             "read the sockets at most every MS ms and write what came in receive-time "
+             "order (default 5; 0: every message as it comes, through LCM's receive thread). "
+             "The timestamps are the kernel's receive times either way",
+             &batch_ms);
   cli.parse(argc, argv);
+  if (batch_ms < 0 || batch_ms > 1000) {
+    std::fprintf(stderr, "ms-logger: --batch-ms %d: give 0..1000\n", batch_ms);
+    return 2;
+  }
+  std::unique_ptr<std::regex> channel_re;
+  try {
+    channel_re = std::make_unique<std::regex>(channel, std::regex::ECMAScript);
+  } catch (const std::regex_error& e) {
+    std::fprintf(stderr, "ms-logger: --channel '%s' is not a regular expression: %s\n",
+                 channel.c_str(), e.what());
+    return 2;
+  }
   std::vector<std::string> robots;
   for (std::size_t a = 0, b; !robots_csv.empty() && a <= robots_csv.size(); a = b + 1) {
     b = robots_csv.find(',', a);
@@ -121,37 +241,51 @@ int main(int argc, char** argv) {
   ms::checkTransport(url, "ms-logger");
   // Every placed port of the base URL (world, each robot slot, each heavy slot): the whole
   // run in one log. Unlimited queues: never drop.
-  ms::Bus lcm(url);
-  lcm.setDefaultQueueCapacity(0);
-  lcm.setPatternRobots(robots);
-  if (!lcm.good()) {
-    std::fprintf(stderr, "ms-logger: cannot open LCM on %s\n", url.c_str());
-    return 1;
-  }
+  const std::vector<int> offsets =
+      !ms::placementEnabled(url) ? std::vector<int>{0}
+      : !ms::isChannelPattern(channel)
+          ? std::vector<int>{ms::channelOffset(channel)}
+          : (robots.empty() ? ms::allOffsets(url) : ms::robotOffsets(robots));
+  const char* direct_env = std::getenv("MS_LCM_DIRECT");
+  const bool direct =
+      batch_ms > 0 && ms::udpmPort(url) > 0 && !(direct_env && std::strcmp(direct_env, "0") == 0);
   Ctx ctx{&log};
-  auto* sub = lcm.subscribeFunction(
-      channel,
-      +[](const lcm::ReceiveBuffer* rb, const std::string& ch, Ctx* c) {
-        if (c->error) {
-          ++c->received_after;
-          return;
-        }
-        lcm::LogEvent ev;
-        ev.eventnum = c->n;
-        ev.timestamp = rb->recv_utime;
-        ev.channel = ch;
-        ev.datalen = static_cast<int32_t>(rb->data_size);
-        ev.data = rb->data;
-        if (c->log->writeEvent(&ev) != 0 || std::ferror(c->log->getFilePtr())) {
-          c->error = errno ? errno : EIO;
-          ++c->received_after;
-          return;
-        }
-        ++c->n;
-        c->bytes += rb->data_size;
-      },
-      &ctx);
-  sub->setQueueCapacity(0);  // unlimited: never drop
+  std::unique_ptr<ms::Bus> lcm;
+  std::vector<std::unique_ptr<ms::UdpmReceiver>> receivers;
+  Batch batch;
+  if (channel != ".*") batch.re = std::move(channel_re);
+  if (direct) {
+    for (int off : offsets) {
+      auto r = std::make_unique<ms::UdpmReceiver>(
+          offsets.size() == 1 && !ms::placementEnabled(url) ? url : ms::urlAtOffset(url, off),
+          nullptr);
+      if (!r->good()) {
+        std::fprintf(stderr, "ms-logger: cannot open LCM on %s\n", url.c_str());
+        return 1;
+      }
+      if (!r->useKernelTimestamps())
+        std::fprintf(stderr,
+                     "ms-logger: warning: no kernel receive timestamps (SO_TIMESTAMP): "
+                     "events carry the time they were read\n");
+      r->addAll(&Batch::onMessage, &batch);
+      receivers.push_back(std::move(r));
+    }
+  } else {
+    lcm = std::make_unique<ms::Bus>(url);
+    lcm->setDefaultQueueCapacity(0);
+    lcm->setPatternRobots(robots);
+    if (!lcm->good()) {
+      std::fprintf(stderr, "ms-logger: cannot open LCM on %s\n", url.c_str());
+      return 1;
+    }
+    auto* sub = lcm->subscribeFunction(
+        channel,
+        +[](const lcm::ReceiveBuffer* rb, const std::string& ch, Ctx* c) {
+          writeEvent(c, rb->recv_utime, ch, rb->data, rb->data_size);
+        },
+        &ctx);
+    sub->setQueueCapacity(0);  // unlimited: never drop
+  }
   // A lock-step sim no longer waits for anyone but the stack: 1.5 MB of camera per tick at
   // hundreds of ticks a second overran the 4 MiB receive buffer (net.core.rmem_max here)
   // whenever the logger was descheduled, and a cart log kept 236 of 301 IMAGEs. Root (or
@@ -161,17 +295,57 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "ms-logger: warning: cannot raise the UDP receive buffers beyond "
                  "net.core.rmem_max (not root): large messages may be lost under load\n");
-  const std::size_t nports = !ms::placementEnabled(url) || !ms::isChannelPattern(channel) ? 1
-                             : robots.empty() ? ms::allOffsets(url).size()
-                                              : ms::robotOffsets(robots).size();
-  std::fprintf(stderr, "ms-logger: recording %s on %s (%zu port%s%s%s) to %s\n", channel.c_str(),
+  // A batch that read a quarter of the smallest receive buffer is followed by the next at once.
+  std::size_t busy_bytes = std::size_t{1} << 30;
+  for (const auto& r : receivers) {
+    int sz = 0;
+    socklen_t len = sizeof sz;
+    if (getsockopt(r->fd(), SOL_SOCKET, SO_RCVBUF, &sz, &len) == 0 && sz > 0)
+      busy_bytes = std::min(busy_bytes, static_cast<std::size_t>(sz) / 4);
+  }
+  const std::size_t nports = offsets.size();
+  std::fprintf(stderr, "ms-logger: recording %s on %s (%zu port%s%s%s%s) to %s\n", channel.c_str(),
                url.c_str(), nports, nports > 1 ? "s" : "", robots.empty() ? "" : ": world + ",
-               robots_csv.c_str(), file.c_str());
+               robots_csv.c_str(), direct ? ", batched" : "", file.c_str());
+  std::vector<pollfd> fds;
+  for (const auto& r : receivers) fds.push_back({r->fd(), POLLIN, 0});
+  // One wait for any socket (direct) or LCM's handling (fallback); >0 something came,
+  // 0 timed out, <0 error.
+  auto waitAndRead = [&](int timeout_ms, bool batch_sleep, int64_t* last_drain) -> int {
+    if (!direct) return lcm->handleTimeout(timeout_ms);
+    for (auto& f : fds) f.revents = 0;
+    const int n = poll(fds.data(), fds.size(), timeout_ms);
+    if (n < 0) return errno == EINTR ? 0 : -1;
+    if (n == 0) return 0;
+    if (batch_sleep) {
+      const int64_t wait_ns = *last_drain + int64_t{batch_ms} * 1000000 - realtimeNs();
+      if (wait_ns > 0) {
+        timespec ts{static_cast<time_t>(wait_ns / 1000000000),
+                    static_cast<long>(wait_ns % 1000000000)};
+        nanosleep(&ts, nullptr);
+      }
+    }
+    const int64_t t0 = realtimeNs();
+    std::size_t bytes = 0;
+    int got = 0;
+    for (auto& r : receivers) {
+      std::size_t b = 0;
+      batch.current = r.get();
+      const int k = r->drain(4096, &b);
+      if (k < 0) return -1;
+      got += k;
+      bytes = std::max(bytes, b);
+    }
+    batch.write(&ctx, t0);
+    *last_drain = bytes >= busy_bytes ? 0 : t0;  // much came: read again at once
+    return got > 0 ? got : 1;
+  };
   auto next_flush = std::chrono::steady_clock::now();
   long flushed_bytes = 0;
   int lcm_error = 0;
+  int64_t last_drain = 0;
   while (!ms::stopRequested() && !ctx.error) {
-    if (lcm.handleTimeout(50) < 0 && !ms::stopRequested()) {
+    if (waitAndRead(50, true, &last_drain) < 0 && !ms::stopRequested()) {
       lcm_error = 1;
       break;
     }
@@ -183,12 +357,13 @@ int main(int argc, char** argv) {
       next_flush = std::chrono::steady_clock::now() + std::chrono::milliseconds(100);
     }
   }
-  // Drain: LCM's receive thread may still be pulling a backlog from the socket (the stop
-  // request can come while the logger lags under load), so wait until the bus has been
-  // quiet for 200 ms, not just until LCM's queue is momentarily empty.
+  // Drain: the stop request can come while the logger lags under load (LCM's receive thread
+  // still pulling a backlog, or a batch waiting in the sockets), so wait until the bus has
+  // been quiet for 200 ms, not just until the queue is momentarily empty.
   if (!ctx.error)
-    while (lcm.handleTimeout(200) > 0 && !ctx.error) {
+    while (waitAndRead(200, false, &last_drain) > 0 && !ctx.error) {
     }
+  if (direct) batch.write(&ctx, -1);  // what was held for a next batch
   flushLog(&ctx);
   if (ctx.error) {
     // Cut the torn tail so that the file is a clean prefix of whole events.

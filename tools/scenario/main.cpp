@@ -3,9 +3,11 @@
 // from the log's ground truth, writes report.json, draws the plots (ms-report) and checks
 // the scenario's expect: criteria. Exit 0 only when all of them hold.
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/syscall.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -545,12 +547,16 @@ int main(int argc, char** argv) {
   // 3. The simulator; progress until it ends.
   Progress prog;
   prog.watch = &watcher.watch;
-  lcm.subscribeFunction(
+  // Read from the Bus's own kernel-filtered sockets (Bus::subscribeRaw: one wake-up per
+  // message, none for the stack's other traffic), and in batches: the loop below sleeps
+  // between reads, so three messages per tick cost this process no wake-up each.
+  lcm.subscribeRaw(
       "SIM_STATUS",
-      +[](const lcm::ReceiveBuffer* rb, const std::string&, Progress* p) {
+      +[](const lcm_recv_buf_t* rb, const char*, void* user) {
+        auto* p = static_cast<Progress*>(user);
         motionstack::sim_status_t m;
         try {
-          if (m.decode(rb->data, 0, rb->data_size) >= 0) {
+          if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0) {
             p->sim_t = m.sim_time;
             p->sim_us = m.utime;
             p->sim_done = p->sim_done || m.done;
@@ -560,33 +566,67 @@ int main(int argc, char** argv) {
         } catch (...) {
         }
       },
-      &prog);
+      &prog, 0);
   for (const auto& r : spec.robots)
-    lcm.subscribeFunction(
+    lcm.subscribeRaw(
         ms::channel(r.name, "ARBITER_STATUS"),
-        +[](const lcm::ReceiveBuffer* rb, const std::string& ch, Progress* p) {
+        +[](const lcm_recv_buf_t* rb, const char* ch, void* user) {
+          auto* p = static_cast<Progress*>(user);
           motionstack::arbiter_status_t m;
           try {
-            if (m.decode(rb->data, 0, rb->data_size) >= 0)
-              p->active[ch.substr(0, ch.find('.'))] = m.active.empty() ? "none" : m.active;
+            if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0) {
+              const std::string c(ch);
+              p->active[c.substr(0, c.find('.'))] = m.active.empty() ? "none" : m.active;
+            }
           } catch (...) {
           }
         },
-        &prog);
+        &prog, 0);
   for (const auto& r : spec.robots)
-    lcm.subscribeFunction(
+    lcm.subscribeRaw(
         ms::channel(r.name, "ACTUATION"),
-        +[](const lcm::ReceiveBuffer* rb, const std::string& ch, Progress* p) {
+        +[](const lcm_recv_buf_t* rb, const char* ch, void* user) {
+          auto* p = static_cast<Progress*>(user);
           motionstack::actuation_t m;
           try {
-            if (m.decode(rb->data, 0, rb->data_size) >= 0) {
-              auto& a = p->answered[ch.substr(0, ch.find('.'))];
+            if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0) {
+              const std::string c(ch);
+              auto& a = p->answered[c.substr(0, c.find('.'))];
               a = std::max(a, m.ref_utime);
             }
           } catch (...) {
           }
         },
-        &prog);
+        &prog, 0);
+  // The simulator's exit is watched through a pidfd in the same poll as the bus, so the
+  // run's wall time ends when the sim exits, not when this loop next looks (up to 30 ms
+  // later: 100 us per tick of a 300-tick run).
+  int sim_pidfd = -1;
+  bool sim_exited = false;
+  Clock::time_point sim_exit_at{};
+  auto noteExit = [&](const pollfd& f) {
+    if (!sim_exited && sim_pidfd >= 0 && (f.revents & (POLLIN | POLLHUP))) {
+      sim_exited = true;
+      sim_exit_at = Clock::now();
+    }
+  };
+  // Waits up to 20 ms for a message (or the sim's exit), then handles everything that came
+  // within the next 10 ms: the checks below run every 20 ms anyway.
+  auto handleBatch = [&] {
+    pollfd f[2] = {{lcm.getFileno(), POLLIN, 0}, {sim_pidfd, POLLIN, 0}};
+    const nfds_t nf = sim_pidfd >= 0 && !sim_exited ? 2 : 1;
+    if (::poll(f, nf, 20) <= 0) return;
+    if (nf == 2) noteExit(f[1]);
+    if (!(f[0].revents & POLLIN)) return;
+    if (sim_pidfd >= 0 && !sim_exited) {
+      pollfd g{sim_pidfd, POLLIN, 0};
+      if (::poll(&g, 1, 10) > 0) noteExit(g);
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    for (int k = 0; k < 100000 && lcm.handleTimeout(0) > 0; ++k) {
+    }
+  };
   const bool tty = isatty(1);
   const auto t_sim0 = Clock::now();
   auto t_drain = t_sim0;
@@ -600,12 +640,14 @@ int main(int argc, char** argv) {
     if (deadline_ms > 0) args.insert(args.end(), {"--deadline-ms", std::to_string(deadline_ms)});
     if (!spawn(sim, sim_exe, args, out_dir + "/logs/ms-sim.log"))
       fail("cannot start the simulator");
+    else
+      sim_pidfd = static_cast<int>(syscall(SYS_pidfd_open, sim.pid, 0));  // -1: polled as before
     auto last_print = Clock::now() - std::chrono::hours(1);
     // The children and the watch are checked every 20 ms, not after every message (they
     // were: three waitid calls and the silence scan per message, ~10 messages per tick).
     auto next_check = Clock::now();
     while (!run_error && !g_interrupted) {
-      lcm.handleTimeout(20);
+      handleBatch();
       if (Clock::now() < next_check) continue;
       next_check = Clock::now() + std::chrono::milliseconds(20);
       if (!poll(sim)) break;
@@ -639,7 +681,9 @@ int main(int argc, char** argv) {
         std::fflush(stdout);
       }
     }
-    wall_s = std::chrono::duration<double>(Clock::now() - t_sim0).count();
+    wall_s =
+        std::chrono::duration<double>((sim_exited ? sim_exit_at : Clock::now()) - t_sim0).count();
+    if (sim_pidfd >= 0) close(sim_pidfd);
     // The sim publishes its last instant and exits without waiting for the answers: give
     // the stacks a moment to answer it, so the log holds the outputs of every tick. Until
     // the last SIM_STATUS (done) has arrived here and every robot answered it (the exit may
@@ -652,7 +696,7 @@ int main(int argc, char** argv) {
         all = all && it != prog.answered.end() && it->second >= prog.sim_us;
       }
       if (all) break;
-      lcm.handleTimeout(20);
+      handleBatch();
     }
     t_drain = Clock::now();
     if (tty) std::printf("\n");

@@ -2,6 +2,8 @@
 
 #include <arpa/inet.h>
 #include <sys/socket.h>
+#include <sys/time.h>
+#include <sys/uio.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -102,10 +104,34 @@ UdpmReceiver::~UdpmReceiver() {
 
 void UdpmReceiver::add(const std::string& channel, lcm_msg_handler_t fn, void* user) {
   std::lock_guard<std::mutex> lk(mu_);
-  handlers_.push_back({channel, fn, user});
+  handlers_.push_back({channel, fn, user, false});
+  updateFilter();
+}
+
+void UdpmReceiver::addAll(lcm_msg_handler_t fn, void* user) {
+  std::lock_guard<std::mutex> lk(mu_);
+  handlers_.push_back({std::string(), fn, user, true});
+  updateFilter();
+}
+
+void UdpmReceiver::updateFilter() {
+  if (fd_ < 0) return;
   std::vector<std::string> chans;
-  for (const auto& h : handlers_) chans.push_back(h.channel);
-  if (fd_ >= 0 && !attachChannelFilter(fd_, chans)) detachChannelFilter(fd_);
+  for (const auto& h : handlers_) {
+    if (h.all) {
+      detachChannelFilter(fd_);
+      return;
+    }
+    chans.push_back(h.channel);
+  }
+  if (!attachChannelFilter(fd_, chans)) detachChannelFilter(fd_);
+}
+
+bool UdpmReceiver::useKernelTimestamps() {
+  const int one = 1;
+  if (fd_ < 0 || setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one) != 0) return false;
+  kernel_ts_ = true;
+  return true;
 }
 
 void UdpmReceiver::dispatch(const char* channel, std::size_t len, const uint8_t* data,
@@ -114,13 +140,13 @@ void UdpmReceiver::dispatch(const char* channel, std::size_t len, const uint8_t*
   {
     std::lock_guard<std::mutex> lk(mu_);
     for (const auto& h : handlers_)
-      if (channelMatches(h.channel, channel, len)) scratch_.push_back(h);
+      if (h.all || channelMatches(h.channel, channel, len)) scratch_.push_back(h);
   }
   if (scratch_.empty()) return;
   lcm_recv_buf_t rb{};
   rb.data = const_cast<uint8_t*>(data);
   rb.data_size = size;
-  rb.recv_utime = nowUs();
+  rb.recv_utime = kernel_ts_ && datagram_ns_ > 0 ? datagram_ns_ / 1000 : nowUs();
   rb.lcm = lcm_;
   // The channel NUL-terminated for the handlers (it is in the datagram / the fragment slot).
   for (const auto& h : scratch_) h.fn(&rb, channel, h.user);
@@ -217,13 +243,38 @@ int UdpmReceiver::datagram(std::size_t n, const sockaddr_in& from) {
   return scratch_.empty() ? 0 : 1;
 }
 
+ssize_t UdpmReceiver::receive(sockaddr_in* from) {
+  if (!kernel_ts_) {
+    socklen_t fl = sizeof *from;
+    return recvfrom(fd_, buf_.data(), buf_.size(), MSG_DONTWAIT, reinterpret_cast<sockaddr*>(from),
+                    &fl);
+  }
+  iovec iov{buf_.data(), buf_.size()};
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+  msghdr mh{};
+  mh.msg_name = from;
+  mh.msg_namelen = sizeof *from;
+  mh.msg_iov = &iov;
+  mh.msg_iovlen = 1;
+  mh.msg_control = control;
+  mh.msg_controllen = sizeof control;
+  const ssize_t n = recvmsg(fd_, &mh, MSG_DONTWAIT);
+  datagram_ns_ = 0;
+  if (n < 0) return n;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&mh); c; c = CMSG_NXTHDR(&mh, c))
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+      timespec ts{};
+      std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+      datagram_ns_ = int64_t{ts.tv_sec} * 1000000000 + ts.tv_nsec;
+    }
+  return n;
+}
+
 int UdpmReceiver::handleReady() {
   if (fd_ < 0) return -1;
   for (int k = 0; k < kMaxBatch; ++k) {
     sockaddr_in from{};
-    socklen_t fl = sizeof from;
-    const ssize_t n = recvfrom(fd_, buf_.data(), buf_.size(), MSG_DONTWAIT,
-                               reinterpret_cast<sockaddr*>(&from), &fl);
+    const ssize_t n = receive(&from);
     if (n < 0) {
       if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) return 0;
       return -1;
@@ -231,6 +282,22 @@ int UdpmReceiver::handleReady() {
     if (datagram(static_cast<std::size_t>(n), from) > 0) return 1;
   }
   return 0;
+}
+
+int UdpmReceiver::drain(int max_datagrams, std::size_t* bytes) {
+  if (fd_ < 0) return -1;
+  int dispatched = 0;
+  for (int k = 0; k < max_datagrams; ++k) {
+    sockaddr_in from{};
+    const ssize_t n = receive(&from);
+    if (n < 0) {
+      if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) break;
+      return -1;
+    }
+    if (bytes) *bytes += static_cast<std::size_t>(n);
+    dispatched += datagram(static_cast<std::size_t>(n), from);
+  }
+  return dispatched;
 }
 
 }  // namespace ms

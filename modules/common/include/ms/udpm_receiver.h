@@ -15,6 +15,7 @@
 
 #include <lcm/lcm.h>
 #include <netinet/in.h>
+#include <sys/types.h>
 
 #include <cstdint>
 #include <mutex>
@@ -36,9 +37,23 @@ class UdpmReceiver {
   int fd() const { return fd_; }
   /// Adds a handler for an exact channel (may be called from any thread).
   void add(const std::string& channel, lcm_msg_handler_t fn, void* user);
+  /// Adds a handler for every channel (a recorder: ms-logger). The kernel filter is removed.
+  void addAll(lcm_msg_handler_t fn, void* user);
+  /// recv_utime becomes the kernel's receive time of the datagram (SO_TIMESTAMPNS; of the last
+  /// fragment for a fragmented message, as in LCM's udpm provider) instead of the time of
+  /// dispatch, so a reader that drains in batches records when each message arrived.
+  /// False when the socket refused SO_TIMESTAMP.
+  bool useKernelTimestamps();
+  /// With kernel timestamps: the receive time (ns, CLOCK_REALTIME) of the datagram being
+  /// handled; a handler may read it (0 when unknown).
+  int64_t datagramNs() const { return datagram_ns_; }
   /// Reads waiting datagrams until one complete message has been dispatched or none is left.
   /// Returns 1 when a message was dispatched, 0 when none, -1 on a socket error.
   int handleReady();
+  /// Reads every waiting datagram (at most `max_datagrams`) and dispatches every complete
+  /// message. Returns the number dispatched, -1 on a socket error; `bytes` (if given) gets
+  /// the datagram bytes read.
+  int drain(int max_datagrams = 4096, std::size_t* bytes = nullptr);
   /// Messages dispatched / datagrams dropped as malformed so far.
   long dispatched() const { return dispatched_; }
   long malformed() const { return malformed_; }
@@ -51,6 +66,7 @@ class UdpmReceiver {
     std::string channel;
     lcm_msg_handler_t fn;
     void* user;
+    bool all = false;  // every channel
   };
   struct Frag {
     bool used = false;
@@ -64,6 +80,8 @@ class UdpmReceiver {
     uint64_t last_use = 0;
   };
   int datagram(std::size_t n, const sockaddr_in& from);  // 1 when a message was dispatched
+  ssize_t receive(sockaddr_in* from);                    // one datagram into buf_ (and its time)
+  void updateFilter();                                   // mu_ held
   void dispatch(const char* channel, std::size_t len, const uint8_t* data, uint32_t size);
 
   int fd_ = -1;
@@ -72,6 +90,8 @@ class UdpmReceiver {
   std::vector<Handler> handlers_;
   std::vector<Handler> scratch_;  // the handlers of one message (handling thread only)
   std::vector<uint8_t> buf_;
+  bool kernel_ts_ = false;
+  int64_t datagram_ns_ = 0;  // receive time of the datagram in buf_ (kernel_ts_)
   std::vector<Frag> frags_;
   uint64_t use_ = 0;
   long dispatched_ = 0, malformed_ = 0;
