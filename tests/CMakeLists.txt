@@ -38,6 +38,7 @@ ms_add_gtest(test_common unit/test_common.cpp unit/test_tick_sync.cpp unit/test_
 ms_add_gtest(test_messages unit/test_messages.cpp LABELS unit)
 # Its own executable: it replaces operator new to count the message path's allocations.
 ms_add_gtest(test_msg_path unit/test_msg_path.cpp LABELS unit)
+ms_add_gtest(test_rt_priority unit/test_rt_priority.cpp LABELS unit)
 ms_add_gtest(test_transport integration/test_transport.cpp LABELS integration)
 add_dependencies(test_transport ms-lcm-ping ms-test-echo)
 

@@ -299,6 +299,11 @@ TEST_F(LaunchTest, MalformedFileOrMissingExecutableStartsNothing) {
            "  - {name: x, command: /bin/true, restart: {policy: sometimes}}\n",
        "sometimes"},
       {"name: t\nprocesses:\n" + first + "  - {name: marker, command: /bin/true}\n", "duplicate"},
+      {"name: t\nprocesses:\n" + first + "  - {name: x, command: /bin/true, rt_priority: 100}\n",
+       "rt_priority"},
+      {"name: t\nprocesses:\n" + first +
+           "  - {name: x, command: /bin/true, rt_priority: 5, rt_when: sometimes}\n",
+       "rt_when"},
   };
   for (const auto& c : cases) {
     const pid_t pid = launch(c.yaml);
@@ -317,6 +322,41 @@ TEST_F(LaunchTest, MalformedFileOrMissingExecutableStartsNothing) {
   ASSERT_TRUE(code);
   EXPECT_EQ(*code, 2);
   EXPECT_NE(readFile(dir + "/absent.out").find("absent.yaml: cannot open"), std::string::npos);
+}
+
+// rt_priority (issue 15): the process runs under SCHED_FIFO at that priority (its own
+// children do not inherit it); rt_when: active hands the priority to the module in
+// MS_RT_PRIORITY_WHEN_ACTIVE instead; --no-rt starts everything with normal scheduling.
+TEST_F(LaunchTest, RtPriorityRunsTheProcessUnderSchedFifo) {
+  if (geteuid() != 0) GTEST_SKIP() << "SCHED_FIFO needs root (CAP_SYS_NICE)";
+  // Field 40 of /proc/PID/stat is rt_priority, 41 the policy (1 = SCHED_FIFO); the shell's
+  // comm has no spaces, so plain field counting works.
+  writeFile(dir + "/sched.sh",
+            "#!/bin/sh\nsleep 0.3\n"
+            "echo \"$1 $(cut -d' ' -f40,41 /proc/$$/stat) when=$MS_RT_PRIORITY_WHEN_ACTIVE\"\n"
+            "sleep 0.5\n",
+            true);
+  const std::string yaml =
+      "name: t\nprocesses:\n"
+      "  - {name: rt, command: " +
+      dir +
+      "/sched.sh, args: [rt], rt_priority: 7}\n"
+      "  - {name: plain, command: " +
+      dir +
+      "/sched.sh, args: [plain]}\n"
+      "  - {name: active, command: " +
+      dir + "/sched.sh, args: [active], rt_priority: 9, rt_when: active}\n";
+  for (const bool no_rt : {false, true}) {
+    SCOPED_TRACE(no_rt ? "--no-rt" : "default");
+    const pid_t pid =
+        launch(yaml, no_rt ? std::vector<std::string>{"--no-rt"} : std::vector<std::string>{});
+    ASSERT_TRUE(pg.wait(pid, 15));
+    const std::string out = readFile(dir + "/ms-launch.out");
+    EXPECT_NE(out.find(no_rt ? "rt 0 0 when=" : "rt 7 1 when="), std::string::npos) << out;
+    EXPECT_NE(out.find("plain 0 0 when="), std::string::npos) << out;
+    EXPECT_NE(out.find(no_rt ? "active 0 0 when=\n" : "active 0 0 when=9"), std::string::npos)
+        << out;
+  }
 }
 
 TEST(LaunchFile, SubstitutionAndResolution) {

@@ -224,10 +224,11 @@ class Bench:
                                (p, self.a.build, name))
         return p
 
-    def run(self, args, logf, timeout=600, check=True):
+    def run(self, args, logf, timeout=600, check=True, env=None):
         with open(logf, "w") as f:
             t0 = time.monotonic()
-            p = subprocess.run(args, stdout=f, stderr=subprocess.STDOUT, env=self.env, cwd=self.src,
+            p = subprocess.run(args, stdout=f, stderr=subprocess.STDOUT,
+                               env=dict(self.env, **env) if env else self.env, cwd=self.src,
                                timeout=timeout)
             wall = time.monotonic() - t0
         if check and p.returncode not in (0, 1):  # 1 = an expect: failed; still measured
@@ -267,13 +268,13 @@ class Bench:
         return s[100]["hop_p50_us"] if key == "small" else s[1000000]["hop_p50_us"]
 
     # ---- full stack via ms-scenario -------------------------------------------------------------
-    def scenario(self, yaml_path, tag, realtime=None):
+    def scenario(self, yaml_path, tag, realtime=None, env=None):
         d = os.path.join(self.out, tag)
         shutil.rmtree(d, ignore_errors=True)
         args = [self.exe("ms-scenario"), yaml_path, "--out", d]
         if realtime:
             args += ["--realtime", str(realtime)]
-        rc, wall = self.run(args, os.path.join(self.out, tag + ".log"))
+        rc, wall = self.run(args, os.path.join(self.out, tag + ".log"), env=env)
         rep = json.load(open(os.path.join(d, "report.json")))
         return rep, os.path.join(d, "log.lcm")
 
@@ -417,22 +418,39 @@ class Bench:
 
     # ---- 3. real-time latency -------------------------------------------------------------------
     def realtime(self):
+        """The stack as shipped (robots/omni3/stack.yaml: the control path at rt_priority)
+        and with MS_LAUNCH_RT=0 (normal scheduling), alternated, --repeat runs each (at most
+        3; 1 with --quick): the ticks of every run of a variant pooled."""
         log("\n== 3. real-time (--realtime 1.0) omni_intercept: STATE -> ACTUATION per tick")
         src = self.scenario_file("omni_intercept")
-        rep, flog = self.scenario(src, "realtime_omni_intercept", realtime=1.0)
-        st, act = tick_times(flog, ["omni1"])
-        lat = latencies_us(st["omni1"], act["omni1"])
         hop = self.hop_us("small")
-        r = {"ticks": len(st["omni1"]), "answered": len(lat), "p50_us": pct(lat, 0.5),
-             "p99_us": pct(lat, 0.99), "max_us": max(lat) if lat else float("nan"),
-             "hops": 4, "hops_us": 4 * hop, "outcome": rep["metrics"].get("outcome"),
-             "sim_time_s": rep["metrics"].get("sim_time_s")}
-        r["ratio_p50"] = r["p50_us"] / r["hops_us"]
-        self.res["realtime"] = r
-        log("  %d ticks, %d answered: latency p50 %.0f us, p99 %.0f us, max %.0f us; "
-            "4 hops x one-hop p50 = %.0f us; p50 ratio %.2f" %
-            (r["ticks"], r["answered"], r["p50_us"], r["p99_us"], r["max_us"], r["hops_us"],
-             r["ratio_p50"]))
+        n = 1 if self.a.quick else max(1, min(3, self.a.repeat))
+        pooled = {"rt": [], "no_rt": []}
+        info = {"rt": [], "no_rt": []}
+        for k in range(n):
+            for var, env in (("rt", None), ("no_rt", {"MS_LAUNCH_RT": "0"})):
+                tag = "realtime_omni_intercept" + ("" if var == "rt" else "_no_rt") + \
+                      ("" if k == 0 else "_%d" % k)
+                rep, flog = self.scenario(src, tag, realtime=1.0, env=env)
+                st, act = tick_times(flog, ["omni1"])
+                lat = latencies_us(st["omni1"], act["omni1"])
+                pooled[var] += lat
+                info[var].append((len(st["omni1"]), rep["metrics"].get("outcome")))
+        out = {}
+        for var in ("rt", "no_rt"):
+            lat = pooled[var]
+            r = {"runs": n, "ticks": sum(t for t, _ in info[var]), "answered": len(lat),
+                 "p50_us": pct(lat, 0.5), "p99_us": pct(lat, 0.99),
+                 "max_us": max(lat) if lat else float("nan"), "hops": 4, "hops_us": 4 * hop,
+                 "outcome": ",".join(sorted(set(str(o) for _, o in info[var])))}
+            r["ratio_p50"] = r["p50_us"] / r["hops_us"]
+            out[var] = r
+            log("  %-6s %d run(s), %d ticks, %d answered: latency p50 %.0f us, p99 %.0f us, "
+                "max %.0f us; 4 hops x one-hop p50 = %.0f us; p50 ratio %.2f" %
+                (var, n, r["ticks"], r["answered"], r["p50_us"], r["p99_us"], r["max_us"],
+                 r["hops_us"], r["ratio_p50"]))
+        self.res["realtime"] = out["rt"]
+        self.res["realtime_no_rt"] = out["no_rt"]
 
     # ---- 4. per-module compute --------------------------------------------------------------
     def modules(self):
@@ -678,6 +696,15 @@ def markdown(res):
                  "p50 / (4 hops) = **%s**." % (
                      r["outcome"], r["ticks"], r["answered"], fmt(r["p50_us"]), fmt(r["p99_us"]),
                      fmt(r["max_us"]), fmt(r["hops_us"]), fmt(r["ratio_p50"], "%.2f")))
+        q = res.get("realtime_no_rt")
+        if q:
+            L.append("")
+            L.append("| priorities (%d run(s) each, ticks pooled) | ticks answered | p50 µs | "
+                     "p99 µs | max µs |" % r.get("runs", 1))
+            L.append("|---|---|---|---|---|")
+            for name, x in (("as shipped (rt_priority)", r), ("MS_LAUNCH_RT=0", q)):
+                L.append("| %s | %d | %s | %s | %s |" % (name, x["answered"], fmt(x["p50_us"]),
+                                                         fmt(x["p99_us"]), fmt(x["max_us"])))
         L.append("")
     if "modules" in res:
         L.append("**4. Per-module compute** (Google Benchmark, 3 repetitions, the one with the "

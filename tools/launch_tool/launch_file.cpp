@@ -225,7 +225,8 @@ LaunchSpec loadLaunchFile(const std::string& file, const LoadOptions& opt) {
     std::set<std::string> names;
     for (const auto& p : procs) {
       p.requireOnly({"name", "command", "args", "env", "cwd", "group", "after", "after_channel",
-                     "delay_s", "restart", "required", "stop", "status", "description"});
+                     "delay_s", "restart", "required", "stop", "status", "rt_priority", "rt_when",
+                     "description"});
       ProcessSpec ps;
       ps.line = p.line();
       ps.name = p.get<std::string>("name");
@@ -278,6 +279,14 @@ LaunchSpec loadLaunchFile(const std::string& file, const LoadOptions& opt) {
         if (ps.grace_s < 0) s.fail("grace_s", "must be >= 0");
       }
       ps.status = p.get<bool>("status", true);
+      ps.rt_priority = p.get<int>("rt_priority", 0);
+      if (ps.rt_priority < 0 || ps.rt_priority > 99)
+        p.fail("rt_priority", "must be 0 (normal scheduling) or a SCHED_FIFO priority 1..99");
+      const std::string when = p.get<std::string>("rt_when", "always");
+      if (when == "active")
+        ps.rt_when_active = true;
+      else if (when != "always")
+        p.fail("rt_when", "must be always or active (a controller: only while it commands)");
       if (ps.command.empty()) p.fail("command", "empty command");
       spec.processes.push_back(ps);
     }

@@ -34,8 +34,10 @@ struct ProcessSpec {
   bool required = false;
   int stop_signal = 15;  // SIGTERM
   double grace_s = 3.0;
-  bool status = true;  // publishes <robot>.NODE_STATUS (used by ms-scenario to wait)
-  int line = 0;        // line in the launch file (messages)
+  bool status = true;           // publishes <robot>.NODE_STATUS (used by ms-scenario to wait)
+  int rt_priority = 0;          // > 0: run under SCHED_FIFO at this priority (1..99); 0: normal
+  bool rt_when_active = false;  // rt_when: active: a controller takes it only while active
+  int line = 0;                 // line in the launch file (messages)
 };
 
 struct LaunchSpec {

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -123,6 +124,8 @@ void Launcher::startProcess(Proc& p) {
   so.args = p.spec.args;
   so.env = p.spec.env;
   so.env["LCM_DEFAULT_URL"] = opt_.lcm_url;
+  if (p.spec.rt_priority > 0 && p.spec.rt_when_active && opt_.rt)
+    so.env["MS_RT_PRIORITY_WHEN_ACTIVE"] = std::to_string(p.spec.rt_priority);
   so.cwd = p.spec.cwd;
   so.pipe_output = true;
   std::string err;
@@ -149,6 +152,7 @@ void Launcher::startProcess(Proc& p) {
   p.out_fd = fd;
   p.pid = pid;
   p.last_pid = pid;
+  applyPriority(p);
   p.state = State::Running;
   p.ever_ran = true;
   p.stop_sent = false;
@@ -157,6 +161,23 @@ void Launcher::startProcess(Proc& p) {
   say("started %s (pid %d)%s", p.spec.name.c_str(), pid,
       p.restarts ? (", restart " + std::to_string(p.restarts)).c_str() : "");
   publishStatus();
+}
+
+// rt_priority: SCHED_FIFO for the control path (issue 15), set on the child right after the
+// fork: its threads, created later, inherit it; its own children do not
+// (SCHED_RESET_ON_FORK). With rt_when: active the module takes it itself while it commands
+// (ms::Module, MS_RT_PRIORITY_WHEN_ACTIVE). Refused (no root / CAP_SYS_NICE / rtprio
+// limit): said once, and the process runs with normal scheduling.
+void Launcher::applyPriority(Proc& p) {
+  if (p.spec.rt_priority <= 0 || p.spec.rt_when_active || !opt_.rt) return;
+  sched_param sp{};
+  sp.sched_priority = p.spec.rt_priority;
+  if (sched_setscheduler(p.pid, SCHED_FIFO | SCHED_RESET_ON_FORK, &sp) == 0) return;
+  if (!p.rt_warned)
+    say("warning: %s: cannot run at rt_priority %d (SCHED_FIFO: %s; needs root, CAP_SYS_NICE "
+        "or an rtprio limit): normal scheduling",
+        p.spec.name.c_str(), p.spec.rt_priority, std::strerror(errno));
+  p.rt_warned = true;
 }
 
 void Launcher::emitLine(Proc& p, const std::string& line) {

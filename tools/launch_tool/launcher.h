@@ -27,6 +27,7 @@ struct RunOptions {
   std::string log_dir;  // per-process logs <log_dir>/<name>.log
   bool echo = true;     // child output prefixed with its name on stdout
   double status_period_s = 1.0;
+  bool rt = true;  // apply rt_priority (false: --no-rt, MS_LAUNCH_RT=0)
 };
 
 class Launcher {
@@ -55,12 +56,14 @@ class Launcher {
     Clock::time_point kill_at{}, next_start{}, ready_since{};
     bool ready_seen = false;
     bool channel_seen = false;
+    bool rt_warned = false;  // said once that rt_priority could not be applied
     FILE* log = nullptr;
     double last_cpu_s = 0;
     Clock::time_point last_cpu_t{};
   };
   static const char* stateName(State s);
   void say(const char* fmt, ...) __attribute__((format(printf, 2, 3)));
+  void applyPriority(Proc& p);
   bool depsSatisfied(Proc& p, std::string* failed_dep);
   void startProcess(Proc& p);
   void onExit(Proc& p, int wait_status);

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 
@@ -28,6 +29,10 @@ int main(int argc, char** argv) {
   cli.option("--log-dir", "DIR", "per-process logs (default /tmp/ms-launch/NAME-TIME-PID)",
              &log_dir);
   cli.flag("--quiet", "do not echo child output on the console (log files only)", &quiet);
+  bool no_rt = false;
+  cli.flag("--no-rt",
+           "ignore rt_priority: every process with normal scheduling (also MS_LAUNCH_RT=0)",
+           &no_rt);
   bool print = false;
   cli.flag("--print", "print the resolved processes (executable, arguments) and exit", &print);
   cli.parse(argc, argv);
@@ -71,6 +76,8 @@ int main(int argc, char** argv) {
   ro.lcm_url = lo.lcm_url;
   ro.log_dir = lo.log_dir;
   ro.echo = !quiet;
+  const char* rt_env = std::getenv("MS_LAUNCH_RT");
+  ro.rt = !no_rt && !(rt_env && std::string(rt_env) == "0");
   ms::launch::Launcher launcher(spec, ro);
   return launcher.run();
 }

@@ -1,6 +1,10 @@
 #include "ms/module.h"
 
+#include <sched.h>
+
+#include <cerrno>
 #include <cstdlib>
+#include <cstring>
 
 namespace ms {
 
@@ -102,12 +106,39 @@ bool Module::open() {
     s->warning = warning_;
   });
   node_->enableStatus(channel("NODE_STATUS"));
+  if (const char* e = std::getenv("MS_RT_PRIORITY_WHEN_ACTIVE")) {
+    const int prio = std::atoi(e);
+    if (prio >= 1 && prio <= 99)
+      rt_when_active_ = prio;
+    else
+      logWarn("MS_RT_PRIORITY_WHEN_ACTIVE=%s is not a priority 1..99: ignored", e);
+  }
   return true;
 }
 
 int Module::run() {
   if (!open()) return 1;
   return node_->run();
+}
+
+// A controller publishing a command that is not IDLE is the active one: its main thread
+// takes SCHED_FIFO at rt_when_active_; back to normal scheduling on IDLE. One system call
+// per change. Refused (no privilege): said once, normal scheduling stays.
+void Module::noteActive(int8_t status) {
+  if (rt_when_active_ <= 0) return;
+  const bool want = status != motionstack::controller_cmd_t::IDLE;
+  if (want == rt_now_) return;
+  sched_param sp{};
+  sp.sched_priority = want ? rt_when_active_ : 0;
+  if (sched_setscheduler(0, (want ? SCHED_FIFO : SCHED_OTHER) | SCHED_RESET_ON_FORK, &sp) == 0) {
+    rt_now_ = want;
+    return;
+  }
+  if (!rt_warned_)
+    logWarn("cannot run at SCHED_FIFO %d while active (%s): normal scheduling", rt_when_active_,
+            std::strerror(errno));
+  rt_warned_ = true;
+  rt_when_active_ = 0;
 }
 
 const std::string& Module::publishChannel(const std::string& topic) {

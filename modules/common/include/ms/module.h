@@ -46,6 +46,7 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "motionstack/controller_cmd_t.hpp"
@@ -131,8 +132,14 @@ class Module {
 
   template <class T>
   int publish(const std::string& topic, const T& msg) {
+    if constexpr (std::is_same_v<T, motionstack::controller_cmd_t>) noteActive(msg.status);
     return node_->publish(publishChannel(topic), msg);
   }
+  /// The SCHED_FIFO priority this controller takes while it is active (launch file
+  /// `rt_priority` with `rt_when: active`, passed as MS_RT_PRIORITY_WHEN_ACTIVE); 0: none.
+  int rtPriorityWhenActive() const { return rt_when_active_; }
+  /// Whether the main thread runs under SCHED_FIFO now (it took rtPriorityWhenActive()).
+  bool realtimeNow() const { return rt_now_; }
   /// Opens LCM, subscribes the inputs and the task, enables NODE_STATUS. False when LCM
   /// could not be opened (the error has been printed). run() calls it when needed.
   bool open();
@@ -183,6 +190,11 @@ class Module {
   std::string sync_arg_ = "exact";
   std::string robot_file_;
   bool print_params_ = false;
+  // Issue 15: an idle controller does not compete with the active one at real-time priority.
+  void noteActive(int8_t status);
+  int rt_when_active_ = 0;
+  bool rt_now_ = false;
+  bool rt_warned_ = false;
   TickSync::Mode mode_ = TickSync::Mode::Exact;
   std::vector<InputDecl> inputs_;
   std::vector<InputDecl> extra_;  // subscriptions outside the tick
