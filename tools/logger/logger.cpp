@@ -12,14 +12,13 @@
 // robots' ports only.
 //
 // Batched receive (issue 15.2): on a udpm URL the logger reads its own socket per port
-// (ms::UdpmReceiver, kernel receive timestamps: SO_TIMESTAMP, as LCM's udpm provider) and
-// drains every socket at most every --batch-ms (default 5 ms): one wake-up per batch instead
+// (ms::UdpmReceiver, kernel receive timestamps SO_TIMESTAMPNS, as LCM's udpm provider) and
+// reads the sockets at most every --batch-ms (default 5 ms): one wake-up per batch instead
 // of two per message (LCM's receive thread, then its pipe to the main thread), which made the
-// logger cost as much CPU as the simulator in a lock-step run. The events of a batch are
-// written in receive-time order across ports; an event received after the batch began waits
-// for the next one, so the file stays in time order. A batch that read more than a quarter of
-// a socket's receive buffer is followed by the next at once. --batch-ms 0, MS_LCM_DIRECT=0 or
-// another provider: LCM's own receive path as before.
+// logger cost as much CPU as the simulator in a lock-step run. A batch merges the ports in
+// receive-time order (always the oldest waiting datagram, peeked with MSG_PEEK) up to the
+// time it began, so the file is in time order, and writes each message from the receiver's
+// buffer. --batch-ms 0, MS_LCM_DIRECT=0 or another provider: LCM's own receive path.
 //
 // Every write and flush is checked: when one fails (a full disk, an I/O error) the file is
 // cut back to the last event known to be complete, the logger prints
@@ -111,58 +110,21 @@ int64_t realtimeNs() {
   return int64_t{ts.tv_sec} * 1000000000 + ts.tv_nsec;
 }
 
-// The messages read in one batch, copied out of the receivers' buffers (storage reused).
-struct Batch {
-  struct Event {
-    int64_t utime = 0;
-    int64_t ns = 0;  // the kernel's receive time in ns: the order (utime ties)
-    std::string channel;
-    std::vector<uint8_t> data;
-  };
-  std::vector<Event> events;  // [0, n) in use
-  std::size_t n = 0;
-  std::vector<std::size_t> order;
-  std::unique_ptr<std::regex> re;                    // --channel (null: every channel)
-  std::map<std::string, bool, std::less<>> matches;  // re's answer per channel seen
-  const ms::UdpmReceiver* current = nullptr;         // the receiver being drained
-
+// The batched path's handler: --channel's regular expression (its answer cached per
+// channel), then the event straight from the receiver's buffer into the file.
+struct Direct {
+  Ctx* ctx;
+  std::unique_ptr<std::regex> re;  // null: every channel
+  std::map<std::string, bool, std::less<>> matches;
   static void onMessage(const lcm_recv_buf_t* rb, const char* channel, void* user) {
-    auto* b = static_cast<Batch*>(user);
-    if (b->re) {
-      auto it = b->matches.find(std::string_view(channel));
-      if (it == b->matches.end())
-        it = b->matches.emplace(channel, std::regex_match(channel, *b->re)).first;
+    auto* d = static_cast<Direct*>(user);
+    if (d->re) {
+      auto it = d->matches.find(std::string_view(channel));
+      if (it == d->matches.end())
+        it = d->matches.emplace(channel, std::regex_match(channel, *d->re)).first;
       if (!it->second) return;
     }
-    if (b->n == b->events.size()) b->events.emplace_back();
-    Event& e = b->events[b->n++];
-    e.utime = rb->recv_utime;
-    e.ns = b->current && b->current->datagramNs() > 0 ? b->current->datagramNs()
-                                                      : int64_t{rb->recv_utime} * 1000;
-    e.channel.assign(channel);
-    const auto* d = static_cast<const uint8_t*>(rb->data);
-    e.data.assign(d, d + rb->data_size);
-  }
-  // Writes the events received up to `upto_ns` (all with upto_ns < 0) in receive-time order
-  // and keeps the later ones for the next batch.
-  void write(Ctx* c, int64_t upto_ns) {
-    order.resize(n);
-    for (std::size_t i = 0; i < n; ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(),
-                     [this](std::size_t a, std::size_t b) { return events[a].ns < events[b].ns; });
-    std::size_t kept = 0;
-    std::vector<bool> held(n, false);
-    for (std::size_t i : order) {
-      const Event& e = events[i];
-      if (upto_ns >= 0 && e.ns > upto_ns) {
-        held[i] = true;
-        continue;
-      }
-      writeEvent(c, e.utime, e.channel, e.data.data(), static_cast<uint32_t>(e.data.size()));
-    }
-    for (std::size_t i = 0; i < n; ++i)
-      if (held[i]) std::swap(events[kept++], events[i]);
-    n = kept;
+    writeEvent(d->ctx, rb->recv_utime, channel, rb->data, rb->data_size);
   }
 };
 
@@ -252,8 +214,8 @@ int main(int argc, char** argv) {
   Ctx ctx{&log};
   std::unique_ptr<ms::Bus> lcm;
   std::vector<std::unique_ptr<ms::UdpmReceiver>> receivers;
-  Batch batch;
-  if (channel != ".*") batch.re = std::move(channel_re);
+  Direct rec{&ctx, nullptr, {}};
+  if (channel != ".*") rec.re = std::move(channel_re);
   if (direct) {
     for (int off : offsets) {
       auto r = std::make_unique<ms::UdpmReceiver>(
@@ -267,7 +229,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr,
                      "ms-logger: warning: no kernel receive timestamps (SO_TIMESTAMP): "
                      "events carry the time they were read\n");
-      r->addAll(&Batch::onMessage, &batch);
+      r->addAll(&Direct::onMessage, &rec);
       receivers.push_back(std::move(r));
     }
   } else {
@@ -295,20 +257,13 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "ms-logger: warning: cannot raise the UDP receive buffers beyond "
                  "net.core.rmem_max (not root): large messages may be lost under load\n");
-  // A batch that read a quarter of the smallest receive buffer is followed by the next at once.
-  std::size_t busy_bytes = std::size_t{1} << 30;
-  for (const auto& r : receivers) {
-    int sz = 0;
-    socklen_t len = sizeof sz;
-    if (getsockopt(r->fd(), SOL_SOCKET, SO_RCVBUF, &sz, &len) == 0 && sz > 0)
-      busy_bytes = std::min(busy_bytes, static_cast<std::size_t>(sz) / 4);
-  }
   const std::size_t nports = offsets.size();
   std::fprintf(stderr, "ms-logger: recording %s on %s (%zu port%s%s%s%s) to %s\n", channel.c_str(),
                url.c_str(), nports, nports > 1 ? "s" : "", robots.empty() ? "" : ": world + ",
                robots_csv.c_str(), direct ? ", batched" : "", file.c_str());
   std::vector<pollfd> fds;
   for (const auto& r : receivers) fds.push_back({r->fd(), POLLIN, 0});
+  std::vector<int64_t> next(receivers.size(), -1);  // each port's oldest waiting datagram
   // One wait for any socket (direct) or LCM's handling (fallback); >0 something came,
   // 0 timed out, <0 error.
   auto waitAndRead = [&](int timeout_ms, bool batch_sleep, int64_t* last_drain) -> int {
@@ -325,19 +280,28 @@ int main(int argc, char** argv) {
         nanosleep(&ts, nullptr);
       }
     }
+    // Merge the ports in receive-time order: again and again the oldest waiting datagram of
+    // all, until none older than the batch's start is left. Each message is written from the
+    // receiver's buffer when its last datagram is taken, so the file is in time order with no
+    // copy (a copy into a batch of fresh buffers cost a page fault per 4 KiB: a cart run's
+    // logger then used 2 s of CPU instead of 0.45 s and fell behind by 50 frames).
     const int64_t t0 = realtimeNs();
-    std::size_t bytes = 0;
+    for (std::size_t i = 0; i < receivers.size(); ++i) next[i] = receivers[i]->peekNs();
     int got = 0;
-    for (auto& r : receivers) {
-      std::size_t b = 0;
-      batch.current = r.get();
-      const int k = r->drain(4096, &b);
-      if (k < 0) return -1;
-      got += k;
-      bytes = std::max(bytes, b);
+    for (long k = 0; k < 1000000 && !ctx.error; ++k) {
+      std::size_t best = receivers.size();
+      for (std::size_t i = 0; i < receivers.size(); ++i) {
+        if (next[i] == -2) return -1;
+        if (next[i] >= 0 && next[i] <= t0 && (best == receivers.size() || next[i] < next[best]))
+          best = i;
+      }
+      if (best == receivers.size()) break;
+      const int r = receivers[best]->readOne();
+      if (r < 0) return -1;
+      got += r;
+      next[best] = receivers[best]->peekNs();
     }
-    batch.write(&ctx, t0);
-    *last_drain = bytes >= busy_bytes ? 0 : t0;  // much came: read again at once
+    *last_drain = t0;
     return got > 0 ? got : 1;
   };
   auto next_flush = std::chrono::steady_clock::now();
@@ -363,7 +327,6 @@ int main(int argc, char** argv) {
   if (!ctx.error)
     while (waitAndRead(200, false, &last_drain) > 0 && !ctx.error) {
     }
-  if (direct) batch.write(&ctx, -1);  // what was held for a next batch
   flushLog(&ctx);
   if (ctx.error) {
     // Cut the torn tail so that the file is a clean prefix of whole events.

@@ -7,6 +7,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -223,7 +224,11 @@ int UdpmReceiver::datagram(std::size_t n, const sockaddr_in& from) {
     f->size = size;
     f->remaining = nfrags;
     f->have_channel = false;
-    f->data.resize(size);
+    largest_ = std::max<std::size_t>(largest_, size);
+    if (f->capacity < size) {
+      f->data.reset(new uint8_t[largest_]);
+      f->capacity = largest_;
+    }
   }
   f->last_use = ++use_;
   if (ch) {
@@ -235,11 +240,11 @@ int UdpmReceiver::datagram(std::size_t n, const sockaddr_in& from) {
     ++malformed_;
     return 0;
   }
-  if (frag_size) std::memcpy(f->data.data() + offset, start, frag_size);
+  if (frag_size) std::memcpy(f->data.get() + offset, start, frag_size);
   if (--f->remaining > 0) return 0;
   f->used = false;
   if (!f->have_channel) return 0;
-  dispatch(f->channel.c_str(), f->channel.size(), f->data.data(), f->size);
+  dispatch(f->channel.c_str(), f->channel.size(), f->data.get(), f->size);
   return scratch_.empty() ? 0 : 1;
 }
 
@@ -284,20 +289,33 @@ int UdpmReceiver::handleReady() {
   return 0;
 }
 
-int UdpmReceiver::drain(int max_datagrams, std::size_t* bytes) {
-  if (fd_ < 0) return -1;
-  int dispatched = 0;
-  for (int k = 0; k < max_datagrams; ++k) {
-    sockaddr_in from{};
-    const ssize_t n = receive(&from);
-    if (n < 0) {
-      if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) break;
-      return -1;
+int64_t UdpmReceiver::peekNs() {
+  if (fd_ < 0 || !kernel_ts_) return -2;
+  uint8_t one = 0;
+  iovec iov{&one, 1};
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+  msghdr mh{};
+  mh.msg_iov = &iov;
+  mh.msg_iovlen = 1;
+  mh.msg_control = control;
+  mh.msg_controllen = sizeof control;
+  if (recvmsg(fd_, &mh, MSG_PEEK | MSG_DONTWAIT | MSG_TRUNC) < 0)
+    return errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR ? -1 : -2;
+  for (cmsghdr* c = CMSG_FIRSTHDR(&mh); c; c = CMSG_NXTHDR(&mh, c))
+    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+      timespec ts{};
+      std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+      return int64_t{ts.tv_sec} * 1000000000 + ts.tv_nsec;
     }
-    if (bytes) *bytes += static_cast<std::size_t>(n);
-    dispatched += datagram(static_cast<std::size_t>(n), from);
-  }
-  return dispatched;
+  return 0;  // no timestamp came with it: oldest of all, taken first
+}
+
+int UdpmReceiver::readOne() {
+  if (fd_ < 0) return -1;
+  sockaddr_in from{};
+  const ssize_t n = receive(&from);
+  if (n < 0) return errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR ? 0 : -1;
+  return datagram(static_cast<std::size_t>(n), from);
 }
 
 }  // namespace ms

@@ -18,6 +18,7 @@
 #include <sys/types.h>
 
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -44,16 +45,17 @@ class UdpmReceiver {
   /// dispatch, so a reader that drains in batches records when each message arrived.
   /// False when the socket refused SO_TIMESTAMP.
   bool useKernelTimestamps();
-  /// With kernel timestamps: the receive time (ns, CLOCK_REALTIME) of the datagram being
-  /// handled; a handler may read it (0 when unknown).
-  int64_t datagramNs() const { return datagram_ns_; }
   /// Reads waiting datagrams until one complete message has been dispatched or none is left.
   /// Returns 1 when a message was dispatched, 0 when none, -1 on a socket error.
   int handleReady();
-  /// Reads every waiting datagram (at most `max_datagrams`) and dispatches every complete
-  /// message. Returns the number dispatched, -1 on a socket error; `bytes` (if given) gets
-  /// the datagram bytes read.
-  int drain(int max_datagrams = 4096, std::size_t* bytes = nullptr);
+  /// With kernel timestamps: the receive time (ns, CLOCK_REALTIME) of the next waiting
+  /// datagram, read without taking it (MSG_PEEK); -1 when none is waiting, -2 on an error.
+  int64_t peekNs();
+  /// Takes one waiting datagram and dispatches the message it completes (if any). Returns 1
+  /// when a message was dispatched, 0 when not (a fragment, or nothing waiting), -1 on an
+  /// error. A recorder merging several ports in time order takes, again and again, the
+  /// datagram of the port whose peekNs() is the oldest (ms-logger).
+  int readOne();
   /// Messages dispatched / datagrams dropped as malformed so far.
   long dispatched() const { return dispatched_; }
   long malformed() const { return malformed_; }
@@ -76,7 +78,11 @@ class UdpmReceiver {
     uint32_t remaining = 0;
     std::string channel;
     bool have_channel = false;
-    std::vector<uint8_t> data;  // capacity kept for the next message
+    // Reassembly buffer: grows to the largest message seen and is never value-initialised
+    // nor shrunk (a std::vector resized between a 0.9 MB IMAGE and a 0.6 MB DEPTH in the same
+    // slot reallocated, and every fresh large allocation is page faults).
+    std::unique_ptr<uint8_t[]> data;
+    std::size_t capacity = 0;
     uint64_t last_use = 0;
   };
   int datagram(std::size_t n, const sockaddr_in& from);  // 1 when a message was dispatched
@@ -94,6 +100,7 @@ class UdpmReceiver {
   int64_t datagram_ns_ = 0;  // receive time of the datagram in buf_ (kernel_ts_)
   std::vector<Frag> frags_;
   uint64_t use_ = 0;
+  std::size_t largest_ = 0;  // the largest fragmented message so far (slot capacity)
   long dispatched_ = 0, malformed_ = 0;
 };
 
