@@ -1,12 +1,15 @@
-// Issue 15: a controller launched with `rt_priority: N, rt_when: active` (ms-launch passes
-// MS_RT_PRIORITY_WHEN_ACTIVE=N) runs its main thread under SCHED_FIFO N while it publishes
-// commands that are not IDLE, and with normal scheduling while idle, so the idle
-// controllers of a stack do not compete with the active one.
+// Issue 15, the real-time process setup of ms::Module. A controller launched with `rt_priority: N,
+// rt_when: active` (ms-launch passes MS_RT_PRIORITY_WHEN_ACTIVE=N) runs its main thread under
+// SCHED_FIFO N while it publishes commands that are not IDLE, and with normal scheduling while
+// idle, so the idle controllers of a stack do not compete with the active one.
 #include <gtest/gtest.h>
 #include <sched.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
+#include <cstdint>
 #include <cstdlib>
+#include <vector>
 
 #include "motionstack/controller_cmd_t.hpp"
 #include "motionstack/robot_state_t.hpp"
@@ -65,4 +68,31 @@ TEST(RtPriority, WithoutTheVariableNothingChanges) {
   m.publish("CMD_TEST", cmd);
   EXPECT_EQ(policy(), before);
   EXPECT_EQ(m.rtPriorityWhenActive(), 0);
+}
+
+// The malloc half of the real-time memory recipe (ms::Module's constructor): a buffer freed
+// and allocated again every tick reuses the same pages. With glibc's defaults the freed top
+// of the heap (3 MiB, above the dynamic trim threshold of twice the largest block) went back
+// to the kernel every tick: 768 page faults per tick here; ms-vision's cv::Mats per frame
+// made a quarter of its CPU in a cart run page faults.
+TEST(RtMemory, AModuleReusesFreedImageSizedBuffersWithoutPageFaults) {
+  ms::Module m("ms-test-mem", "test", "r1");
+  auto faults = [] {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return u.ru_minflt;
+  };
+  { std::vector<uint8_t> warm(1 << 20, 1); }
+  const long before = faults();
+  long sum = 0;
+  for (int tick = 0; tick < 50; ++tick) {  // a frame and two working images per tick
+    std::vector<std::vector<uint8_t>> images(3);
+    for (auto& im : images) {
+      im.resize(1 << 20);
+      for (std::size_t i = 0; i < im.size(); i += 4096) im[i] = static_cast<uint8_t>(tick);
+      sum += im[4096];
+    }
+  }
+  EXPECT_LT(faults() - before, 1000) << "page faults for 50 ticks of three 1 MiB buffers";
+  EXPECT_GT(sum, 0);
 }

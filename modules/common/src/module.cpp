@@ -1,5 +1,6 @@
 #include "ms/module.h"
 
+#include <malloc.h>
 #include <sched.h>
 
 #include <cerrno>
@@ -9,6 +10,19 @@
 namespace ms {
 
 namespace {
+// The real-time memory recipe, its malloc half (issue 15): memory a module frees stays in its
+// heap for the next tick instead of going back to the kernel. glibc returned the top of the
+// heap (trim) and every block of 128 KiB or more (mmap) at once, so a module that builds and
+// drops image-sized buffers every tick (ms-vision: cv::Mat per frame) took fresh pages each
+// time, a page fault per 4 KiB: in a lock-step cart run a quarter of ms-vision's CPU.
+// MS_KEEP_FREED_MEMORY=0 leaves glibc's defaults.
+void keepFreedMemory() {
+  const char* e = std::getenv("MS_KEEP_FREED_MEMORY");
+  if (e && std::strcmp(e, "0") == 0) return;
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  mallopt(M_MMAP_THRESHOLD, 64 << 20);
+}
+
 // Utimes remembered per input: Module::Recent::kRecentMax (16); an input whose last
 // kMismatch utimes (or more) match none of the trigger's recent utimes is reported as
 // stamped off the tick.
@@ -24,6 +38,7 @@ bool sameTask(const motionstack::task_t& a, const motionstack::task_t& b) {
 
 Module::Module(std::string program, std::string summary, std::string default_robot)
     : program_(program), cli_(program, std::move(summary), std::move(default_robot)) {
+  keepFreedMemory();
   cli_.option("--sync", "MODE",
               "exact (default: compute a tick once every required input with its utime has "
               "arrived; lock-step, deterministic) or latest (fire on the trigger with the "
