@@ -209,7 +209,7 @@ int main(int argc, char** argv) {
           ? std::vector<int>{ms::channelOffset(channel)}
           : (robots.empty() ? ms::allOffsets(url) : ms::robotOffsets(robots));
   const char* direct_env = std::getenv("MS_LCM_DIRECT");
-  const bool direct =
+  bool direct =
       batch_ms > 0 && ms::udpmPort(url) > 0 && !(direct_env && std::strcmp(direct_env, "0") == 0);
   Ctx ctx{&log};
   std::unique_ptr<ms::Bus> lcm;
@@ -225,14 +225,19 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "ms-logger: cannot open LCM on %s\n", url.c_str());
         return 1;
       }
-      if (!r->useKernelTimestamps())
+      if (!r->useKernelTimestamps()) {  // the merge needs them: LCM's path instead
         std::fprintf(stderr,
-                     "ms-logger: warning: no kernel receive timestamps (SO_TIMESTAMP): "
-                     "events carry the time they were read\n");
+                     "ms-logger: warning: no kernel receive timestamps (SO_TIMESTAMPNS): "
+                     "recording through LCM's receive thread\n");
+        receivers.clear();
+        direct = false;
+        break;
+      }
       r->addAll(&Direct::onMessage, &rec);
       receivers.push_back(std::move(r));
     }
-  } else {
+  }
+  if (!direct) {
     lcm = std::make_unique<ms::Bus>(url);
     lcm->setDefaultQueueCapacity(0);
     lcm->setPatternRobots(robots);
