@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/mount.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -397,4 +398,30 @@ TEST_F(RunnerTest, TwoRobotsTwoStacksPerRobotMetrics) {
   EXPECT_NE(json.find("\"r1\": {"), std::string::npos) << json;
   EXPECT_NE(json.find("\"r2\": {"), std::string::npos) << json;
   for (pid_t p : recordedPids(dir + "/out")) EXPECT_FALSE(pidAlive(p)) << p;
+}
+
+// Issue 15: the simulator runs under SCHED_FIFO --sim-rt-priority (default 10), like a
+// robot's driver; 0 or MS_LAUNCH_RT=0 gives normal scheduling; a bad value is a usage error.
+// A stand-in sim script reads its own policy (fields 40-41 of /proc/self/stat) after the
+// runner has had time to set it, then runs the fake sim.
+TEST_F(RunnerTest, SimulatorRunsAtItsRealTimePriority) {
+  if (geteuid() != 0) GTEST_SKIP() << "SCHED_FIFO needs root (CAP_SYS_NICE)";
+  const std::string wrap = dir + "/sim.sh";
+  std::ofstream(wrap) << "#!/bin/sh\nsleep 0.2\ncut -d' ' -f40,41 /proc/$$/stat > " << dir
+                      << "/policy\nexec " << bin("ms-test-fakesim") << " \"$@\"\n";
+  chmod(wrap.c_str(), 0755);
+  const std::string yaml = scenario("  collisions: {max: 0}\n");
+  for (const auto& [extra, want] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{}, "10 1"},
+           {{"--sim-rt-priority", "7"}, "7 1"},
+           {{"--sim-rt-priority", "0"}, "0 0"}}) {
+    std::filesystem::remove_all(dir + "/out");
+    std::vector<std::string> args = {"--sim", wrap};
+    args.insert(args.end(), extra.begin(), extra.end());
+    EXPECT_EQ(run(yaml, args, true), 0) << out();
+    EXPECT_EQ(readFile(dir + "/policy").substr(0, want.size()), want) << out();
+  }
+  std::filesystem::remove_all(dir + "/out");
+  EXPECT_EQ(run(yaml, {"--sim-rt-priority", "100"}), 2) << out();
+  EXPECT_NE(out().find("--sim-rt-priority"), std::string::npos) << out();
 }

@@ -4,6 +4,7 @@
 // the scenario's expect: criteria. Exit 0 only when all of them hold.
 #include <fcntl.h>
 #include <poll.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -176,6 +177,11 @@ int main(int argc, char** argv) {
   std::string allow_exit;
   cli.option("--deadline-ms", "MS", "lock-step wait per control instant, passed to the sim",
              &deadline_ms);
+  int sim_rt_priority = 10;
+  cli.option("--sim-rt-priority", "N",
+             "run the simulator under SCHED_FIFO N, like a robot's driver (10; 0 or "
+             "MS_LAUNCH_RT=0: normal scheduling; refused without root / CAP_SYS_NICE: said once)",
+             &sim_rt_priority);
   cli.option("--max-missed", "N",
              "end the run (exit 3) after N consecutive ticks with a missed deadline (5; 0 off)",
              &max_missed);
@@ -191,6 +197,12 @@ int main(int argc, char** argv) {
   cli.flag("--check", "only check the scenario and its launch files (exit 0 or 2), start nothing",
            &check_only);
   cli.parse(argc, argv);
+  if (sim_rt_priority < 0 || sim_rt_priority > 99) {
+    std::fprintf(stderr, "ms-scenario: --sim-rt-priority must be 0..99 (got %d)\n",
+                 sim_rt_priority);
+    return kBadInput;
+  }
+  if (const char* e = std::getenv("MS_LAUNCH_RT"); e && std::string(e) == "0") sim_rt_priority = 0;
   if (deadline_ms < 0 || max_missed < 0 || silent_s < 0) {
     std::fprintf(stderr, "ms-scenario: --deadline-ms, --max-missed and --silent-s must be >= 0\n");
     return kBadInput;
@@ -642,6 +654,17 @@ int main(int argc, char** argv) {
       fail("cannot start the simulator");
     else
       sim_pidfd = static_cast<int>(syscall(SYS_pidfd_open, sim.pid, 0));  // -1: polled as before
+    // Issue 15: the sim is the robot's hardware and driver: it runs ahead of the stack's
+    // normal processes and the tools (measured: diffdrive lock-step tick -12 %).
+    if (sim.pid > 0 && sim_rt_priority > 0) {
+      sched_param sp{};
+      sp.sched_priority = sim_rt_priority;
+      if (sched_setscheduler(sim.pid, SCHED_FIFO | SCHED_RESET_ON_FORK, &sp) != 0)
+        std::fprintf(stderr,
+                     "ms-scenario: warning: cannot run the simulator at SCHED_FIFO %d (%s): "
+                     "normal scheduling\n",
+                     sim_rt_priority, std::strerror(errno));
+    }
     auto last_print = Clock::now() - std::chrono::hours(1);
     // The children and the watch are checked every 20 ms, not after every message (they
     // were: three waitid calls and the silence scan per message, ~10 messages per tick).
