@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -70,6 +71,15 @@ std::string tempDir(const std::string& tag) {
   std::lock_guard<std::mutex> lock(td.m);
   td.dirs.push_back(buf.data());
   return buf.data();
+}
+
+bool canUseSchedFifo() {
+  sched_param sp{};
+  sp.sched_priority = 1;
+  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) return false;
+  sp.sched_priority = 0;
+  sched_setscheduler(0, SCHED_OTHER, &sp);
+  return true;
 }
 
 std::string readFile(const std::string& path) {

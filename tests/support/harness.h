@@ -64,6 +64,10 @@ inline lcm::Subscription* bigQueue(lcm::Subscription* s) {
 /// Reads a whole text file ("" if missing).
 std::string readFile(const std::string& path);
 
+/// Whether this process may use SCHED_FIFO (root alone is not enough in a container without
+/// CAP_SYS_NICE): tried on the calling thread and undone.
+bool canUseSchedFifo();
+
 /// Subscribes in the test process and waits for messages with a timeout.
 class Listener {
  public:

@@ -328,7 +328,8 @@ TEST_F(LaunchTest, MalformedFileOrMissingExecutableStartsNothing) {
 // children do not inherit it); rt_when: active hands the priority to the module in
 // MS_RT_PRIORITY_WHEN_ACTIVE instead; --no-rt starts everything with normal scheduling.
 TEST_F(LaunchTest, RtPriorityRunsTheProcessUnderSchedFifo) {
-  if (geteuid() != 0) GTEST_SKIP() << "SCHED_FIFO needs root (CAP_SYS_NICE)";
+  if (!ms::test::canUseSchedFifo())
+    GTEST_SKIP() << "this process may not use SCHED_FIFO (needs root with CAP_SYS_NICE)";
   // Field 40 of /proc/PID/stat is rt_priority, 41 the policy (1 = SCHED_FIFO); the shell's
   // comm has no spaces, so plain field counting works.
   writeFile(dir + "/sched.sh",

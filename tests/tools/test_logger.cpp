@@ -219,7 +219,9 @@ TEST(Logger, BatchedRecordingKeepsThePublishOrderAcrossPorts) {
       ++got;
     }
     EXPECT_EQ(got, n) << readFile(dir + "/logger.out");
-    if (std::string(batch) != "0") EXPECT_EQ(out_of_order, 0);
+    if (std::string(batch) != "0") {
+      EXPECT_EQ(out_of_order, 0);
+    }
   }
 }
 

@@ -405,7 +405,8 @@ TEST_F(RunnerTest, TwoRobotsTwoStacksPerRobotMetrics) {
 // A stand-in sim script reads its own policy (fields 40-41 of /proc/self/stat) after the
 // runner has had time to set it, then runs the fake sim.
 TEST_F(RunnerTest, SimulatorRunsAtItsRealTimePriority) {
-  if (geteuid() != 0) GTEST_SKIP() << "SCHED_FIFO needs root (CAP_SYS_NICE)";
+  if (!ms::test::canUseSchedFifo())
+    GTEST_SKIP() << "this process may not use SCHED_FIFO (needs root with CAP_SYS_NICE)";
   const std::string wrap = dir + "/sim.sh";
   std::ofstream(wrap) << "#!/bin/sh\nsleep 0.2\ncut -d' ' -f40,41 /proc/$$/stat > " << dir
                       << "/policy\nexec " << bin("ms-test-fakesim") << " \"$@\"\n";

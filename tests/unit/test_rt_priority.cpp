@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "harness.h"
 #include "motionstack/controller_cmd_t.hpp"
 #include "motionstack/robot_state_t.hpp"
 #include "ms/lcm_url.h"
@@ -28,7 +29,8 @@ int priority() {
 }  // namespace
 
 TEST(RtPriority, ControllerIsRealTimeOnlyWhileItCommands) {
-  if (geteuid() != 0) GTEST_SKIP() << "SCHED_FIFO needs root (CAP_SYS_NICE)";
+  if (!ms::test::canUseSchedFifo())
+    GTEST_SKIP() << "this process may not use SCHED_FIFO (needs root with CAP_SYS_NICE)";
   ASSERT_EQ(policy(), SCHED_OTHER);
   setenv("MS_RT_PRIORITY_WHEN_ACTIVE", "6", 1);
   const std::string url = ms::isolatedUrl();
