@@ -11,7 +11,9 @@ add_library(ms_common
   src/params.cpp
   src/tick_sync.cpp
   src/validate.cpp
-  src/auth.cpp)
+  src/auth.cpp
+  src/realtime.cpp
+  src/proc_stat.cpp)
 find_package(OpenSSL REQUIRED)  # HMAC-SHA256 of the authenticated command channels
 target_include_directories(ms_common PUBLIC include)
 target_link_libraries(ms_common PUBLIC ms::lcmtypes Eigen3::Eigen yaml-cpp Threads::Threads

@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
-#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -17,6 +16,7 @@
 #include <thread>
 
 #include "ms/lcm_url.h"
+#include "ms/realtime.h"
 
 namespace ms::test {
 
@@ -74,11 +74,8 @@ std::string tempDir(const std::string& tag) {
 }
 
 bool canUseSchedFifo() {
-  sched_param sp{};
-  sp.sched_priority = 1;
-  if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) return false;
-  sp.sched_priority = 0;
-  sched_setscheduler(0, SCHED_OTHER, &sp);
+  if (!ms::setRealtimePriority(0, 1)) return false;
+  ms::setRealtimePriority(0, 0);
   return true;
 }
 

@@ -20,26 +20,42 @@
 using namespace ms::test;
 
 namespace {
-// Publishes small WARMUP messages until the logger has written something to `log`.
-void warmUp(ms::Bus& l, const std::string& log) {
+// Publishes small messages on `channel` until the logger has written something to `log`.
+void warmUp(ms::Bus& l, const std::string& log, const std::string& channel = "WARMUP") {
   motionstack::ping_t m{};
   m.seq = -1;
   m.size = 100;
   m.payload.resize(100);
   for (int i = 0;
        i < 200 && (!std::filesystem::exists(log) || std::filesystem::file_size(log) == 0); ++i) {
-    l.publish("WARMUP", &m);
+    l.publish(channel, &m);
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }
+
+// An ms-logger recording DIR/rec.lcm on a private URL (with `args` after the file), and a
+// bus to feed it.
+struct LoggerRun {
+  std::string dir;
+  ProcessGroup pg{ms::isolatedUrl()};
+  std::string log = dir + "/rec.lcm";
+  pid_t pid;
+  ms::Bus bus{pg.url()};
+  explicit LoggerRun(const std::string& tag, std::vector<std::string> args = {})
+      : dir(tempDir(tag)), pid(start(std::move(args))) {}
+  std::string said() const { return readFile(dir + "/logger.out"); }
+
+ private:
+  pid_t start(std::vector<std::string> args) {
+    args.insert(args.begin(), log);
+    return pg.spawn(bin("ms-logger"), args, dir + "/logger.out");
+  }
+};
 }  // namespace
 
 TEST(Logger, RecordsABurstCompletelyAndInOrder) {
-  const std::string dir = tempDir("logger");
-  ProcessGroup pg(ms::isolatedUrl());
-  const std::string log = dir + "/rec.lcm";
-  const pid_t p = pg.spawn(bin("ms-logger"), {log}, dir + "/logger.out");
-  ms::Bus l(pg.url());
+  LoggerRun run("logger");
+  auto& [dir, pg, log, p, l] = run;
   motionstack::ping_t m{};
   m.size = 100;
   m.payload.resize(100);
@@ -99,11 +115,8 @@ std::optional<int> feedUntilExit(ProcessGroup& pg, pid_t p, double timeout_s, in
 // records them all once it runs again.
 TEST(Logger, StalledLoggerKeepsABurstOfMegabyteMessages) {
   if (geteuid() != 0) GTEST_SKIP() << "SO_RCVBUFFORCE needs root (CAP_NET_ADMIN)";
-  const std::string dir = tempDir("logger_mb");
-  ProcessGroup pg(ms::isolatedUrl());
-  const std::string log = dir + "/rec.lcm";
-  const pid_t p = pg.spawn(bin("ms-logger"), {log}, dir + "/logger.out");
-  ms::Bus l(pg.url());
+  LoggerRun run("logger_mb");
+  auto& [dir, pg, log, p, l] = run;
   warmUp(l, log);
   motionstack::ping_t m{};
   m.size = 100;
@@ -187,11 +200,8 @@ TEST(Logger, FullFilesystemLeavesACleanPrefixAndExitsThree) {
 TEST(Logger, BatchedRecordingKeepsThePublishOrderAcrossPorts) {
   for (const char* batch : {"5", "0"}) {
     SCOPED_TRACE(std::string("--batch-ms ") + batch);
-    const std::string dir = tempDir("logger_order");
-    ProcessGroup pg(ms::isolatedUrl());
-    const std::string log = dir + "/rec.lcm";
-    const pid_t p = pg.spawn(bin("ms-logger"), {log, "--batch-ms", batch}, dir + "/logger.out");
-    ms::Bus l(pg.url());
+    LoggerRun run("logger_order", {"--batch-ms", batch});
+    auto& [dir, pg, log, p, l] = run;
     ASSERT_NE(ms::channelOffset("LOG_WORLD"), ms::channelOffset("r1.LOG_ROBOT"));
     warmUp(l, log);
     motionstack::ping_t m{};
@@ -226,25 +236,30 @@ TEST(Logger, BatchedRecordingKeepsThePublishOrderAcrossPorts) {
 }
 
 // The timestamps are when a message arrived, not when a batch was read: with the logger
-// stopped (SIGSTOP) between two messages 150 ms apart, they are still 150 ms apart in the
-// log.
+// stopped (SIGSTOP) while two messages are published 150 ms apart and for 150 ms after, each
+// is logged at the time it was sent (within 50 ms of the clock read just before sending),
+// not at the time the logger read it (at least 150 ms later).
 TEST(Logger, TimestampsAreReceiveTimesNotReadTimes) {
-  const std::string dir = tempDir("logger_ts");
-  ProcessGroup pg(ms::isolatedUrl());
-  const std::string log = dir + "/rec.lcm";
-  const pid_t p = pg.spawn(bin("ms-logger"), {log}, dir + "/logger.out");
-  ms::Bus l(pg.url());
+  LoggerRun run("logger_ts");
+  auto& [dir, pg, log, p, l] = run;
   warmUp(l, log);
   motionstack::ping_t m{};
   m.size = 10;
   m.payload.resize(10);
+  auto nowUs = [] {
+    return std::chrono::duration_cast<std::chrono::microseconds>(
+               std::chrono::system_clock::now().time_since_epoch())
+        .count();
+  };
   ASSERT_EQ(kill(p, SIGSTOP), 0);
   m.seq = 1;
+  const int64_t sent_a = nowUs();
   l.publish("TS_A", &m);
   std::this_thread::sleep_for(std::chrono::milliseconds(150));
   m.seq = 2;
+  const int64_t sent_b = nowUs();
   l.publish("r1.TS_B", &m);
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
   ASSERT_EQ(kill(p, SIGCONT), 0);
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
   EXPECT_EQ(pg.stop(p), 0);
@@ -255,27 +270,22 @@ TEST(Logger, TimestampsAreReceiveTimesNotReadTimes) {
     if (ev->channel == "TS_A") ta = ev->timestamp;
     if (ev->channel == "r1.TS_B") tb = ev->timestamp;
   }
-  ASSERT_GE(ta, 0) << readFile(dir + "/logger.out");
-  ASSERT_GE(tb, 0) << readFile(dir + "/logger.out");
-  EXPECT_GE(tb - ta, 140000);
-  EXPECT_LE(tb - ta, 240000);
+  ASSERT_GE(ta, 0) << run.said();
+  ASSERT_GE(tb, 0) << run.said();
+  EXPECT_GE(ta, sent_a);
+  EXPECT_LT(ta - sent_a, 50000);
+  EXPECT_GE(tb, sent_b);
+  EXPECT_LT(tb - sent_b, 50000);
 }
 
 // --channel REGEX in the batched path: only matching channels (LCM's full match).
 TEST(Logger, ChannelRegexSelectsChannelsAndBadOptionsAreUsageErrors) {
-  const std::string dir = tempDir("logger_re");
-  ProcessGroup pg(ms::isolatedUrl());
-  const std::string log = dir + "/rec.lcm";
-  const pid_t p = pg.spawn(bin("ms-logger"), {log, "--channel", "r1\\..*"}, dir + "/logger.out");
-  ms::Bus l(pg.url());
+  LoggerRun run("logger_re", {"--channel", "r1\\..*"});
+  auto& [dir, pg, log, p, l] = run;
+  warmUp(l, log, "r1.WARM");
   motionstack::ping_t m{};
   m.size = 10;
   m.payload.resize(10);
-  for (int i = 0;
-       i < 200 && (!std::filesystem::exists(log) || std::filesystem::file_size(log) == 0); ++i) {
-    l.publish("r1.WARM", &m);
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
   for (int i = 0; i < 50; ++i) {
     l.publish("r1.KEEP", &m);
     l.publish("OTHER", &m);

@@ -426,3 +426,19 @@ TEST_F(RunnerTest, SimulatorRunsAtItsRealTimePriority) {
   EXPECT_EQ(run(yaml, {"--sim-rt-priority", "100"}), 2) << out();
   EXPECT_NE(out().find("--sim-rt-priority"), std::string::npos) << out();
 }
+
+// --sim-profile passes --profile to the simulator: its phase table is in OUT/logs/ms-sim.log.
+TEST_F(RunnerTest, SimProfileLandsInTheSimulatorsLog) {
+  const std::string yaml =
+      "name: runner_profile\nduration_s: 0.2\nseed: 3\nphysics_hz: 1000\n"
+      "field: {x_min: -3, x_max: 3, y_min: -2, y_max: 2, walls: true}\n"
+      "robots:\n  - name: dd1\n    model: diffdrive\n    pose: [-1.0, 0.0, 0.0]\n"
+      "    control_period_s: 0.02\n    stack: " +
+      src("tests/tools/data/arbiter_stack.yaml") +
+      "\n    task: {task: stop}\nend: {type: duration}\nexpect:\n  collisions: {max: 0}\n";
+  ASSERT_EQ(run(yaml, {"--sim-profile", "--no-plots"}, true), 0) << out();
+  const std::string sim_log = readFile(dir + "/out/logs/ms-sim.log");
+  for (const char* phase : {"ms-sim profile: sense", "ms-sim profile: publish",
+                            "ms-sim profile: wait", "ms-sim profile: physics step"})
+    EXPECT_NE(sim_log.find(phase), std::string::npos) << phase << "\n" << sim_log;
+}

@@ -26,6 +26,16 @@ int priority() {
   sched_getparam(0, &sp);
   return sp.sched_priority;
 }
+// A module with one input, opened on a private URL (open() reads the environment).
+struct OpenModule {
+  std::string url = ms::isolatedUrl();
+  ms::Module m{"ms-test-rt", "test", "r1"};
+  OpenModule() {
+    const char* argv[] = {"ms-test-rt", "--lcm-url", url.c_str(), "--robot", "r1"};
+    m.parse(5, const_cast<char**>(argv));
+    m.input<motionstack::robot_state_t>("STATE");
+  }
+};
 }  // namespace
 
 TEST(RtPriority, ControllerIsRealTimeOnlyWhileItCommands) {
@@ -33,11 +43,8 @@ TEST(RtPriority, ControllerIsRealTimeOnlyWhileItCommands) {
     GTEST_SKIP() << "this process may not use SCHED_FIFO (needs root with CAP_SYS_NICE)";
   ASSERT_EQ(policy(), SCHED_OTHER);
   setenv("MS_RT_PRIORITY_WHEN_ACTIVE", "6", 1);
-  const std::string url = ms::isolatedUrl();
-  const char* argv[] = {"ms-test-rt", "--lcm-url", url.c_str(), "--robot", "r1"};
-  ms::Module m("ms-test-rt", "test", "r1");
-  m.parse(5, const_cast<char**>(argv));
-  m.input<motionstack::robot_state_t>("STATE");
+  OpenModule om;
+  auto& m = om.m;
   ASSERT_TRUE(m.open());
   unsetenv("MS_RT_PRIORITY_WHEN_ACTIVE");
   EXPECT_EQ(m.rtPriorityWhenActive(), 6);
@@ -58,11 +65,8 @@ TEST(RtPriority, ControllerIsRealTimeOnlyWhileItCommands) {
 
 TEST(RtPriority, WithoutTheVariableNothingChanges) {
   unsetenv("MS_RT_PRIORITY_WHEN_ACTIVE");
-  const std::string url = ms::isolatedUrl();
-  const char* argv[] = {"ms-test-rt", "--lcm-url", url.c_str(), "--robot", "r1"};
-  ms::Module m("ms-test-rt", "test", "r1");
-  m.parse(5, const_cast<char**>(argv));
-  m.input<motionstack::robot_state_t>("STATE");
+  OpenModule om;
+  auto& m = om.m;
   ASSERT_TRUE(m.open());
   const int before = policy();
   auto cmd = m.command(1000, "TEST");

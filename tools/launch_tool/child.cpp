@@ -11,6 +11,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "ms/proc_stat.h"
+
 extern char** environ;
 
 namespace ms::launch {
@@ -140,19 +142,9 @@ int exitCodeOf(int st) {
 
 ProcStats readProcStats(pid_t pid) {
   ProcStats s;
-  std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
-  std::string line;
-  if (!f || !std::getline(f, line)) return s;
-  // The command name (field 2) is in parentheses and may contain spaces.
-  const auto rp = line.rfind(')');
-  if (rp == std::string::npos) return s;
-  std::istringstream in(line.substr(rp + 2));
-  std::string field;
-  long utime = 0, stime = 0;
-  for (int i = 3; i <= 15 && in >> field; ++i) {
-    if (i == 14) utime = std::stol(field);
-    if (i == 15) stime = std::stol(field);
-  }
+  const auto v = ms::procStatFields(pid, 14, 15);  // utime, stime
+  if (v.empty()) return s;
+  const long long utime = v[0], stime = v[1];
   const long hz = sysconf(_SC_CLK_TCK);
   s.cpu_s = static_cast<double>(utime + stime) / static_cast<double>(hz > 0 ? hz : 100);
   std::ifstream m("/proc/" + std::to_string(pid) + "/statm");

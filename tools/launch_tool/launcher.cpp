@@ -2,7 +2,6 @@
 
 #include <fcntl.h>
 #include <poll.h>
-#include <sched.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -18,6 +17,7 @@
 #include "child.h"
 #include "motionstack/procman_status_t.hpp"
 #include "ms/bus.h"
+#include "ms/realtime.h"
 
 namespace ms::launch {
 
@@ -170,9 +170,7 @@ void Launcher::startProcess(Proc& p) {
 // limit): said once, and the process runs with normal scheduling.
 void Launcher::applyPriority(Proc& p) {
   if (p.spec.rt_priority <= 0 || p.spec.rt_when_active || !opt_.rt) return;
-  sched_param sp{};
-  sp.sched_priority = p.spec.rt_priority;
-  if (sched_setscheduler(p.pid, SCHED_FIFO | SCHED_RESET_ON_FORK, &sp) == 0) return;
+  if (setRealtimePriority(p.pid, p.spec.rt_priority)) return;
   if (!p.rt_warned)
     say("warning: %s: cannot run at rt_priority %d (SCHED_FIFO: %s; needs root, CAP_SYS_NICE "
         "or an rtprio limit): normal scheduling",

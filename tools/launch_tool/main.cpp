@@ -4,7 +4,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 
@@ -12,6 +11,7 @@
 #include "launcher.h"
 #include "ms/cli.h"
 #include "ms/lcm_url.h"
+#include "ms/realtime.h"
 
 int main(int argc, char** argv) {
   std::string file, log_dir;
@@ -76,8 +76,7 @@ int main(int argc, char** argv) {
   ro.lcm_url = lo.lcm_url;
   ro.log_dir = lo.log_dir;
   ro.echo = !quiet;
-  const char* rt_env = std::getenv("MS_LAUNCH_RT");
-  ro.rt = !no_rt && !(rt_env && std::string(rt_env) == "0");
+  ro.rt = !no_rt && ms::realtimePrioritiesEnabled();
   ms::launch::Launcher launcher(spec, ro);
   return launcher.run();
 }

@@ -2,33 +2,14 @@
 
 #include <unistd.h>
 
-#include <fstream>
-#include <sstream>
+#include "ms/proc_stat.h"
 
 namespace ms::tools {
 
 ProcCpu readProcCpu(pid_t pid) {
   ProcCpu c;
-  std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
-  std::string line;
-  if (!f || !std::getline(f, line)) return c;
-  // Field 2 (the command) is in parentheses and may contain spaces and ')'.
-  const auto rp = line.rfind(')');
-  if (rp == std::string::npos || rp + 2 > line.size()) return c;
-  std::istringstream in(line.substr(rp + 2));
-  std::string field;
-  long long v[4] = {0, 0, 0, 0};  // utime, stime, cutime, cstime = fields 14..17
-  int i = 3;
-  for (; i <= 17 && in >> field; ++i) {
-    if (i >= 14) {
-      try {
-        v[i - 14] = std::stoll(field);
-      } catch (const std::exception&) {
-        return c;
-      }
-    }
-  }
-  if (i <= 17) return c;
+  const auto v = ms::procStatFields(pid, 14, 17);  // utime, stime, cutime, cstime
+  if (v.empty()) return c;
   const long hz = sysconf(_SC_CLK_TCK);
   const double tick = 1.0 / static_cast<double>(hz > 0 ? hz : 100);
   c.self_s = static_cast<double>(v[0] + v[1]) * tick;

@@ -4,7 +4,6 @@
 // the scenario's expect: criteria. Exit 0 only when all of them hold.
 #include <fcntl.h>
 #include <poll.h>
-#include <sched.h>
 #include <signal.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -41,6 +40,7 @@
 #include "ms/lcm_url.h"
 #include "ms/node.h"
 #include "ms/params.h"
+#include "ms/realtime.h"
 #include "scenario_file.h"
 
 namespace fs = std::filesystem;
@@ -177,6 +177,10 @@ int main(int argc, char** argv) {
   std::string allow_exit;
   cli.option("--deadline-ms", "MS", "lock-step wait per control instant, passed to the sim",
              &deadline_ms);
+  bool sim_profile = false;
+  cli.flag("--sim-profile",
+           "pass --profile to the simulator: where its time goes, in OUT/logs/ms-sim.log",
+           &sim_profile);
   int sim_rt_priority = 10;
   cli.option("--sim-rt-priority", "N",
              "run the simulator under SCHED_FIFO N, like a robot's driver (10; 0 or "
@@ -202,7 +206,7 @@ int main(int argc, char** argv) {
                  sim_rt_priority);
     return kBadInput;
   }
-  if (const char* e = std::getenv("MS_LAUNCH_RT"); e && std::string(e) == "0") sim_rt_priority = 0;
+  if (!ms::realtimePrioritiesEnabled()) sim_rt_priority = 0;
   if (deadline_ms < 0 || max_missed < 0 || silent_s < 0) {
     std::fprintf(stderr, "ms-scenario: --deadline-ms, --max-missed and --silent-s must be >= 0\n");
     return kBadInput;
@@ -650,21 +654,18 @@ int main(int argc, char** argv) {
     else
       args.push_back("--lockstep");
     if (deadline_ms > 0) args.insert(args.end(), {"--deadline-ms", std::to_string(deadline_ms)});
+    if (sim_profile) args.push_back("--profile");
     if (!spawn(sim, sim_exe, args, out_dir + "/logs/ms-sim.log"))
       fail("cannot start the simulator");
     else
       sim_pidfd = static_cast<int>(syscall(SYS_pidfd_open, sim.pid, 0));  // -1: polled as before
     // Issue 15: the sim is the robot's hardware and driver: it runs ahead of the stack's
-    // normal processes and the tools (measured: diffdrive lock-step tick -12 %).
-    if (sim.pid > 0 && sim_rt_priority > 0) {
-      sched_param sp{};
-      sp.sched_priority = sim_rt_priority;
-      if (sched_setscheduler(sim.pid, SCHED_FIFO | SCHED_RESET_ON_FORK, &sp) != 0)
-        std::fprintf(stderr,
-                     "ms-scenario: warning: cannot run the simulator at SCHED_FIFO %d (%s): "
-                     "normal scheduling\n",
-                     sim_rt_priority, std::strerror(errno));
-    }
+    // normal processes and the tools (tools/bench/README.md "Priorities").
+    if (sim.pid > 0 && sim_rt_priority > 0 && !ms::setRealtimePriority(sim.pid, sim_rt_priority))
+      std::fprintf(stderr,
+                   "ms-scenario: warning: cannot run the simulator at SCHED_FIFO %d (%s): "
+                   "normal scheduling\n",
+                   sim_rt_priority, std::strerror(errno));
     auto last_print = Clock::now() - std::chrono::hours(1);
     // The children and the watch are checked every 20 ms, not after every message (they
     // were: three waitid calls and the silence scan per message, ~10 messages per tick).

@@ -1,28 +1,14 @@
 #include "ms/module.h"
 
-#include <malloc.h>
-#include <sched.h>
-
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
 
+#include "ms/realtime.h"
+
 namespace ms {
 
 namespace {
-// The real-time memory recipe, its malloc half (issue 15): memory a module frees stays in its
-// heap for the next tick instead of going back to the kernel. glibc returned the top of the
-// heap (trim) and every block of 128 KiB or more (mmap) at once, so a module that builds and
-// drops image-sized buffers every tick (ms-vision: cv::Mat per frame) took fresh pages each
-// time, a page fault per 4 KiB: in a lock-step cart run a quarter of ms-vision's CPU.
-// MS_KEEP_FREED_MEMORY=0 leaves glibc's defaults.
-void keepFreedMemory() {
-  const char* e = std::getenv("MS_KEEP_FREED_MEMORY");
-  if (e && std::strcmp(e, "0") == 0) return;
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-}
-
 // Utimes remembered per input: Module::Recent::kRecentMax (16); an input whose last
 // kMismatch utimes (or more) match none of the trigger's recent utimes is reported as
 // stamped off the tick.
@@ -38,7 +24,7 @@ bool sameTask(const motionstack::task_t& a, const motionstack::task_t& b) {
 
 Module::Module(std::string program, std::string summary, std::string default_robot)
     : program_(program), cli_(program, std::move(summary), std::move(default_robot)) {
-  keepFreedMemory();
+  keepFreedMemory();  // ms/realtime.h: a module's per-tick buffers cost no page faults
   cli_.option("--sync", "MODE",
               "exact (default: compute a tick once every required input with its utime has "
               "arrived; lock-step, deterministic) or latest (fire on the trigger with the "
@@ -143,9 +129,7 @@ void Module::noteActive(int8_t status) {
   if (rt_when_active_ <= 0) return;
   const bool want = status != motionstack::controller_cmd_t::IDLE;
   if (want == rt_now_) return;
-  sched_param sp{};
-  sp.sched_priority = want ? rt_when_active_ : 0;
-  if (sched_setscheduler(0, (want ? SCHED_FIFO : SCHED_OTHER) | SCHED_RESET_ON_FORK, &sp) == 0) {
+  if (setRealtimePriority(0, want ? rt_when_active_ : 0)) {
     rt_now_ = want;
     return;
   }

@@ -2,7 +2,6 @@
 
 #include <arpa/inet.h>
 #include <sys/socket.h>
-#include <sys/time.h>
 #include <sys/uio.h>
 #include <time.h>
 #include <unistd.h>
@@ -55,6 +54,34 @@ bool parseUrl(const std::string& url, in_addr* group, int* port, int* rcvbuf) {
   if (pos != std::string::npos) *rcvbuf = std::atoi(url.c_str() + pos + 14);
   return *port > 0 && *port < 65536;
 }
+}  // namespace
+
+namespace {
+// A msghdr with room for the kernel's receive time (SO_TIMESTAMPNS).
+struct TimedMsg {
+  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+  msghdr mh{};
+  TimedMsg(iovec* iov, sockaddr_in* from) {
+    mh.msg_name = from;
+    mh.msg_namelen = from ? sizeof *from : 0;
+    mh.msg_iov = iov;
+    mh.msg_iovlen = 1;
+    mh.msg_control = control;
+    mh.msg_controllen = sizeof control;
+  }
+  TimedMsg(const TimedMsg&) = delete;  // mh points into this object
+  TimedMsg& operator=(const TimedMsg&) = delete;
+  // The receive time in ns (CLOCK_REALTIME) after a recvmsg(), 0 when none came with it.
+  int64_t ns() {
+    for (cmsghdr* c = CMSG_FIRSTHDR(&mh); c; c = CMSG_NXTHDR(&mh, c))
+      if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+        timespec ts{};
+        std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+        return int64_t{ts.tv_sec} * 1000000000 + ts.tv_nsec;
+      }
+    return 0;
+  }
+};
 }  // namespace
 
 bool UdpmReceiver::channelMatches(const std::string& sub, const char* ch, std::size_t len) {
@@ -255,23 +282,9 @@ ssize_t UdpmReceiver::receive(sockaddr_in* from) {
                     &fl);
   }
   iovec iov{buf_.data(), buf_.size()};
-  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
-  msghdr mh{};
-  mh.msg_name = from;
-  mh.msg_namelen = sizeof *from;
-  mh.msg_iov = &iov;
-  mh.msg_iovlen = 1;
-  mh.msg_control = control;
-  mh.msg_controllen = sizeof control;
-  const ssize_t n = recvmsg(fd_, &mh, MSG_DONTWAIT);
-  datagram_ns_ = 0;
-  if (n < 0) return n;
-  for (cmsghdr* c = CMSG_FIRSTHDR(&mh); c; c = CMSG_NXTHDR(&mh, c))
-    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
-      timespec ts{};
-      std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
-      datagram_ns_ = int64_t{ts.tv_sec} * 1000000000 + ts.tv_nsec;
-    }
+  TimedMsg m(&iov, from);
+  const ssize_t n = recvmsg(fd_, &m.mh, MSG_DONTWAIT);
+  datagram_ns_ = n < 0 ? 0 : m.ns();
   return n;
 }
 
@@ -293,21 +306,10 @@ int64_t UdpmReceiver::peekNs() {
   if (fd_ < 0 || !kernel_ts_) return -2;
   uint8_t one = 0;
   iovec iov{&one, 1};
-  alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
-  msghdr mh{};
-  mh.msg_iov = &iov;
-  mh.msg_iovlen = 1;
-  mh.msg_control = control;
-  mh.msg_controllen = sizeof control;
-  if (recvmsg(fd_, &mh, MSG_PEEK | MSG_DONTWAIT | MSG_TRUNC) < 0)
+  TimedMsg m(&iov, nullptr);
+  if (recvmsg(fd_, &m.mh, MSG_PEEK | MSG_DONTWAIT | MSG_TRUNC) < 0)
     return errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR ? -1 : -2;
-  for (cmsghdr* c = CMSG_FIRSTHDR(&mh); c; c = CMSG_NXTHDR(&mh, c))
-    if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
-      timespec ts{};
-      std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
-      return int64_t{ts.tv_sec} * 1000000000 + ts.tv_nsec;
-    }
-  return 0;  // no timestamp came with it: oldest of all, taken first
+  return m.ns();  // 0 (no timestamp came with it): the oldest of all, taken first
 }
 
 int UdpmReceiver::readOne() {

@@ -43,7 +43,7 @@ class UdpmReceiver {
   /// recv_utime becomes the kernel's receive time of the datagram (SO_TIMESTAMPNS; of the last
   /// fragment for a fragmented message, as in LCM's udpm provider) instead of the time of
   /// dispatch, so a reader that drains in batches records when each message arrived.
-  /// False when the socket refused SO_TIMESTAMP.
+  /// False when the socket refused SO_TIMESTAMPNS.
   bool useKernelTimestamps();
   /// Reads waiting datagrams until one complete message has been dispatched or none is left.
   /// Returns 1 when a message was dispatched, 0 when none, -1 on a socket error.
