@@ -134,6 +134,29 @@ int runLoop(World& world, Mission& mission, ms::Node& node, const LoopOptions& o
     const auto r = world.setCommand(i, c, estop);
     if (r != World::CmdResult::Ok) ++rejected;
   };
+  // Real time: every robot's newest ACTUATION is applied from the next physics step after it
+  // arrived, as a motor driver writes a command when it comes (ms-dxl-base), not held back
+  // to the robot's next control instant (that added a whole control period of delay; the
+  // omni_intercept stack then needed 12.6 s instead of 5.6 s). A command for an older
+  // instant than one already applied (reordered on the way) is dropped.
+  std::vector<int64_t> applied_ref(nr, -1);
+  auto takeArrived = [&] {
+    const int64_t now = world.timeUs();
+    for (std::size_t i = 0; i < nr; ++i) {
+      Inbox& b = inbox[i];
+      if (!b.have) continue;
+      b.have = false;
+      if (b.ref_utime < applied_ref[i]) continue;
+      applied_ref[i] = b.ref_utime;
+      last_cmd_us[i] = now;
+      if (b.bad) {
+        ++rejected;
+        world.setCommand(static_cast<int>(i), Command{});
+      } else {
+        apply(static_cast<int>(i), b.cmd, b.estop);
+      }
+    }
+  };
 
   // Per robot: this instant's encoded sensor messages, their buffers reused from instant to
   // instant (a cart's IMAGE + DEPTH are 1.5 MB).
@@ -219,24 +242,15 @@ int runLoop(World& world, Mission& mission, ms::Node& node, const LoopOptions& o
       } else {
         while (lcm.handleTimeout(0) > 0) {
         }
+        takeArrived();
         for (int i : due) {
           // Watchdog: a robot whose newest command is older than 5 of its periods (at
           // least 0.2 s of sim time) gets a zero command, counted as a missed deadline.
           const int64_t stale = std::max<int64_t>(5 * world.periodUs(i), 200000);
-          if (!inbox[i].have && last_cmd_us[i] >= 0 && t - last_cmd_us[i] > stale) {
+          if (last_cmd_us[i] >= 0 && t - last_cmd_us[i] > stale) {
             world.setCommand(i, Command{});
             ++missed;
             last_cmd_us[i] = t;  // count once per stale period
-          }
-          if (inbox[i].have) {
-            last_cmd_us[i] = t;
-            if (inbox[i].bad) {
-              ++rejected;
-              world.setCommand(i, Command{});
-            } else {
-              apply(i, inbox[i].cmd, inbox[i].estop);
-            }
-            inbox[i].have = false;
           }
         }
       }
@@ -260,6 +274,9 @@ int runLoop(World& world, Mission& mission, ms::Node& node, const LoopOptions& o
         else
           std::this_thread::sleep_until(target);
       }
+      while (lcm.handleTimeout(0) > 0) {
+      }
+      takeArrived();
     }
   }
   return 0;

@@ -37,12 +37,14 @@ struct ScenarioRun {
   }
 };
 
-ScenarioRun runScenario(const std::string& name) {
+ScenarioRun runScenario(const std::string& name, const std::vector<std::string>& extra = {}) {
   ScenarioRun r;
   r.dir = tempDir("omni_ball_" + name);
   ProcessGroup g(ms::isolatedUrl());
-  const pid_t p = g.spawn(bin("ms-scenario"),
-                          {src("sim/scenarios/" + name + ".yaml"), "--out", r.dir, "--no-plots"});
+  std::vector<std::string> args = {src("sim/scenarios/" + name + ".yaml"), "--out", r.dir,
+                                   "--no-plots"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  const pid_t p = g.spawn(bin("ms-scenario"), args);
   const auto code = g.wait(p, 300);
   r.log = g.logOf(p);
   if (!code) return r;
@@ -190,6 +192,21 @@ TEST(OmniInterceptScenario, CombinedBeatsPureTracking) {
   EXPECT_GT(ec.samples, 200);
   EXPECT_LE(ec.rmse, 0.05);
   EXPECT_GE(ec.bounces, 1);
+}
+
+// The same world with the simulator paced to the wall clock (as on the robot: nothing
+// waits, each command acts from the physics step after it arrives): the stack still
+// intercepts within the paper's 6.87 s and holds the ball. It needed 12.6 s while the sim
+// held every command back to the next control instant.
+TEST(OmniInterceptScenario, RealTimeStackInterceptsWithinThePapersTime) {
+  const ScenarioRun rt = runScenario("omni_intercept", {"--realtime", "1.0"});
+  ASSERT_EQ(rt.exit_code, 0) << rt.log;
+  const double tc = metric(rt, "intercept_total_s");
+  std::printf("omni_intercept in real time: t_total %.2f s, rtf %.2f\n", tc,
+              metric(rt, "realtime_factor"));
+  EXPECT_LE(tc, 6.87);
+  EXPECT_EQ(rt.metrics["outcome"].as<std::string>(), "success");
+  EXPECT_EQ(metric(rt, "missed_deadlines"), 0.0);
 }
 
 // Lock-step runs are bit-identical (issue 12: CMD_INTERCEPT used to differ from ~1.2 s on

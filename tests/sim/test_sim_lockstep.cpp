@@ -574,6 +574,39 @@ TEST(SimLockstep, RealTimeModeRunsAndAppliesCommands) {
   EXPECT_LE(ss.back().bodies[0].x, -2.0 + 0.3 * 4.0 + 1e-9);
 }
 
+// Real time applies a command when it arrives, as ms-dxl-base writes Goal Velocity on each
+// ACTUATION: the robot answered at instant t moves before instant t + P, not from t + P on
+// (the command once waited for the robot's next control instant, a whole period of delay).
+// At 0.25 x real time a period is 80 ms of wall time for the responder's answer.
+TEST(SimLockstep, RealTimeAppliesACommandBeforeTheNextInstant) {
+  const std::string f = writeScenario("rt_apply",
+                                      "name: rt_apply\nduration_s: 0.4\nphysics_hz: 1000\n"
+                                      "robots:\n"
+                                      "  - {name: dd1, model: diffdrive, pose: [0, 0, 0],\n"
+                                      "     control_period_s: 0.02, params: {v_max: 0.3}}\n");
+  ProcessGroup g(ms::isolatedUrl());
+  g.spawn(bin("ms-sim-responder"), {"--robots", "dd1", "--vx", "0.3"});
+  Recorder rec(g.url());
+  const pid_t sim = g.spawn(bin("ms-sim"), {f, "--realtime", "0.25"});
+  int code = -1;
+  const auto msgs = rec.until(g, sim, 60, &code);
+  ASSERT_EQ(code, 0) << g.logOf(sim);
+  const auto acts = all<motionstack::actuation_t>(msgs, "dd1.ACTUATION");
+  ASSERT_FALSE(acts.empty()) << "the responder never answered";
+  const int64_t t0 = acts.front().ref_utime;  // the first instant answered
+  const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
+  const motionstack::sim_status_t* before = nullptr;
+  const motionstack::sim_status_t* next = nullptr;
+  for (const auto& m : ss) {
+    if (m.utime == t0) before = &m;
+    if (m.utime == t0 + 20000) next = &m;
+  }
+  ASSERT_TRUE(before && next) << "no ground truth at " << t0 << " and " << t0 + 20000;
+  EXPECT_LT(std::fabs(before->bodies[0].vx), 1e-3);  // at rest until then
+  EXPECT_GT(next->bodies[0].vx, 0.05)
+      << "the command answering " << t0 << " was not applied before the next instant";
+}
+
 // A wrong flag exits 2.
 TEST(SimLockstep, BadFlagsExit2) {
   ProcessGroup g(ms::isolatedUrl());
