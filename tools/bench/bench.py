@@ -417,39 +417,72 @@ class Bench:
         return r
 
     # ---- 3. real-time latency -------------------------------------------------------------------
+    def one_priority_scenario(self, src, prio=10):
+        """A copy of scenario `src` whose stack file has every rt_priority set to `prio` (the
+        order robots/omni3/stack.yaml had until wave 2's fifth stop), in the work dir."""
+        with open(src) as f:
+            scen = f.read()
+        m = re.search(r"^\s*stack:\s*(\S+)\s*$", scen, re.M)
+        if not m:
+            raise RuntimeError("%s names no stack" % src)
+        stack = m.group(1)
+        if not os.path.isabs(stack):  # relative to the source tree, as ms-scenario reads it
+            stack = next((os.path.join(r, stack) for r in (self.src, SRC)
+                          if os.path.exists(os.path.join(r, stack))), stack)
+        with open(stack) as f:
+            text = re.sub(r"rt_priority:\s*\d+", "rt_priority: %d" % prio, f.read())
+        d = os.path.join(self.out, "one_priority")
+        os.makedirs(d, exist_ok=True)
+        stack_copy = os.path.join(d, "stack.yaml")
+        with open(stack_copy, "w") as f:
+            f.write(text)
+        scen_copy = os.path.join(d, os.path.basename(src))
+        with open(scen_copy, "w") as f:
+            f.write(scen[:m.start(1)] + stack_copy + scen[m.end(1):])
+        return scen_copy
+
     def realtime(self):
-        """The stack as shipped (robots/omni3/stack.yaml: the control path at rt_priority)
-        and with MS_LAUNCH_RT=0 (normal scheduling), alternated, --repeat runs each (at most
-        3; 1 with --quick): the ticks of every run of a variant pooled."""
+        """The stack as shipped (robots/omni3/stack.yaml: the control path at its
+        rt_priority order), with every rt_priority the same (10, the order until wave 2's
+        fifth stop) and with MS_LAUNCH_RT=0 (normal scheduling), alternated, --repeat runs
+        each (at most 3; 1 with --quick): the ticks of every run of a variant pooled."""
         log("\n== 3. real-time (--realtime 1.0) omni_intercept: STATE -> ACTUATION per tick")
         src = self.scenario_file("omni_intercept")
+        flat = self.one_priority_scenario(src)
         hop = self.hop_us("small")
         n = 1 if self.a.quick else max(1, min(3, self.a.repeat))
-        pooled = {"rt": [], "no_rt": []}
-        info = {"rt": [], "no_rt": []}
+        variants = (("rt", src, None, ""), ("one_prio", flat, None, "_one_priority"),
+                    ("no_rt", src, {"MS_LAUNCH_RT": "0"}, "_no_rt"))
+        pooled = {v[0]: [] for v in variants}
+        info = {v[0]: [] for v in variants}
         for k in range(n):
-            for var, env in (("rt", None), ("no_rt", {"MS_LAUNCH_RT": "0"})):
-                tag = "realtime_omni_intercept" + ("" if var == "rt" else "_no_rt") + \
-                      ("" if k == 0 else "_%d" % k)
-                rep, flog = self.scenario(src, tag, realtime=1.0, env=env)
+            for var, scen, env, suffix in variants:
+                tag = "realtime_omni_intercept" + suffix + ("" if k == 0 else "_%d" % k)
+                rep, flog = self.scenario(scen, tag, realtime=1.0, env=env)
                 st, act = tick_times(flog, ["omni1"])
                 lat = latencies_us(st["omni1"], act["omni1"])
                 pooled[var] += lat
-                info[var].append((len(st["omni1"]), rep["metrics"].get("outcome")))
+                info[var].append((len(st["omni1"]), rep["metrics"].get("outcome"),
+                                  pct(lat, 0.5), pct(lat, 0.99)))
         out = {}
-        for var in ("rt", "no_rt"):
+        for var, _, _, _ in variants:
             lat = pooled[var]
-            r = {"runs": n, "ticks": sum(t for t, _ in info[var]), "answered": len(lat),
+            r = {"runs": n, "ticks": sum(i[0] for i in info[var]), "answered": len(lat),
                  "p50_us": pct(lat, 0.5), "p99_us": pct(lat, 0.99),
                  "max_us": max(lat) if lat else float("nan"), "hops": 4, "hops_us": 4 * hop,
-                 "outcome": ",".join(sorted(set(str(o) for _, o in info[var])))}
+                 "outcome": ",".join(sorted(set(str(i[1]) for i in info[var]))),
+                 "per_run_p50_us": [i[2] for i in info[var]],
+                 "per_run_p99_us": [i[3] for i in info[var]]}
             r["ratio_p50"] = r["p50_us"] / r["hops_us"]
             out[var] = r
-            log("  %-6s %d run(s), %d ticks, %d answered: latency p50 %.0f us, p99 %.0f us, "
-                "max %.0f us; 4 hops x one-hop p50 = %.0f us; p50 ratio %.2f" %
-                (var, n, r["ticks"], r["answered"], r["p50_us"], r["p99_us"], r["max_us"],
-                 r["hops_us"], r["ratio_p50"]))
+            log("  %-8s %d run(s), %d ticks, %d answered: latency p50 %.0f us, p99 %.0f us, "
+                "max %.0f us; 4 hops x one-hop p50 = %.0f us; p50 ratio %.2f; per run p50 %s, "
+                "p99 %s" % (var, n, r["ticks"], r["answered"], r["p50_us"], r["p99_us"],
+                            r["max_us"], r["hops_us"], r["ratio_p50"],
+                            "/".join("%.0f" % x for x in r["per_run_p50_us"]),
+                            "/".join("%.0f" % x for x in r["per_run_p99_us"])))
         self.res["realtime"] = out["rt"]
+        self.res["realtime_one_priority"] = out["one_prio"]
         self.res["realtime_no_rt"] = out["no_rt"]
 
     # ---- 4. per-module compute --------------------------------------------------------------
@@ -702,9 +735,19 @@ def markdown(res):
             L.append("| priorities (%d run(s) each, ticks pooled) | ticks answered | p50 µs | "
                      "p99 µs | max µs |" % r.get("runs", 1))
             L.append("|---|---|---|---|---|")
-            for name, x in (("as shipped (rt_priority)", r), ("MS_LAUNCH_RT=0", q)):
-                L.append("| %s | %d | %s | %s | %s |" % (name, x["answered"], fmt(x["p50_us"]),
-                                                         fmt(x["p99_us"]), fmt(x["max_us"])))
+            rows = [("as shipped (rt_priority order)", r)]
+            if res.get("realtime_one_priority"):
+                rows.append(("every rt_priority 10 (until the fifth stop)",
+                             res["realtime_one_priority"]))
+            rows.append(("MS_LAUNCH_RT=0", q))
+            L[-2] = L[-2].replace("| max µs |", "| max µs | per run p50 / p99 µs |")
+            L[-1] = "|---|---|---|---|---|---|"
+            for name, x in rows:
+                per = " ".join("%s/%s" % (fmt(a), fmt(b)) for a, b in
+                               zip(x.get("per_run_p50_us", []), x.get("per_run_p99_us", [])))
+                L.append("| %s | %d | %s | %s | %s | %s |" % (name, x["answered"],
+                                                              fmt(x["p50_us"]), fmt(x["p99_us"]),
+                                                              fmt(x["max_us"]), per))
         L.append("")
     if "modules" in res:
         L.append("**4. Per-module compute** (Google Benchmark, 3 repetitions, the one with the "
