@@ -15,7 +15,8 @@ vars:
 # fifth stop; tools/bench/README.md "Priorities"): the estimators first (30), because every
 # controller and the arbiter wake at STATE too and would otherwise queue ahead of them; the
 # arbiter (25) above the controllers (20), so a command's hop to it preempts the controller
-# on its CPU instead of waking the other one; the simulator / driver at 10. Without the
+# on its CPU instead of waking the other one. ms-scenario runs the simulator at 30 in
+# lock-step and at 10 in real time (docs/launch-files.md). Without the
 # privilege (root, CAP_SYS_NICE or an rtprio limit) ms-launch says so once and the process
 # runs normally; ms-launch --no-rt or MS_LAUNCH_RT=0 turns it off.
 processes:

@@ -400,8 +400,8 @@ TEST_F(RunnerTest, TwoRobotsTwoStacksPerRobotMetrics) {
   for (pid_t p : recordedPids(dir + "/out")) EXPECT_FALSE(pidAlive(p)) << p;
 }
 
-// Issue 15: the simulator runs under SCHED_FIFO --sim-rt-priority (default 10), like a
-// robot's driver; 0 or MS_LAUNCH_RT=0 gives normal scheduling; a bad value is a usage error.
+// Issue 15: the simulator runs under SCHED_FIFO --sim-rt-priority (default 30 in lock-step,
+// 10 in real time), like a robot's driver; 0 or MS_LAUNCH_RT=0 gives normal scheduling; a bad value is a usage error.
 // A stand-in sim script reads its own policy (fields 40-41 of /proc/self/stat) after the
 // runner has had time to set it, then runs the fake sim.
 TEST_F(RunnerTest, SimulatorRunsAtItsRealTimePriority) {
@@ -413,7 +413,8 @@ TEST_F(RunnerTest, SimulatorRunsAtItsRealTimePriority) {
   chmod(wrap.c_str(), 0755);
   const std::string yaml = scenario("  collisions: {max: 0}\n");
   for (const auto& [extra, want] : std::vector<std::pair<std::vector<std::string>, std::string>>{
-           {{}, "10 1"},
+           {{}, "30 1"},                   // lock-step: the stacks' top priority
+           {{"--realtime", "4"}, "10 1"},  // real time: below the control path
            {{"--sim-rt-priority", "7"}, "7 1"},
            {{"--sim-rt-priority", "0"}, "0 0"}}) {
     std::filesystem::remove_all(dir + "/out");

@@ -181,10 +181,17 @@ int main(int argc, char** argv) {
   cli.flag("--sim-profile",
            "pass --profile to the simulator: where its time goes, in OUT/logs/ms-sim.log",
            &sim_profile);
-  int sim_rt_priority = 10;
+  // The simulator's SCHED_FIFO priority (tools/bench/README.md "Priorities"). Lock-step:
+  // 30, the stacks' top (robots/omni3/stack.yaml), so the modules its sensor messages wake
+  // do not preempt it before STATE, which all of them wait for (omni_intercept 0.156 s vs
+  // 0.179 s at 10, median of 6). Real time: 10, below the control path, so its 1 kHz physics
+  // steps do not preempt a tick's chain (p99 0.6-0.7 ms at 10, 0.7-3.1 ms at 30).
+  constexpr int kSimPriorityLockstep = 30, kSimPriorityRealtime = 10;
+  int sim_rt_priority = -1;
   cli.option("--sim-rt-priority", "N",
-             "run the simulator under SCHED_FIFO N, like a robot's driver (10; 0 or "
-             "MS_LAUNCH_RT=0: normal scheduling; refused without root / CAP_SYS_NICE: said once)",
+             "run the simulator under SCHED_FIFO N, like a robot's driver (30 in lock-step, 10 "
+             "with --realtime; 0 or MS_LAUNCH_RT=0: normal scheduling; refused without root / "
+             "CAP_SYS_NICE: said once)",
              &sim_rt_priority);
   cli.option("--max-missed", "N",
              "end the run (exit 3) after N consecutive ticks with a missed deadline (5; 0 off)",
@@ -201,6 +208,8 @@ int main(int argc, char** argv) {
   cli.flag("--check", "only check the scenario and its launch files (exit 0 or 2), start nothing",
            &check_only);
   cli.parse(argc, argv);
+  if (sim_rt_priority == -1)  // not given
+    sim_rt_priority = realtime > 0 ? kSimPriorityRealtime : kSimPriorityLockstep;
   if (sim_rt_priority < 0 || sim_rt_priority > 99) {
     std::fprintf(stderr, "ms-scenario: --sim-rt-priority must be 0..99 (got %d)\n",
                  sim_rt_priority);
