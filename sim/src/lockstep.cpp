@@ -137,10 +137,12 @@ int runLoop(World& world, Mission& mission, ms::Node& node, const LoopOptions& o
   // Real time: every robot's newest ACTUATION is applied from the next physics step after it
   // arrived, as a motor driver writes a command when it comes (ms-dxl-base), not held back
   // to the robot's next control instant (that added a whole control period of delay; the
-  // omni_intercept stack then needed 12.6 s instead of 5.6 s). A command for an older
-  // instant than one already applied (reordered on the way) is dropped.
+  // omni_intercept stack then captured the ball at 9.16 s instead of 4.36 s). A command for
+  // an older instant than one already applied (reordered on the way) is dropped.
   std::vector<int64_t> applied_ref(nr, -1);
   auto takeArrived = [&] {
+    while (lcm.handleTimeout(0) > 0) {
+    }
     const int64_t now = world.timeUs();
     for (std::size_t i = 0; i < nr; ++i) {
       Inbox& b = inbox[i];
@@ -240,9 +242,7 @@ int runLoop(World& world, Mission& mission, ms::Node& node, const LoopOptions& o
           }
         }
       } else {
-        while (lcm.handleTimeout(0) > 0) {
-        }
-        takeArrived();
+        takeArrived();  // before the watchdog: a command that came during publishing counts
         for (int i : due) {
           // Watchdog: a robot whose newest command is older than 5 of its periods (at
           // least 0.2 s of sim time) gets a zero command, counted as a missed deadline.
@@ -273,8 +273,6 @@ int runLoop(World& world, Mission& mission, ms::Node& node, const LoopOptions& o
           lcm.handleTimeout(static_cast<int>(std::min<long>(ms_left, 20)));
         else
           std::this_thread::sleep_until(target);
-      }
-      while (lcm.handleTimeout(0) > 0) {
       }
       takeArrived();
     }

@@ -117,6 +117,25 @@ std::string scen(const std::string& name) {
   return name[0] == '/' ? name : src("sim/scenarios/" + name);
 }
 
+// ms-sim with `sim_args` against an ms-sim-responder with `responder_args` on a private URL,
+// every message recorded until the sim exits.
+struct SimRun {
+  std::vector<Msg> msgs;
+  int code = -1;
+  std::string log;  // the sim's output
+};
+SimRun runSim(const std::vector<std::string>& sim_args,
+              const std::vector<std::string>& responder_args) {
+  ProcessGroup g(ms::isolatedUrl());
+  g.spawn(bin("ms-sim-responder"), responder_args);
+  Recorder rec(g.url());
+  const pid_t sim = g.spawn(bin("ms-sim"), sim_args);
+  SimRun r;
+  r.msgs = rec.until(g, sim, 60, &r.code);
+  r.log = g.logOf(sim);
+  return r;
+}
+
 }  // namespace
 
 // The running sim against the README table: every sim channel of the model is seen, is
@@ -127,13 +146,10 @@ TEST(SimLockstep, DiffDriveInterfaceMatchesReadme) {
   // One port for every channel (children inherit it): the publish order within an instant
   // is then the arrival order. With placed channels, order holds only within each port.
   setenv("MS_LCM_PLACEMENT", "flat", 1);
-  ProcessGroup g(ms::isolatedUrl());
-  g.spawn(bin("ms-sim-responder"), {"--robots", "dd1", "--vx", "0.3", "--omega", "0.5"});
-  Recorder rec(g.url());
-  const pid_t sim = g.spawn(bin("ms-sim"), {scen("sim_smoke_diffdrive.yaml"), "--lockstep"});
-  int code = -1;
-  const auto msgs = rec.until(g, sim, 60, &code);
-  ASSERT_EQ(code, 0) << g.logOf(sim);
+  const SimRun run = runSim({scen("sim_smoke_diffdrive.yaml"), "--lockstep"},
+                            {"--robots", "dd1", "--vx", "0.3", "--omega", "0.5"});
+  ASSERT_EQ(run.code, 0) << run.log;
+  const auto& msgs = run.msgs;
 
   std::map<std::string, std::string> table;  // concrete channel -> type (diffdrive rows)
   for (const auto& r : rows) {
@@ -215,13 +231,9 @@ TEST(SimLockstep, DiffDriveInterfaceMatchesReadme) {
 void checkInterface(const std::string& scenario, const std::string& robot, const std::string& model,
                     int instants, int64_t period_us, const std::vector<std::string>& absent) {
   const auto rows = readmeTable();
-  ProcessGroup g(ms::isolatedUrl());
-  g.spawn(bin("ms-sim-responder"), {"--robots", robot, "--vx", "0.3", "--omega", "0.2"});
-  Recorder rec(g.url());
-  const pid_t sim = g.spawn(bin("ms-sim"), {scen(scenario)});
-  int code = -1;
-  const auto msgs = rec.until(g, sim, 60, &code);
-  ASSERT_EQ(code, 0) << g.logOf(sim);
+  const SimRun run = runSim({scen(scenario)}, {"--robots", robot, "--vx", "0.3", "--omega", "0.2"});
+  ASSERT_EQ(run.code, 0) << run.log;
+  const auto& msgs = run.msgs;
   std::map<std::string, std::string> table;
   for (const auto& r : rows) {
     if (r.models != "all" && r.models.find(model) == std::string::npos) continue;
@@ -318,13 +330,10 @@ TEST(SimLockstep, DyingStackAndNanCommandsAreCounted) {
     EXPECT_NEAR(ss.back().bodies[0].x, -2.0 + 0.2 * 1.0, 1e-9);
   }
   {
-    ProcessGroup g(ms::isolatedUrl());
-    g.spawn(bin("ms-sim-responder"), {"--robots", "dd1", "--vx", "0.2", "--nan-every", "10"});
-    Recorder rec(g.url());
-    const pid_t sim = g.spawn(bin("ms-sim"), {scen("sim_smoke_diffdrive.yaml")});
-    int code = -1;
-    const auto msgs = rec.until(g, sim, 60, &code);
-    ASSERT_EQ(code, 0) << g.logOf(sim);
+    const SimRun run = runSim({scen("sim_smoke_diffdrive.yaml")},
+                              {"--robots", "dd1", "--vx", "0.2", "--nan-every", "10"});
+    ASSERT_EQ(run.code, 0) << run.log;
+    const auto& msgs = run.msgs;
     const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
     ASSERT_FALSE(ss.empty());
     EXPECT_EQ(ss.back().missed_deadlines, 0);
@@ -338,14 +347,10 @@ TEST(SimLockstep, DyingStackAndNanCommandsAreCounted) {
 // (201 control instants sensed and published, 200 waits for the answer, 4000 physics steps
 // of 1 ms) and CPU / wall microseconds per call.
 TEST(SimLockstep, ProfilePrintsEveryPhaseWithItsCalls) {
-  ProcessGroup g(ms::isolatedUrl());
-  g.spawn(bin("ms-sim-responder"), {"--robots", "dd1", "--vx", "0.2"});
-  Recorder rec(g.url());
-  const pid_t sim = g.spawn(bin("ms-sim"), {scen("sim_smoke_diffdrive.yaml"), "--profile"});
-  int code = -1;
-  rec.until(g, sim, 60, &code);
-  ASSERT_EQ(code, 0) << g.logOf(sim);
-  const std::string out = g.logOf(sim);
+  const SimRun run =
+      runSim({scen("sim_smoke_diffdrive.yaml"), "--profile"}, {"--robots", "dd1", "--vx", "0.2"});
+  ASSERT_EQ(run.code, 0) << run.log;
+  const std::string& out = run.log;
   for (const auto& [phase, calls] : std::vector<std::pair<std::string, long>>{
            {"sense", 201}, {"publish", 201}, {"wait", 200}, {"physics step", 4000}}) {
     std::smatch m;
@@ -468,13 +473,9 @@ TEST(SimLockstep, EndConditionsAtGoalAndBallCaptured) {
                       "robots:\n  - name: r\n    model: diffdrive\n    pose: [0, 0, 0]\n"
                       "    task: {task: navigate, goal: [1.0, 0.0]}\n"
                       "end: {type: at_goal, robot: r, tol_m: 0.05, settle_s: 0.1}\n");
-    ProcessGroup g(ms::isolatedUrl());
-    g.spawn(bin("ms-sim-responder"), {"--robots", "r", "--vx", "0.01"});
-    Recorder rec(g.url());
-    const pid_t sim = g.spawn(bin("ms-sim"), {f});
-    int code = -1;
-    const auto msgs = rec.until(g, sim, 60, &code);
-    ASSERT_EQ(code, 0) << g.logOf(sim);
+    const SimRun run = runSim({f}, {"--robots", "r", "--vx", "0.01"});
+    ASSERT_EQ(run.code, 0) << run.log;
+    const auto& msgs = run.msgs;
     const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
     ASSERT_FALSE(ss.empty());
     EXPECT_TRUE(ss.back().done);
@@ -488,13 +489,9 @@ TEST(SimLockstep, EndConditionsAtGoalAndBallCaptured) {
                       "robots:\n  - name: r\n    model: diffdrive\n    pose: [0, 0, 0]\n"
                       "    task: {task: navigate, goal: [1.0, 0.0]}\n"
                       "end: {type: at_goal, robot: r, tol_m: 0.05, settle_s: 0.1}\n");
-    ProcessGroup g(ms::isolatedUrl());
-    g.spawn(bin("ms-sim-responder"), {"--robots", "r", "--vx", "0.2"});
-    Recorder rec(g.url());
-    const pid_t sim = g.spawn(bin("ms-sim"), {f});
-    int code = -1;
-    const auto msgs = rec.until(g, sim, 60, &code);
-    ASSERT_EQ(code, 0) << g.logOf(sim);
+    const SimRun run = runSim({f}, {"--robots", "r", "--vx", "0.2"});
+    ASSERT_EQ(run.code, 0) << run.log;
+    const auto& msgs = run.msgs;
     const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
     ASSERT_FALSE(ss.empty());
     EXPECT_TRUE(ss.back().done);
@@ -509,13 +506,9 @@ TEST(SimLockstep, EndConditionsAtGoalAndBallCaptured) {
                                         "robots:\n  - {name: o, model: omni3, pose: [0, 0, 0]}\n"
                                         "ball: {position: [1.5, 0.0], velocity: [-0.4, 0.0]}\n"
                                         "end: {type: ball_captured, robot: o}\n");
-    ProcessGroup g(ms::isolatedUrl());
-    g.spawn(bin("ms-sim-responder"), {"--robots", "o"});
-    Recorder rec(g.url());
-    const pid_t sim = g.spawn(bin("ms-sim"), {f});
-    int code = -1;
-    const auto msgs = rec.until(g, sim, 60, &code);
-    ASSERT_EQ(code, 0) << g.logOf(sim);
+    const SimRun run = runSim({f}, {"--robots", "o"});
+    ASSERT_EQ(run.code, 0) << run.log;
+    const auto& msgs = run.msgs;
     const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
     ASSERT_FALSE(ss.empty());
     EXPECT_TRUE(ss.back().done);
@@ -533,13 +526,9 @@ TEST(SimLockstep, EndConditionsAtGoalAndBallCaptured) {
                                         "robots:\n  - {name: o, model: omni3, pose: [0, 0, 0]}\n"
                                         "ball: {position: [1.5, 0.0], velocity: [-0.4, 0.0]}\n"
                                         "end: {type: ball_held, robot: o}\n");
-    ProcessGroup g(ms::isolatedUrl());
-    g.spawn(bin("ms-sim-responder"), {"--robots", "o"});
-    Recorder rec(g.url());
-    const pid_t sim = g.spawn(bin("ms-sim"), {f});
-    int code = -1;
-    const auto msgs = rec.until(g, sim, 60, &code);
-    ASSERT_EQ(code, 0) << g.logOf(sim);
+    const SimRun run = runSim({f}, {"--robots", "o"});
+    ASSERT_EQ(run.code, 0) << run.log;
+    const auto& msgs = run.msgs;
     const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
     ASSERT_FALSE(ss.empty());
     EXPECT_TRUE(ss.back().done);
@@ -559,13 +548,10 @@ TEST(SimLockstep, EndConditionsAtGoalAndBallCaptured) {
 
 // Real time: the same publications, nothing waits; runs to the end and applies commands.
 TEST(SimLockstep, RealTimeModeRunsAndAppliesCommands) {
-  ProcessGroup g(ms::isolatedUrl());
-  g.spawn(bin("ms-sim-responder"), {"--robots", "dd1", "--vx", "0.3"});
-  Recorder rec(g.url());
-  const pid_t sim = g.spawn(bin("ms-sim"), {scen("sim_smoke_diffdrive.yaml"), "--realtime", "4"});
-  int code = -1;
-  const auto msgs = rec.until(g, sim, 60, &code);
-  ASSERT_EQ(code, 0) << g.logOf(sim);
+  const SimRun run = runSim({scen("sim_smoke_diffdrive.yaml"), "--realtime", "4"},
+                            {"--robots", "dd1", "--vx", "0.3"});
+  ASSERT_EQ(run.code, 0) << run.log;
+  const auto& msgs = run.msgs;
   const auto ss = all<motionstack::sim_status_t>(msgs, "SIM_STATUS");
   ASSERT_FALSE(ss.empty());
   EXPECT_TRUE(ss.back().done);
@@ -584,13 +570,9 @@ TEST(SimLockstep, RealTimeAppliesACommandBeforeTheNextInstant) {
                                       "robots:\n"
                                       "  - {name: dd1, model: diffdrive, pose: [0, 0, 0],\n"
                                       "     control_period_s: 0.02, params: {v_max: 0.3}}\n");
-  ProcessGroup g(ms::isolatedUrl());
-  g.spawn(bin("ms-sim-responder"), {"--robots", "dd1", "--vx", "0.3"});
-  Recorder rec(g.url());
-  const pid_t sim = g.spawn(bin("ms-sim"), {f, "--realtime", "0.25"});
-  int code = -1;
-  const auto msgs = rec.until(g, sim, 60, &code);
-  ASSERT_EQ(code, 0) << g.logOf(sim);
+  const SimRun run = runSim({f, "--realtime", "0.25"}, {"--robots", "dd1", "--vx", "0.3"});
+  ASSERT_EQ(run.code, 0) << run.log;
+  const auto& msgs = run.msgs;
   const auto acts = all<motionstack::actuation_t>(msgs, "dd1.ACTUATION");
   ASSERT_FALSE(acts.empty()) << "the responder never answered";
   const int64_t t0 = acts.front().ref_utime;  // the first instant answered
@@ -634,13 +616,9 @@ TEST(SimLockstep, TwoRobotsWithDifferentPeriods) {
                     "tasks:\n"
                     "  - {at: 0.02, robot: c1, task: visual_servo}\n"
                     "  - {at: 0.04, robot: o1, task: stabilize, goal: [1, 1, 0]}\n");
-  ProcessGroup g(ms::isolatedUrl());
-  g.spawn(bin("ms-sim-responder"), {"--robots", "o1", "c1", "--vx", "0.2"});
-  Recorder rec(g.url());
-  const pid_t sim = g.spawn(bin("ms-sim"), {f});
-  int code = -1;
-  const auto msgs = rec.until(g, sim, 60, &code);
-  ASSERT_EQ(code, 0) << g.logOf(sim);
+  const SimRun run = runSim({f}, {"--robots", "o1", "c1", "--vx", "0.2"});
+  ASSERT_EQ(run.code, 0) << run.log;
+  const auto& msgs = run.msgs;
   std::set<int64_t> o, c, s;
   for (const auto& m : all<motionstack::robot_state_t>(msgs, "o1.STATE")) o.insert(m.utime);
   for (const auto& m : all<motionstack::robot_state_t>(msgs, "c1.STATE")) c.insert(m.utime);

@@ -401,7 +401,8 @@ TEST_F(RunnerTest, TwoRobotsTwoStacksPerRobotMetrics) {
 }
 
 // Issue 15: the simulator runs under SCHED_FIFO --sim-rt-priority (default 30 in lock-step,
-// 10 in real time), like a robot's driver; 0 or MS_LAUNCH_RT=0 gives normal scheduling; a bad value is a usage error.
+// 10 in real time), like a robot's driver; 0 or MS_LAUNCH_RT=0 gives normal scheduling; a
+// bad value is a usage error.
 // A stand-in sim script reads its own policy (fields 40-41 of /proc/self/stat) after the
 // runner has had time to set it, then runs the fake sim.
 TEST_F(RunnerTest, SimulatorRunsAtItsRealTimePriority) {

@@ -733,15 +733,13 @@ def markdown(res):
         if q:
             L.append("")
             L.append("| priorities (%d run(s) each, ticks pooled) | ticks answered | p50 µs | "
-                     "p99 µs | max µs |" % r.get("runs", 1))
-            L.append("|---|---|---|---|---|")
+                     "p99 µs | max µs | per run p50 / p99 µs |" % r.get("runs", 1))
+            L.append("|---|---|---|---|---|---|")
             rows = [("as shipped (rt_priority order)", r)]
             if res.get("realtime_one_priority"):
                 rows.append(("every rt_priority 10 (until the fifth stop)",
                              res["realtime_one_priority"]))
             rows.append(("MS_LAUNCH_RT=0", q))
-            L[-2] = L[-2].replace("| max µs |", "| max µs | per run p50 / p99 µs |")
-            L[-1] = "|---|---|---|---|---|---|"
             for name, x in rows:
                 per = " ".join("%s/%s" % (fmt(a), fmt(b)) for a, b in
                                zip(x.get("per_run_p50_us", []), x.get("per_run_p99_us", [])))

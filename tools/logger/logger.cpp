@@ -208,9 +208,7 @@ int main(int argc, char** argv) {
       : !ms::isChannelPattern(channel)
           ? std::vector<int>{ms::channelOffset(channel)}
           : (robots.empty() ? ms::allOffsets(url) : ms::robotOffsets(robots));
-  const char* direct_env = std::getenv("MS_LCM_DIRECT");
-  bool direct =
-      batch_ms > 0 && ms::udpmPort(url) > 0 && !(direct_env && std::strcmp(direct_env, "0") == 0);
+  bool direct = batch_ms > 0 && ms::udpmPort(url) > 0 && ms::envSwitchOn("MS_LCM_DIRECT");
   Ctx ctx{&log};
   std::unique_ptr<ms::Bus> lcm;
   std::vector<std::unique_ptr<ms::UdpmReceiver>> receivers;

@@ -181,11 +181,10 @@ int main(int argc, char** argv) {
   cli.flag("--sim-profile",
            "pass --profile to the simulator: where its time goes, in OUT/logs/ms-sim.log",
            &sim_profile);
-  // The simulator's SCHED_FIFO priority (tools/bench/README.md "Priorities"). Lock-step:
-  // 30, the stacks' top (robots/omni3/stack.yaml), so the modules its sensor messages wake
-  // do not preempt it before STATE, which all of them wait for (omni_intercept 0.156 s vs
-  // 0.179 s at 10, median of 6). Real time: 10, below the control path, so its 1 kHz physics
-  // steps do not preempt a tick's chain (p99 0.6-0.7 ms at 10, 0.7-3.1 ms at 30).
+  // The simulator's SCHED_FIFO priority, measured in tools/bench/README.md "Priorities".
+  // Lock-step: 30, the stacks' top (robots/omni3/stack.yaml), so the modules its sensor
+  // messages wake do not preempt it before STATE, which all of them wait for. Real time: 10,
+  // below the control path, so its 1 kHz physics steps do not preempt a tick's chain.
   constexpr int kSimPriorityLockstep = 30, kSimPriorityRealtime = 10;
   int sim_rt_priority = -1;
   cli.option("--sim-rt-priority", "N",

@@ -16,6 +16,7 @@
 #include <cstring>
 
 #include "ms/channel_filter.h"
+#include "ms/cli.h"
 #include "ms/udpm_receiver.h"
 
 namespace ms {
@@ -23,10 +24,8 @@ namespace ms {
 Bus::Bus(const std::string& base_url)
     : base_(withRecvBuf(base_url.empty() ? defaultUrl() : base_url)),
       placed_(placementEnabled(base_)) {
-  const char* f = std::getenv("MS_LCM_KERNEL_FILTER");
-  filter_enabled_ = !(f && std::strcmp(f, "0") == 0);
-  const char* d = std::getenv("MS_LCM_DIRECT");
-  direct_enabled_ = !(d && std::strcmp(d, "0") == 0);
+  filter_enabled_ = envSwitchOn("MS_LCM_KERNEL_FILTER");
+  direct_enabled_ = envSwitchOn("MS_LCM_DIRECT");
   std::lock_guard<std::mutex> lk(mu_);
   port(0);
 }

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <sstream>
 
 #include "ms/lcm_url.h"
@@ -23,6 +24,11 @@
 #endif
 
 namespace ms {
+
+bool envSwitchOn(const char* name) {
+  const char* v = std::getenv(name);
+  return !(v && std::strcmp(v, "0") == 0);
+}
 
 std::string versionString() {
   return std::string(MS_VERSION) + " (git " + MS_GIT_HASH + ")";

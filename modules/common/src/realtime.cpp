@@ -3,8 +3,7 @@
 #include <malloc.h>
 #include <sched.h>
 
-#include <cstdlib>
-#include <cstring>
+#include "ms/cli.h"
 
 namespace ms {
 
@@ -16,13 +15,11 @@ bool setRealtimePriority(pid_t pid, int priority) {
 }
 
 bool realtimePrioritiesEnabled() {
-  const char* e = std::getenv("MS_LAUNCH_RT");
-  return !(e && std::strcmp(e, "0") == 0);
+  return envSwitchOn("MS_LAUNCH_RT");
 }
 
 void keepFreedMemory() {
-  const char* e = std::getenv("MS_KEEP_FREED_MEMORY");
-  if (e && std::strcmp(e, "0") == 0) return;
+  if (!envSwitchOn("MS_KEEP_FREED_MEMORY")) return;
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
   mallopt(M_MMAP_THRESHOLD, 64 << 20);
 }

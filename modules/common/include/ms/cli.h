@@ -14,6 +14,10 @@ namespace ms {
 /// "0.1 (git abc1234)": the CMake project version and the git hash at configure time.
 std::string versionString();
 
+/// An environment switch that is on unless the environment has NAME=0 (MS_LAUNCH_RT,
+/// MS_LCM_DIRECT, MS_LCM_KERNEL_FILTER, MS_KEEP_FREED_MEMORY).
+bool envSwitchOn(const char* name);
+
 class Cli {
  public:
   Cli(std::string program, std::string summary, std::string default_robot = "robot1");
