@@ -2,6 +2,7 @@
 // scenario log and of a live isolated bus; a clear line for a type that is not ours; a
 // damaged log is reported with its offset; --follow reads a log while it grows.
 #include <gtest/gtest.h>
+#include <signal.h>
 
 #include <chrono>
 #include <cstdio>
@@ -246,6 +247,28 @@ TEST(Topic, ListEchoHzInfoOnALiveBus) {
   EXPECT_GT(std::stod(mm[2]), 10.0) << r.out;
   EXPECT_LE(std::stod(mm[2]), 51.0) << r.out;
   EXPECT_NE(r.out.find("1 s: "), std::string::npos) << "a line per second: " << r.out;
+
+  // The rate and the gaps are of arrival times, not of when ms-topic handled a message: held
+  // stopped for 0.4 s (a loaded machine), it handles the backlog at once, yet no gap is
+  // shorter than the publisher's 20 ms sleep (it was 0.0 ms, and a rate of 51.5 Hz once
+  // under CI load, when the gaps were taken at handling).
+  {
+    const pid_t h =
+        pg.spawn(bin("ms-topic"), {"hz", R"(bot\.STATE)", "--duration", "2.0"}, dir + "/hz2.out");
+    std::this_thread::sleep_for(std::chrono::milliseconds(700));
+    ASSERT_EQ(kill(h, SIGSTOP), 0);
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    ASSERT_EQ(kill(h, SIGCONT), 0);
+    const auto code = pg.wait(h, 60);
+    const std::string out = readFile(dir + "/hz2.out");
+    ASSERT_TRUE(code && *code == 0) << out;
+    std::smatch g;
+    ASSERT_TRUE(std::regex_search(
+        out, g, std::regex(R"(bot\.STATE: (\d+) messages, ([0-9.]+) Hz, gap min ([0-9.]+) ms)")))
+        << out;
+    EXPECT_GE(std::stod(g[3]), 15.0) << out;
+    EXPECT_LE(std::stod(g[2]), 51.0) << out;
+  }
 
   r = runTool(pg, "ms-topic", {"info", R"(bot\.STATE)"}, dir + "/info.out");
   EXPECT_EQ(r.code, 0) << r.out;

@@ -39,6 +39,9 @@ std::string typeName(const void* d, int n) {
 struct Stat {
   std::string type;
   long count = 0;
+  // Arrival times (s) of the first and the last message: the receive time LCM stamps on
+  // each datagram, not the time this process handled it, so a backlog handled at once
+  // under load does not shorten the span and inflate the rate.
   double first = 0, last = 0, min_gap = 1e9, max_gap = 0;
   long long bytes = 0;
   std::vector<uint8_t> last_msg;
@@ -54,7 +57,11 @@ struct State {
 
 void onMessage(const lcm::ReceiveBuffer* rb, const std::string& channel, State* s) {
   if (!std::regex_match(channel, s->re)) return;
-  const double t = since(s->t0);
+  const double t =
+      rb->recv_utime > 0
+          ? static_cast<double>(rb->recv_utime) * 1e-6
+          : std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+                .count();
   auto& st = s->stats[channel];
   if (st.count == 0) {
     st.first = t;
