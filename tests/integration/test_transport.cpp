@@ -23,6 +23,29 @@ TEST(Transport, PingPongLosslessAt1kHz) {
   EXPECT_TRUE(g.alive(pong));
 }
 
+// A chain of relays (tools/bench section 3's LCM floor): ping -> PING -> relay -> R1 -> relay
+// -> R2 -> pong, every message through, in order; a relay without a distinct --out exits 2.
+TEST(Transport, RelayChainPassesEveryPing) {
+  ProcessGroup g(ms::isolatedUrl());
+  g.spawn(bin("ms-lcm-ping"), {"relay", "--in", "PING", "--out", "R1"});
+  g.spawn(bin("ms-lcm-ping"), {"relay", "--in", "R1", "--out", "R2"});
+  const pid_t pong = g.spawn(bin("ms-lcm-ping"), {"pong", "--in", "R2"});
+  const pid_t ping = g.spawn(bin("ms-lcm-ping"), {"ping", "--sizes", "100", "--count", "200",
+                                                  "--rate", "200", "--require-lossless"});
+  const auto code = g.wait(ping, 60);
+  ASSERT_TRUE(code.has_value()) << "ping did not finish";
+  EXPECT_EQ(*code, 0) << g.logOf(ping) << g.logOf(pong);
+  EXPECT_NE(g.logOf(ping).find(" 200      200 "), std::string::npos) << g.logOf(ping);
+  for (const std::vector<std::string>& bad :
+       {std::vector<std::string>{"relay"}, {"relay", "--in", "A", "--out", "A"}}) {
+    const pid_t p = g.spawn(bin("ms-lcm-ping"), bad);
+    const auto c = g.wait(p, 10);
+    ASSERT_TRUE(c.has_value());
+    EXPECT_EQ(*c, 2) << g.logOf(p);
+    EXPECT_NE(g.logOf(p).find("relay needs --out"), std::string::npos) << g.logOf(p);
+  }
+}
+
 // 1 MB messages at 10 Hz between two processes: none lost (needs recv_buf_size).
 TEST(Transport, MegabyteMessagesAt10HzLossless) {
   ProcessGroup g(ms::isolatedUrl());

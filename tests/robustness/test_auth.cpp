@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include "harness.h"
@@ -58,6 +59,33 @@ TEST(Auth, KeyFilesAreCheckedAndMacsVerified) {
   ms::auth::sign(&t3, stranger, 13);  // another key
   EXPECT_EQ(ms::auth::verify(t3, k, &v, &err), ms::auth::Verdict::Reject);
   EXPECT_EQ(v.rejected, 3);
+}
+
+// ms::auth::hmac keeps one keyed context per thread and re-keys it when the key changes:
+// RFC 4231 test cases 1 and 2, alternated, and each repeated on the same context.
+TEST(Auth, HmacMatchesRfc4231WhenKeysAlternate) {
+  const ms::auth::Key k1{std::vector<uint8_t>(20, 0x0b), ""};
+  const ms::auth::Key k2{{'J', 'e', 'f', 'e'}, ""};
+  const std::string d1 = "Hi There", d2 = "what do ya want for nothing?";
+  const std::string want1 = "b0344c61d8db38535ca8afceaf0bf12b881dc200c9833da726e9376c2e32cff7";
+  const std::string want2 = "5bdcc146bf60754e6a042426089575c75a003f089d2739839dec58b964ec3843";
+  auto hex = [](const ms::auth::Key& k, const std::string& d) {
+    uint8_t mac[ms::auth::kMacBytes];
+    ms::auth::hmac(k, reinterpret_cast<const uint8_t*>(d.data()), d.size(), mac);
+    std::string s;
+    char b[3];
+    for (uint8_t c : mac) {
+      std::snprintf(b, sizeof b, "%02x", c);
+      s += b;
+    }
+    return s;
+  };
+  for (int round = 0; round < 2; ++round) {
+    EXPECT_EQ(hex(k1, d1), want1) << round;
+    EXPECT_EQ(hex(k1, d1), want1) << round;
+    EXPECT_EQ(hex(k2, d2), want2) << round;
+    EXPECT_EQ(hex(k2, d2), want2) << round;
+  }
 }
 
 TEST(Auth, ForgedAndReplayedCommandsNeverMoveTheRobotInRealTime) {

@@ -16,6 +16,7 @@
 #include "motionstack/ping_t.hpp"
 #include "motionstack/procman_status_t.hpp"
 #include "ms/lcm_url.h"
+#include "ms/realtime.h"
 
 using namespace ms::test;
 using motionstack::procman_status_t;
@@ -357,6 +358,43 @@ TEST_F(LaunchTest, RtPriorityRunsTheProcessUnderSchedFifo) {
     EXPECT_NE(out.find("plain 0 0 when="), std::string::npos) << out;
     EXPECT_NE(out.find(no_rt ? "active 0 0 when=\n" : "active 0 0 when=9"), std::string::npos)
         << out;
+  }
+}
+
+// --control-cpus (issue 15): every process with an rt_priority (rt_when: active too) runs on
+// those CPUs, the others where ms-launch may; --no-rt (the real-time setup off) pins nothing;
+// a malformed list is a usage error.
+TEST_F(LaunchTest, ControlCpusPinTheControlPathOnly) {
+  const auto all = ms::allowedCpus();
+  if (all.size() < 2) GTEST_SKIP() << "needs 2 CPUs to tell a pinned process from the others";
+  const std::string every = ms::formatCpuList(all), control = std::to_string(all.back());
+  writeFile(dir + "/cpus.sh",
+            "#!/bin/sh\nsleep 0.3\n"
+            "echo \"$1 cpus=$(grep Cpus_allowed_list /proc/$$/status | cut -f2)\"\nsleep 0.3\n",
+            true);
+  const std::string yaml =
+      "name: t\nprocesses:\n  - {name: rt, command: " + dir +
+      "/cpus.sh, args: [rt], rt_priority: 7}\n  - {name: plain, command: " + dir +
+      "/cpus.sh, args: [plain]}\n  - {name: active, command: " + dir +
+      "/cpus.sh, args: [active], rt_priority: 9, rt_when: active}\n";
+  for (const bool no_rt : {false, true}) {
+    SCOPED_TRACE(no_rt ? "--no-rt" : "default");
+    std::vector<std::string> args = {"--control-cpus", control};
+    if (no_rt) args.push_back("--no-rt");
+    const pid_t pid = launch(yaml, args);
+    ASSERT_TRUE(pg.wait(pid, 15));
+    const std::string out = readFile(dir + "/ms-launch.out");
+    const std::string pinned = no_rt ? every : control;
+    EXPECT_NE(out.find("rt cpus=" + pinned + "\n"), std::string::npos) << out;
+    EXPECT_NE(out.find("active cpus=" + pinned + "\n"), std::string::npos) << out;
+    EXPECT_NE(out.find("plain cpus=" + every + "\n"), std::string::npos) << out;
+  }
+  for (const char* bad : {"x", "1-0", "0,", "-1"}) {
+    const pid_t pid = launch(yaml, {"--control-cpus", bad});
+    auto code = pg.wait(pid, 10);
+    ASSERT_TRUE(code) << bad;
+    EXPECT_EQ(*code, 2) << bad;
+    EXPECT_NE(readFile(dir + "/ms-launch.out").find("--control-cpus"), std::string::npos) << bad;
   }
 }
 

@@ -18,6 +18,7 @@
 #include "harness.h"
 #include "metrics.h"
 #include "ms/lcm_url.h"
+#include "ms/realtime.h"
 
 using namespace ms::test;
 
@@ -427,6 +428,58 @@ TEST_F(RunnerTest, SimulatorRunsAtItsRealTimePriority) {
   std::filesystem::remove_all(dir + "/out");
   EXPECT_EQ(run(yaml, {"--sim-rt-priority", "100"}), 2) << out();
   EXPECT_NE(out().find("--sim-rt-priority"), std::string::npos) << out();
+}
+
+// --control-cpus (issue 15): in real time, when a stack sets an rt_priority, the simulator
+// and that stack's rt_priority processes run on the lowest CPU, and the runner's own children
+// (the logger, ms-launch and the stack's other processes) on the rest; lock-step and
+// --control-cpus none pin nothing; a CPU the runner may not use is a usage error.
+TEST_F(RunnerTest, RealTimeGivesTheSimulatorAndControlPathTheirOwnCpu) {
+  const auto all = ms::allowedCpus();
+  if (all.size() < 2) GTEST_SKIP() << "needs 2 CPUs to tell a pinned process from the others";
+  const std::string every = ms::formatCpuList(all), control = std::to_string(all.front());
+  const std::string rest = ms::formatCpuList(std::vector<int>(all.begin() + 1, all.end()));
+  std::ofstream(dir + "/cpus.sh") << "#!/bin/sh\nsleep 0.3\ngrep Cpus_allowed_list /proc/$$/status"
+                                     " | cut -f2 > \"$1\"\nexec sleep 600\n";
+  chmod((dir + "/cpus.sh").c_str(), 0755);
+  const std::string wrap = dir + "/sim.sh";
+  std::ofstream(wrap) << "#!/bin/sh\nsleep 0.3\ngrep Cpus_allowed_list /proc/$$/status | cut -f2 > "
+                      << dir << "/sim_cpus\nexec " << bin("ms-test-fakesim") << " \"$@\"\n";
+  chmod(wrap.c_str(), 0755);
+  std::ofstream(dir + "/rt_stack.yaml")
+      << "name: rt_stack\nvars: {robot: robot1}\nprocesses:\n"
+         "  - {name: echo, command: ms-test-echo, args: [--robot, \"${robot}\"]}\n"
+         "  - {name: rt_helper, command: "
+      << dir << "/cpus.sh, args: [" << dir
+      << "/rt_cpus], rt_priority: 5, status: false}\n"
+         "  - {name: plain_helper, command: "
+      << dir << "/cpus.sh, args: [" << dir << "/plain_cpus], status: false}\n";
+  std::string yaml = scenario("  collisions: {max: 0}\n");
+  const std::string echo_stack = src("tests/tools/data/echo_stack.yaml");
+  yaml.replace(yaml.find(echo_stack), echo_stack.size(), dir + "/rt_stack.yaml");
+  struct Case {
+    std::vector<std::string> args;
+    std::string sim, rt, plain;
+  };
+  for (const auto& c :
+       std::vector<Case>{{{"--realtime", "4"}, control, control, rest},
+                         {{}, every, every, every},
+                         {{"--realtime", "4", "--control-cpus", "none"}, every, every, every}}) {
+    SCOPED_TRACE(c.args.empty() ? "lock-step" : c.args.back());
+    std::filesystem::remove_all(dir + "/out");
+    for (const char* f : {"/sim_cpus", "/rt_cpus", "/plain_cpus"}) std::filesystem::remove(dir + f);
+    std::vector<std::string> args = {"--sim", wrap};
+    args.insert(args.end(), c.args.begin(), c.args.end());
+    ASSERT_EQ(run(yaml, args, true), 0) << out();
+    EXPECT_EQ(readFile(dir + "/sim_cpus"), c.sim + "\n") << out();
+    EXPECT_EQ(readFile(dir + "/rt_cpus"), c.rt + "\n") << out();
+    EXPECT_EQ(readFile(dir + "/plain_cpus"), c.plain + "\n") << out();
+  }
+  std::filesystem::remove_all(dir + "/out");
+  EXPECT_EQ(run(yaml, {"--realtime", "4", "--control-cpus", "1000"}), 2) << out();
+  EXPECT_NE(out().find("CPU 1000 is not one this process may use"), std::string::npos) << out();
+  EXPECT_EQ(run(yaml, {"--control-cpus", "0-"}), 2) << out();
+  EXPECT_NE(out().find("bad CPU list"), std::string::npos) << out();
 }
 
 // --sim-profile passes --profile to the simulator: its phase table is in OUT/logs/ms-sim.log.

@@ -16,6 +16,7 @@
 #include "motionstack/robot_state_t.hpp"
 #include "ms/lcm_url.h"
 #include "ms/module.h"
+#include "ms/realtime.h"
 
 namespace {
 int policy() {
@@ -101,4 +102,28 @@ TEST(RtMemory, AModuleReusesFreedImageSizedBuffersWithoutPageFaults) {
   }
   EXPECT_LT(faults() - before, 1000) << "page faults for 50 ticks of three 1 MiB buffers";
   EXPECT_GT(sum, 0);
+}
+
+// The control CPUs' list syntax (ms-launch / ms-scenario --control-cpus).
+TEST(ControlCpus, ListsParseAndFormat) {
+  std::vector<int> c;
+  std::string err;
+  ASSERT_TRUE(ms::parseCpuList("0", &c, &err)) << err;
+  EXPECT_EQ(c, (std::vector<int>{0}));
+  ASSERT_TRUE(ms::parseCpuList("3,1-2,2", &c, &err)) << err;
+  EXPECT_EQ(c, (std::vector<int>{1, 2, 3}));
+  EXPECT_EQ(ms::formatCpuList(c), "1-3");
+  EXPECT_EQ(ms::formatCpuList({0, 2, 3, 5}), "0,2-3,5");
+  EXPECT_EQ(ms::formatCpuList({}), "");
+  for (const char* bad : {"", "a", "1-", "-1", "2-1", "0,", ",0", "0,,1", "1 ", "99999"}) {
+    err.clear();
+    c = {7};
+    EXPECT_FALSE(ms::parseCpuList(bad, &c, &err)) << bad;
+    EXPECT_NE(err.find("bad CPU list"), std::string::npos) << bad;
+    EXPECT_EQ(c, (std::vector<int>{7})) << "left unchanged on an error: " << bad;
+  }
+  const auto mine = ms::allowedCpus();
+  ASSERT_FALSE(mine.empty());
+  EXPECT_TRUE(ms::setCpuAffinity(0, mine));
+  EXPECT_FALSE(ms::setCpuAffinity(0, {-1}));
 }

@@ -19,6 +19,7 @@ import math
 import os
 import re
 import shutil
+import statistics
 import struct
 import subprocess
 import sys
@@ -262,16 +263,33 @@ class Bench:
             log("  %8d B  hop p50 %8.1f us  p99 %8.1f us  loss %.2f %%" %
                 (s, v["hop_p50_us"], v["hop_p99_us"], v["loss_pct"]))
         log("  max lossless rate (100 B): %s Hz" % self.res["ping"]["max_lossless_hz"])
+        # One call after a control period of sleep against back to back (bench_cold_calls).
+        try:
+            lf = os.path.join(d, "cold_calls.log")
+            self.run([self.exe("bench_cold_calls"), "--count", "60" if self.a.quick else "150"],
+                     lf)
+            rows = []
+            for line in open(lf).read().splitlines():
+                m = re.match(r"^(.*\S)\s+([\d.]+)\s+([\d.]+)$", line)
+                if m:
+                    rows.append({"call": m.group(1), "cold_p50_us": float(m.group(2)),
+                                 "hot_p50_us": float(m.group(3))})
+            self.res["cold_calls"] = rows
+            for r in rows:
+                log("  %-40s after 20 ms idle %6.1f us, back to back %5.1f us" %
+                    (r["call"], r["cold_p50_us"], r["hot_p50_us"]))
+        except RuntimeError as e:
+            log("  bench_cold_calls skipped: %s" % e)
 
     def hop_us(self, key="small"):
         s = self.res["ping"]["sizes"]
         return s[100]["hop_p50_us"] if key == "small" else s[1000000]["hop_p50_us"]
 
     # ---- full stack via ms-scenario -------------------------------------------------------------
-    def scenario(self, yaml_path, tag, realtime=None, env=None):
+    def scenario(self, yaml_path, tag, realtime=None, env=None, extra=()):
         d = os.path.join(self.out, tag)
         shutil.rmtree(d, ignore_errors=True)
-        args = [self.exe("ms-scenario"), yaml_path, "--out", d]
+        args = [self.exe("ms-scenario"), yaml_path, "--out", d] + list(extra)
         if realtime:
             args += ["--realtime", str(realtime)]
         rc, wall = self.run(args, os.path.join(self.out, tag + ".log"), env=env)
@@ -441,31 +459,76 @@ class Bench:
             f.write(scen[:m.start(1)] + stack_copy + scen[m.end(1):])
         return scen_copy
 
+    def relay_chain(self, tag, hops, rate, count, prefix=()):
+        """ms-lcm-ping through hops - 1 relays (ping -> PING -> relay -> R1 -> ... -> pong):
+        the latency of a chain of trivial LCM processes as long as the control path, one
+        message per control period, the processes idle in between as the stack's are. Returns
+        the ping's p50 / p99 of send -> the pong's receive, or None."""
+        d = os.path.join(self.out, tag)
+        os.makedirs(d, exist_ok=True)
+        exe = self.exe("ms-lcm-ping")
+        ch = ["PING"] + ["R%d" % i for i in range(1, hops)]
+        ps = [self.procs.start(list(prefix) + [exe, "relay", "--lcm-url", self.url, "--in",
+                                               ch[i - 1], "--out", ch[i]],
+                               os.path.join(d, "relay%d.log" % i)) for i in range(1, hops)]
+        ps.append(self.procs.start(list(prefix) + [exe, "pong", "--lcm-url", self.url, "--in",
+                                                   ch[-1]], os.path.join(d, "pong.log")))
+        logf = os.path.join(d, "ping.log")
+        self.run(list(prefix) + [exe, "ping", "--lcm-url", self.url, "--sizes", "100", "--count",
+                                 str(count), "--rate", "%g" % rate], logf, check=False)
+        for p in ps:
+            self.procs.stop(p)
+        for line in open(logf).read().splitlines():
+            f = line.split()
+            if len(f) == 9 and f[0] == "100":
+                return {"p50_us": float(f[4]), "p99_us": float(f[5]), "loss_pct": float(f[3])}
+        return None
+
     def realtime(self):
         """The stack as shipped (robots/omni3/stack.yaml: the control path at its
-        rt_priority order), with every rt_priority the same (10, the order until wave 2's
-        fifth stop) and with MS_LAUNCH_RT=0 (normal scheduling), alternated, --repeat runs
-        each (at most 3; 1 with --quick): the ticks of every run of a variant pooled."""
+        rt_priority order, on ms-scenario's control CPU), with --control-cpus none, with every
+        rt_priority the same (10, the order until wave 2's fifth stop) and with MS_LAUNCH_RT=0
+        (normal scheduling, no control CPU), alternated, --repeat runs each (at most 3; 1 with
+        --quick): the ticks of every run of a variant pooled."""
         log("\n== 3. real-time (--realtime 1.0) omni_intercept: STATE -> ACTUATION per tick")
         src = self.scenario_file("omni_intercept")
         flat = self.one_priority_scenario(src)
         hop = self.hop_us("small")
         n = 1 if self.a.quick else max(1, min(3, self.a.repeat))
-        variants = (("rt", src, None, ""), ("one_prio", flat, None, "_one_priority"),
-                    ("no_rt", src, {"MS_LAUNCH_RT": "0"}, "_no_rt"))
+        variants = [("rt", src, None, "", ()), ("one_prio", flat, None, "_one_priority", ()),
+                    ("no_rt", src, {"MS_LAUNCH_RT": "0"}, "_no_rt", ())]
+        help_text = subprocess.run([self.exe("ms-scenario"), "--help"], capture_output=True,
+                                   text=True).stdout
+        if "--control-cpus" in help_text:  # builds before the sixth stop have no control CPU
+            variants.insert(1, ("no_cpu", src, None, "_no_control_cpu",
+                                ("--control-cpus", "none")))
         pooled = {v[0]: [] for v in variants}
         info = {v[0]: [] for v in variants}
+        # The same 4-hop chain of trivial LCM processes at the control rate, normal and (when
+        # permitted) SCHED_FIFO 30 like the stack's estimators: what LCM alone costs here for
+        # one message per period through 4 processes.
+        rate = 1.0 / float(yaml.safe_load(open(src))["robots"][0].get("control_period_s", 0.02))
+        fifo = ["chrt", "-f", "30"] if shutil.which("chrt") and subprocess.run(
+            ["chrt", "-f", "30", "true"], capture_output=True).returncode == 0 else None
+        chains = {"normal": [], "fifo": []}
         for k in range(n):
-            for var, scen, env, suffix in variants:
+            for kind, prefix in (("normal", ()), ("fifo", fifo)):
+                if prefix is None:
+                    continue
+                c = self.relay_chain("relay_chain_%s_%d" % (kind, k), 4, rate,
+                                     100 if self.a.quick else 250, prefix)
+                if c:
+                    chains[kind].append(c)
+            for var, scen, env, suffix, extra in variants:
                 tag = "realtime_omni_intercept" + suffix + ("" if k == 0 else "_%d" % k)
-                rep, flog = self.scenario(scen, tag, realtime=1.0, env=env)
+                rep, flog = self.scenario(scen, tag, realtime=1.0, env=env, extra=extra)
                 st, act = tick_times(flog, ["omni1"])
                 lat = latencies_us(st["omni1"], act["omni1"])
                 pooled[var] += lat
                 info[var].append((len(st["omni1"]), rep["metrics"].get("outcome"),
                                   pct(lat, 0.5), pct(lat, 0.99)))
         out = {}
-        for var, _, _, _ in variants:
+        for var, _, _, _, _ in variants:
             lat = pooled[var]
             r = {"runs": n, "ticks": sum(i[0] for i in info[var]), "answered": len(lat),
                  "p50_us": pct(lat, 0.5), "p99_us": pct(lat, 0.99),
@@ -481,9 +544,25 @@ class Bench:
                             r["max_us"], r["hops_us"], r["ratio_p50"],
                             "/".join("%.0f" % x for x in r["per_run_p50_us"]),
                             "/".join("%.0f" % x for x in r["per_run_p99_us"])))
+        self.res["relay_chain"] = {}
+        for kind, runs in chains.items():
+            if not runs:
+                continue
+            c = {"runs": len(runs), "rate_hz": rate, "hops": 4,
+                 "p50_us": statistics.median(x["p50_us"] for x in runs),
+                 "per_run_p50_us": [x["p50_us"] for x in runs],
+                 "per_run_p99_us": [x["p99_us"] for x in runs]}
+            self.res["relay_chain"][kind] = c
+            log("  4-hop relay chain (%s) at %.0f Hz: p50 %.0f us (median of %d runs: %s; p99 %s)"
+                % (kind, rate, c["p50_us"], len(runs),
+                   "/".join("%.0f" % x for x in c["per_run_p50_us"]),
+                   "/".join("%.0f" % x for x in c["per_run_p99_us"])))
+            for r in out.values():
+                r["ratio_chain_" + kind] = r["p50_us"] / c["p50_us"]
         self.res["realtime"] = out["rt"]
         self.res["realtime_one_priority"] = out["one_prio"]
         self.res["realtime_no_rt"] = out["no_rt"]
+        self.res["realtime_no_control_cpu"] = out.get("no_cpu")
 
     # ---- 4. per-module compute --------------------------------------------------------------
     def modules(self):
@@ -675,6 +754,16 @@ def markdown(res):
         L.append("Max lossless rate, 100 B: %s Hz (probe doubles from 1 kHz up to 64 kHz)." %
                  p["max_lossless_hz"])
         L.append("")
+    if res.get("cold_calls"):
+        L.append("One call after sleeping one control period (20 ms) against back to back "
+                 "(`bench_cold_calls`, p50): the cold caches a real-time tick starts from.")
+        L.append("")
+        L.append("| call | after 20 ms idle µs | back to back µs |")
+        L.append("|---|---|---|")
+        for c in res["cold_calls"]:
+            L.append("| %s | %s | %s |" % (c["call"], fmt(c["cold_p50_us"], "%.1f"),
+                                         fmt(c["hot_p50_us"], "%.1f")))
+        L.append("")
     if "lockstep" in res:
         L.append("**2. Lock-step: bare sim (trivial responder) vs full stack** (best of %d runs "
                  "each: smallest tick cost; the median ratio in the last column)" %
@@ -735,7 +824,9 @@ def markdown(res):
             L.append("| priorities (%d run(s) each, ticks pooled) | ticks answered | p50 µs | "
                      "p99 µs | max µs | per run p50 / p99 µs |" % r.get("runs", 1))
             L.append("|---|---|---|---|---|---|")
-            rows = [("as shipped (rt_priority order)", r)]
+            rows = [("as shipped (rt_priority order, control CPU)", r)]
+            if res.get("realtime_no_control_cpu"):
+                rows.append(("`--control-cpus none`", res["realtime_no_control_cpu"]))
             if res.get("realtime_one_priority"):
                 rows.append(("every rt_priority 10 (until the fifth stop)",
                              res["realtime_one_priority"]))
@@ -746,6 +837,26 @@ def markdown(res):
                 L.append("| %s | %d | %s | %s | %s | %s |" % (name, x["answered"],
                                                               fmt(x["p50_us"]), fmt(x["p99_us"]),
                                                               fmt(x["max_us"]), per))
+        chains = res.get("relay_chain") or {}
+        if chains:
+            L.append("")
+            L.append("The LCM floor at the control rate: `ms-lcm-ping` through 3 relays to a pong "
+                     "(4 hops, 4 processes after the sender, as on the control path), one 100 B "
+                     "message per control period:")
+            L.append("")
+            L.append("| chain scheduling | runs | p50 µs (median) | per run p50 / p99 µs | "
+                     "stack variant / chain p50 |")
+            L.append("|---|---|---|---|---|")
+            for kind, var, name in (("fifo", res["realtime"], "as shipped"),
+                                    ("normal", q, "MS_LAUNCH_RT=0")):
+                c = chains.get(kind)
+                if not c or not var:
+                    continue
+                per = " ".join("%s/%s" % (fmt(a), fmt(b)) for a, b in
+                               zip(c["per_run_p50_us"], c["per_run_p99_us"]))
+                L.append("| %s | %d | %s | %s | %s: %s |" % (
+                    "SCHED_FIFO 30 (chrt)" if kind == "fifo" else "normal", c["runs"],
+                    fmt(c["p50_us"]), per, name, fmt(var.get("ratio_chain_" + kind), "%.2f")))
         L.append("")
     if "modules" in res:
         L.append("**4. Per-module compute** (Google Benchmark, 3 repetitions, the one with the "

@@ -168,8 +168,17 @@ void Launcher::startProcess(Proc& p) {
 // (SCHED_RESET_ON_FORK). With rt_when: active the module takes it itself while it commands
 // (ms::Module, MS_RT_PRIORITY_WHEN_ACTIVE). Refused (no root / CAP_SYS_NICE / rtprio
 // limit): said once, and the process runs with normal scheduling.
+// --control-cpus: every process of the control path (an rt_priority, rt_when: active too)
+// runs on those CPUs; refused (a CPU not online): said once, and it runs where ms-launch may.
 void Launcher::applyPriority(Proc& p) {
-  if (p.spec.rt_priority <= 0 || p.spec.rt_when_active || !opt_.rt) return;
+  if (p.spec.rt_priority <= 0 || !opt_.rt) return;
+  if (!opt_.control_cpus.empty() && !setCpuAffinity(p.pid, opt_.control_cpus)) {
+    if (!p.cpu_warned)
+      say("warning: %s: cannot run on CPUs %s (%s): the CPUs ms-launch may use",
+          p.spec.name.c_str(), formatCpuList(opt_.control_cpus).c_str(), std::strerror(errno));
+    p.cpu_warned = true;
+  }
+  if (p.spec.rt_when_active) return;
   if (setRealtimePriority(p.pid, p.spec.rt_priority)) return;
   if (!p.rt_warned)
     say("warning: %s: cannot run at rt_priority %d (SCHED_FIFO: %s; needs root, CAP_SYS_NICE "

@@ -28,6 +28,9 @@ struct RunOptions {
   bool echo = true;     // child output prefixed with its name on stdout
   double status_period_s = 1.0;
   bool rt = true;  // apply rt_priority (false: --no-rt, MS_LAUNCH_RT=0)
+  // --control-cpus: the CPUs of every process with an rt_priority (rt_when: active too),
+  // when rt is on; empty: no affinity is set (ms/realtime.h "control CPUs").
+  std::vector<int> control_cpus;
 };
 
 class Launcher {
@@ -56,7 +59,8 @@ class Launcher {
     Clock::time_point kill_at{}, next_start{}, ready_since{};
     bool ready_seen = false;
     bool channel_seen = false;
-    bool rt_warned = false;  // said once that rt_priority could not be applied
+    bool rt_warned = false;   // said once that rt_priority could not be applied
+    bool cpu_warned = false;  // said once that --control-cpus could not be applied
     FILE* log = nullptr;
     double last_cpu_s = 0;
     Clock::time_point last_cpu_t{};

@@ -33,10 +33,21 @@ int main(int argc, char** argv) {
   cli.flag("--no-rt",
            "ignore rt_priority: every process with normal scheduling (also MS_LAUNCH_RT=0)",
            &no_rt);
+  std::string control_cpus;
+  cli.option("--control-cpus", "LIST",
+             "run every process with an rt_priority on these CPUs (e.g. 0; ms-scenario passes it\n"
+             "in real time: docs/launch-files.md)",
+             &control_cpus);
   bool print = false;
   cli.flag("--print", "print the resolved processes (executable, arguments) and exit", &print);
   cli.parse(argc, argv);
 
+  std::vector<int> cpus;
+  std::string cpu_err;
+  if (!control_cpus.empty() && !ms::parseCpuList(control_cpus, &cpus, &cpu_err)) {
+    std::fprintf(stderr, "ms-launch: --control-cpus: %s\n%s", cpu_err.c_str(), cli.usage().c_str());
+    return 2;
+  }
   ms::launch::LoadOptions lo;
   for (const auto& s : sets) {
     const auto eq = s.find('=');
@@ -77,6 +88,7 @@ int main(int argc, char** argv) {
   ro.log_dir = lo.log_dir;
   ro.echo = !quiet;
   ro.rt = !no_rt && ms::realtimePrioritiesEnabled();
+  ro.control_cpus = cpus;
   ms::launch::Launcher launcher(spec, ro);
   return launcher.run();
 }

@@ -1,6 +1,9 @@
 // ms-lcm-ping: the transport baseline. `pong` echoes every ping; `ping` measures one-hop
 // and round-trip latency (p50/p99/max) and loss for a set of message sizes, and with
-// --max-rate the highest lossless rate for small messages.
+// --max-rate the highest lossless rate for small messages. `relay` processes between them
+// make a chain of trivial LCM processes: ping -> PING -> relay --in PING --out R1 -> ... ->
+// pong --in R3 measures the chain's latency, the transport floor of a stack whose control
+// path has as many hops (tools/bench section 3).
 #include <time.h>
 
 #include <algorithm>
@@ -97,14 +100,17 @@ Result runSize(ms::Node& node, Collector& col, int size, long count, double rate
 
 int main(int argc, char** argv) {
   ms::setLogName("ms-lcm-ping");
-  std::string role, sizes = "100,10000,1000000";
+  std::string role, sizes = "100,10000,1000000", in_channel = "PING", out_channel;
   int count = 1000;
   double rate = 0, max_rate_probe = 0;
   bool require_lossless = false;
   ms::Cli cli("ms-lcm-ping",
-              "LCM transport baseline: `pong` echoes PING on PONG; `ping` measures.");
+              "LCM transport baseline: `pong` echoes PING on PONG; `ping` measures; `relay` "
+              "republishes one channel on another (a chain of hops).");
   cli.omit({"--robot", "--params"});  // not used: not offered
-  cli.positional("ROLE", "ping | pong", &role);
+  cli.positional("ROLE", "ping | pong | relay", &role);
+  cli.option("--in", "CHANNEL", "channel a pong or relay listens to (default PING)", &in_channel);
+  cli.option("--out", "CHANNEL", "channel a relay republishes on (relay; required)", &out_channel);
   cli.option("--sizes", "LIST", "comma-separated payload sizes in bytes (ping)", &sizes);
   cli.option("--count", "N", "pings per size (ping; default 1000)", &count);
   cli.option("--rate", "HZ", "send rate; 0 = one in flight at a time (default)", &rate);
@@ -112,8 +118,17 @@ int main(int argc, char** argv) {
              &max_rate_probe);
   cli.flag("--require-lossless", "exit 1 if any ping is lost", &require_lossless);
   cli.parse(argc, argv);
-  if (role != "ping" && role != "pong") {
-    std::fprintf(stderr, "ms-lcm-ping: ROLE must be ping or pong\n%s", cli.usage().c_str());
+  if (role != "ping" && role != "pong" && role != "relay") {
+    std::fprintf(stderr, "ms-lcm-ping: ROLE must be ping, pong or relay\n%s", cli.usage().c_str());
+    return 2;
+  }
+  if (role == "relay" && (out_channel.empty() || out_channel == in_channel)) {
+    std::fprintf(stderr, "ms-lcm-ping: relay needs --out CHANNEL other than --in (%s)\n%s",
+                 in_channel.c_str(), cli.usage().c_str());
+    return 2;
+  }
+  if (in_channel.empty()) {
+    std::fprintf(stderr, "ms-lcm-ping: --in must name a channel\n%s", cli.usage().c_str());
     return 2;
   }
   std::vector<int> size_list;
@@ -136,11 +151,25 @@ int main(int argc, char** argv) {
   }
   ms::installStopHandlers();
 
+  if (role == "relay") {
+    ms::Node node(cli.lcm_url, "ms-lcm-ping-relay");
+    if (!node.good()) return 1;
+    node.enableStatus(out_channel + ".NODE_STATUS");
+    node.subscribe<motionstack::ping_t>(in_channel,
+                                        [&](const motionstack::ping_t& m, const std::string&) {
+                                          if (node.publish(out_channel, m) != 0) ++g_send_failures;
+                                        });
+    const int rc = node.run();
+    std::fprintf(stderr, "relay %s -> %s: %ld received, %ld send failures\n", in_channel.c_str(),
+                 out_channel.c_str(), node.received(), g_send_failures);
+    return rc;
+  }
+
   if (role == "pong") {
     ms::Node node(cli.lcm_url, "ms-lcm-ping-pong");
     if (!node.good()) return 1;
     node.enableStatus("PONG.NODE_STATUS");
-    node.subscribe<motionstack::ping_t>("PING",
+    node.subscribe<motionstack::ping_t>(in_channel,
                                         [&](const motionstack::ping_t& m, const std::string&) {
                                           motionstack::ping_t r = m;
                                           r.recv_utime = monoUs();

@@ -11,9 +11,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <lcm/lcm-cpp.hpp>
@@ -192,6 +195,15 @@ int main(int argc, char** argv) {
              "with --realtime; 0 or MS_LAUNCH_RT=0: normal scheduling; refused without root / "
              "CAP_SYS_NICE: said once)",
              &sim_rt_priority);
+  // The control CPUs (ms/realtime.h; tools/bench/README.md "Control CPU"): in real time the
+  // simulator and the stacks' control path (their rt_priority processes) share the lowest
+  // CPU, and this runner, the logger and ms-launch run on the others.
+  std::string control_cpus_arg = "auto";
+  cli.option("--control-cpus", "LIST",
+             "CPUs of the simulator and the stacks' rt_priority processes; the runner and the\n"
+             "logger run on the others. auto (default): the lowest CPU in real time when a stack\n"
+             "sets an rt_priority and there are 2+ CPUs, else none; none: no affinity",
+             &control_cpus_arg);
   cli.option("--max-missed", "N",
              "end the run (exit 3) after N consecutive ticks with a missed deadline (5; 0 off)",
              &max_missed);
@@ -215,6 +227,23 @@ int main(int argc, char** argv) {
     return kBadInput;
   }
   if (!ms::realtimePrioritiesEnabled()) sim_rt_priority = 0;
+  std::vector<int> control_cpus;
+  if (control_cpus_arg != "auto" && control_cpus_arg != "none") {
+    std::string err;
+    if (!ms::parseCpuList(control_cpus_arg, &control_cpus, &err)) {
+      std::fprintf(stderr, "ms-scenario: --control-cpus: %s\n", err.c_str());
+      return kBadInput;
+    }
+    const auto allowed = ms::allowedCpus();
+    for (int c : control_cpus)
+      if (std::find(allowed.begin(), allowed.end(), c) == allowed.end()) {
+        std::fprintf(stderr,
+                     "ms-scenario: --control-cpus: CPU %d is not one this process may use "
+                     "(%s)\n",
+                     c, ms::formatCpuList(allowed).c_str());
+        return kBadInput;
+      }
+  }
   if (deadline_ms < 0 || max_missed < 0 || silent_s < 0) {
     std::fprintf(stderr, "ms-scenario: --deadline-ms, --max-missed and --silent-s must be >= 0\n");
     return kBadInput;
@@ -252,6 +281,7 @@ int main(int argc, char** argv) {
   std::map<std::string, int> expected_status;  // robot -> modules publishing NODE_STATUS
   std::map<std::string, std::string> stacks;
   std::map<std::string, std::map<std::string, std::string>> stack_procs;  // robot -> name -> exe
+  bool any_rt_process = false;  // a stack sets an rt_priority (--control-cpus auto)
   // FILE:LINE of robot entry i (the scenario spec keeps no lines).
   auto robotWhere = [&](size_t i) {
     try {
@@ -287,6 +317,7 @@ int main(int argc, char** argv) {
       std::set<std::string> cmds;
       for (const auto& p : ls.processes) {
         if (p.status) cmds.insert(p.exe);
+        if (p.rt_priority > 0) any_rt_process = true;
         stack_procs[r.name][p.name] = fs::path(p.exe).filename().string();
       }
       expected_status[r.name] = static_cast<int>(cmds.size());
@@ -318,6 +349,27 @@ int main(int argc, char** argv) {
   }
   out_dir = fs::absolute(out_dir).lexically_normal().string();
   const std::string log_path = out_dir + "/log.lcm";
+  // The control CPUs: this runner moves to the other CPUs first, so the logger and ms-launch
+  // it starts run there too; ms-launch pins the rt_priority processes, the sim is pinned here.
+  const auto allowed_cpus = ms::allowedCpus();
+  if (control_cpus_arg == "auto" && realtime > 0 && any_rt_process &&
+      ms::realtimePrioritiesEnabled() && allowed_cpus.size() >= 2)
+    control_cpus = {allowed_cpus.front()};
+  if (!ms::realtimePrioritiesEnabled()) control_cpus.clear();  // MS_LAUNCH_RT=0: all off
+  std::vector<int> tool_cpus;
+  for (int c : allowed_cpus)
+    if (std::find(control_cpus.begin(), control_cpus.end(), c) == control_cpus.end())
+      tool_cpus.push_back(c);
+  if (!control_cpus.empty()) {
+    if (!tool_cpus.empty() && !ms::setCpuAffinity(0, tool_cpus))
+      std::fprintf(stderr, "ms-scenario: warning: cannot move to CPUs %s (%s)\n",
+                   ms::formatCpuList(tool_cpus).c_str(), std::strerror(errno));
+    std::printf(
+        "ms-scenario: control CPUs %s (the simulator, the stacks' rt_priority processes); "
+        "the runner, the logger and ms-launch on %s\n",
+        ms::formatCpuList(control_cpus).c_str(),
+        tool_cpus.empty() ? "the same" : ms::formatCpuList(tool_cpus).c_str());
+  }
   const std::string url = ms::isolatedUrl();
   // Debian's lcm-logger records one port: run everything on it (no channel placement).
   if (logger_cmd == "lcm-logger") setenv("MS_LCM_PLACEMENT", "flat", 1);
@@ -520,6 +572,8 @@ int main(int argc, char** argv) {
       std::vector<std::string> args = {stacks[r.name], "--set",     "robot=" + r.name,
                                        "--quiet",      "--log-dir", out_dir + "/logs/" + r.name};
       for (const auto& [k, v] : r.stack_params) args.insert(args.end(), {"--set", k + "=" + v});
+      if (!control_cpus.empty())
+        args.insert(args.end(), {"--control-cpus", ms::formatCpuList(control_cpus)});
       if (!spawn(c, launch_exe, args, out_dir + "/logs/" + r.name + "-ms-launch.log")) {
         fail("cannot start ms-launch for " + r.name);
         break;
@@ -669,6 +723,9 @@ int main(int argc, char** argv) {
       sim_pidfd = static_cast<int>(syscall(SYS_pidfd_open, sim.pid, 0));  // -1: polled as before
     // Issue 15: the sim is the robot's hardware and driver: it runs ahead of the stack's
     // normal processes and the tools (tools/bench/README.md "Priorities").
+    if (sim.pid > 0 && !control_cpus.empty() && !ms::setCpuAffinity(sim.pid, control_cpus))
+      std::fprintf(stderr, "ms-scenario: warning: cannot run the simulator on CPUs %s (%s)\n",
+                   ms::formatCpuList(control_cpus).c_str(), std::strerror(errno));
     if (sim.pid > 0 && sim_rt_priority > 0 && !ms::setRealtimePriority(sim.pid, sim_rt_priority))
       std::fprintf(stderr,
                    "ms-scenario: warning: cannot run the simulator at SCHED_FIFO %d (%s): "

@@ -1,6 +1,7 @@
 #include "ms/auth.h"
 
 #include <fcntl.h>
+#include <openssl/core_names.h>
 #include <openssl/crypto.h>
 #include <openssl/evp.h>
 #include <openssl/hmac.h>
@@ -93,9 +94,44 @@ bool keyFor(const std::string& path, Key* key, std::string* err) {
   return loadKey(p, key, err);
 }
 
+namespace {
+// One keyed HMAC-SHA256 context per thread, re-initialised with the same key for every
+// message. OpenSSL 3's one-shot HMAC() fetches the algorithm and builds a context each call:
+// 58 us against 26 us here on the first call after 20 ms idle (cold caches; 4.4 against
+// 0.9 us hot), and the arbiter signs every ACTUATION on the control path (issue 15).
+struct KeyedMac {
+  std::vector<uint8_t> key;
+  EVP_MAC_CTX* ctx = nullptr;
+  ~KeyedMac() { EVP_MAC_CTX_free(ctx); }
+  bool init(const std::vector<uint8_t>& k) {
+    if (ctx && k == key) return EVP_MAC_init(ctx, nullptr, 0, nullptr) == 1;
+    EVP_MAC_CTX_free(ctx);
+    ctx = nullptr;
+    key.clear();
+    EVP_MAC* mac = EVP_MAC_fetch(nullptr, "HMAC", nullptr);
+    if (!mac) return false;
+    ctx = EVP_MAC_CTX_new(mac);
+    EVP_MAC_free(mac);  // the context holds its own reference
+    char digest[] = "SHA256";
+    const OSSL_PARAM params[] = {OSSL_PARAM_construct_utf8_string(OSSL_MAC_PARAM_DIGEST, digest, 0),
+                                 OSSL_PARAM_construct_end()};
+    if (!ctx || EVP_MAC_init(ctx, k.data(), k.size(), params) != 1) return false;
+    key = k;
+    return true;
+  }
+};
+}  // namespace
+
 void hmac(const Key& key, const uint8_t* data, size_t n, uint8_t out[kMacBytes]) {
-  unsigned int len = kMacBytes;
-  HMAC(EVP_sha256(), key.bytes.data(), static_cast<int>(key.bytes.size()), data, n, out, &len);
+  thread_local KeyedMac mac;
+  size_t len = 0;
+  if (mac.init(key.bytes) && EVP_MAC_update(mac.ctx, data, n) == 1 &&
+      EVP_MAC_final(mac.ctx, out, &len, kMacBytes) == 1 && len == kMacBytes)
+    return;
+  // Not expected with a loaded key; the one-shot call says the same thing a slower way.
+  unsigned int one_shot_len = kMacBytes;
+  HMAC(EVP_sha256(), key.bytes.data(), static_cast<int>(key.bytes.size()), data, n, out,
+       &one_shot_len);
 }
 
 int64_t nextSeq(int64_t* last) {

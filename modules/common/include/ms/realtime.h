@@ -5,6 +5,9 @@
 
 #include <sys/types.h>
 
+#include <string>
+#include <vector>
+
 namespace ms {
 
 /// Schedules `pid` (0: the calling thread) under SCHED_FIFO at `priority` (1..99), or under
@@ -15,6 +18,23 @@ bool setRealtimePriority(pid_t pid, int priority);
 /// False when the environment has MS_LAUNCH_RT=0: every real-time priority of a run is off
 /// (ms-launch's rt_priority, ms-scenario's simulator priority).
 bool realtimePrioritiesEnabled();
+
+/// The control CPUs (issue 15, tools/bench/README.md "Control CPU"): in real time the
+/// simulator (or a robot's drivers) and the processes of the control path share CPUs of their
+/// own and the tools run on the others, so a tick's chain never waits for a wake-up across
+/// CPUs. On this project's 2-vCPU machine such a wake-up took up to 3 ms when the other vCPU
+/// was halted.
+///
+/// Parses a CPU list ("0", "0,2", "1-3"; ascending, no duplicates in the result). False and
+/// *err on a malformed one.
+bool parseCpuList(const std::string& text, std::vector<int>* cpus, std::string* err);
+/// "0", "0,2", "1-3": the inverse of parseCpuList.
+std::string formatCpuList(const std::vector<int>& cpus);
+/// The CPUs the calling process may run on (sched_getaffinity), ascending.
+std::vector<int> allowedCpus();
+/// Restricts `pid` (0: the calling process) to `cpus`. False (errno set) when refused, e.g. a
+/// CPU that is not online or not in the caller's cpuset.
+bool setCpuAffinity(pid_t pid, const std::vector<int>& cpus);
 
 /// The malloc half of the real-time memory recipe: memory the process frees stays in its
 /// heap for the next tick instead of going back to the kernel (M_TRIM_THRESHOLD 256 MiB,
