@@ -668,7 +668,10 @@ class Bench:
         # Interleaved left/right so that every subset has robots crossing each other.
         left, right = full["robots"][:5], full["robots"][5:]
         order = [r for pair in zip(left, right) for r in pair]
-        rows = []
+        # The robot counts alternate within each repetition (1, 4, 10, 1, 4, 10, ...): the
+        # machine's speed moves by a third from one minute to the next, and the targets are
+        # ratios to the 1-robot figure.
+        paths = {}
         for n in [1, 4, 10]:
             sc = json.loads(json.dumps(full))
             sc["robots"] = json.loads(json.dumps(order[:n]))
@@ -681,9 +684,10 @@ class Bench:
             sc.pop("expect", None)
             path = os.path.join(self.out, "bench_omni_team_x%d.yaml" % n)
             yaml.safe_dump(sc, open(path, "w"), sort_keys=False)
-            names = [r["name"] for r in sc["robots"]]
-            runs = []
-            for k in range(self.a.repeat):
+            paths[n] = (path, [r["name"] for r in sc["robots"]])
+        runs = {n: [] for n in paths}
+        for k in range(self.a.repeat):
+            for n, (path, names) in paths.items():
                 rep, flog = self.scenario(path, "team_full_x%d_%d" % (n, k))
                 st, _ = tick_times(flog, names)
                 m = rep["metrics"]
@@ -691,21 +695,24 @@ class Bench:
                 bst, _ = tick_times(blog, names)
                 f = steady_tick_us(st[names[0]])
                 b = steady_tick_us(bst[names[0]])
-                runs.append({"robots": n, "sim_time_s": m["sim_time_s"],
-                             "full_rtf": m["realtime_factor"], "full_steady_tick_us": f,
-                             "bare_steady_tick_us": b, "full_per_robot_us": f / n,
-                             "bare_per_robot_us": b / n,
-                             "collisions": m.get("collisions"),
-                             "missed_deadlines": m.get("missed_deadlines")})
+                runs[n].append({"robots": n, "sim_time_s": m["sim_time_s"],
+                                "full_rtf": m["realtime_factor"], "full_steady_tick_us": f,
+                                "bare_steady_tick_us": b, "full_per_robot_us": f / n,
+                                "bare_per_robot_us": b / n,
+                                "collisions": m.get("collisions"),
+                                "missed_deadlines": m.get("missed_deadlines")})
                 if not self.a.keep_logs:
                     os.remove(flog)
                     os.remove(blog)
-            row = median_row(runs)
+        rows = []
+        for n in paths:
+            row = median_row(runs[n])
             rows.append(row)
             log("  %2d robot(s): full %.0f us/tick (x%.1f RT), %.0f us per robot-tick; bare %.0f "
-                "us/tick; missed %s" % (n, row["full_steady_tick_us"], row["full_rtf"],
-                                        row["full_per_robot_us"], row["bare_steady_tick_us"],
-                                        row["missed_deadlines"]))
+                "us/tick; missed %s; per run %s us per robot-tick" % (
+                    n, row["full_steady_tick_us"], row["full_rtf"], row["full_per_robot_us"],
+                    row["bare_steady_tick_us"], row["missed_deadlines"],
+                    "/".join("%.0f" % x["full_per_robot_us"] for x in runs[n])))
         self.res["team"] = rows
 
 
