@@ -263,23 +263,28 @@ class Bench:
             log("  %8d B  hop p50 %8.1f us  p99 %8.1f us  loss %.2f %%" %
                 (s, v["hop_p50_us"], v["hop_p99_us"], v["loss_pct"]))
         log("  max lossless rate (100 B): %s Hz" % self.res["ping"]["max_lossless_hz"])
-        # One call after a control period of sleep against back to back (bench_cold_calls).
         try:
-            lf = os.path.join(d, "cold_calls.log")
-            self.run([self.exe("bench_cold_calls"), "--count", "60" if self.a.quick else "150"],
-                     lf)
-            rows = []
-            for line in open(lf).read().splitlines():
-                m = re.match(r"^(.*\S)\s+([\d.]+)\s+([\d.]+)$", line)
-                if m:
-                    rows.append({"call": m.group(1), "cold_p50_us": float(m.group(2)),
-                                 "hot_p50_us": float(m.group(3))})
-            self.res["cold_calls"] = rows
-            for r in rows:
+            for r in self.cold_calls(60 if self.a.quick else 150):
                 log("  %-40s after 20 ms idle %6.1f us, back to back %5.1f us" %
                     (r["call"], r["cold_p50_us"], r["hot_p50_us"]))
         except RuntimeError as e:
             log("  bench_cold_calls skipped: %s" % e)
+
+    def cold_calls(self, count):
+        """One call after a control period of sleep against back to back (bench_cold_calls):
+        rows of call, cold_p50_us, hot_p50_us, also kept in res["cold_calls"]."""
+        d = os.path.join(self.out, "ping")
+        os.makedirs(d, exist_ok=True)
+        lf = os.path.join(d, "cold_calls.log")
+        self.run([self.exe("bench_cold_calls"), "--count", str(count)], lf)
+        rows = []
+        for line in open(lf).read().splitlines():
+            m = re.match(r"^(.*\S)\s+([\d.]+)\s+([\d.]+)$", line)
+            if m:
+                rows.append({"call": m.group(1), "cold_p50_us": float(m.group(2)),
+                             "hot_p50_us": float(m.group(3))})
+        self.res["cold_calls"] = rows
+        return rows
 
     def hop_us(self, key="small"):
         s = self.res["ping"]["sizes"]
