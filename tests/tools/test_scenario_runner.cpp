@@ -474,6 +474,9 @@ TEST_F(RunnerTest, RealTimeGivesTheSimulatorAndControlPathTheirOwnCpu) {
     EXPECT_EQ(readFile(dir + "/sim_cpus"), c.sim + "\n") << out();
     EXPECT_EQ(readFile(dir + "/rt_cpus"), c.rt + "\n") << out();
     EXPECT_EQ(readFile(dir + "/plain_cpus"), c.plain + "\n") << out();
+    const std::string report = readFile(dir + "/out/report.json");
+    const std::string want = "\"control_cpus\": \"" + (c.sim == every ? "" : c.sim) + "\"";
+    EXPECT_NE(report.find(want), std::string::npos) << want << "\n" << report.substr(0, 400);
   }
   std::filesystem::remove_all(dir + "/out");
   EXPECT_EQ(run(yaml, {"--realtime", "4", "--control-cpus", "1000"}), 2) << out();

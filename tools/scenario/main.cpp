@@ -854,6 +854,8 @@ int main(int argc, char** argv) {
   nlohmann::json extra = {{"log", log_path},
                           {"scenario_file", scen_abs},
                           {"mode", realtime > 0 ? "realtime" : "lockstep"},
+                          // "0": the sim and the rt_priority processes ran there; "": not pinned
+                          {"control_cpus", ms::formatCpuList(control_cpus)},
                           {"cpu", cpu.toJson()},
                           {"phases_s", phases}};
   if (run_error) {
