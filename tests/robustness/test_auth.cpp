@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <iomanip>
+#include <sstream>
 
 #include "harness.h"
 #include "motionstack/actuation_t.hpp"
@@ -72,13 +74,9 @@ TEST(Auth, HmacMatchesRfc4231WhenKeysAlternate) {
   auto hex = [](const ms::auth::Key& k, const std::string& d) {
     uint8_t mac[ms::auth::kMacBytes];
     ms::auth::hmac(k, reinterpret_cast<const uint8_t*>(d.data()), d.size(), mac);
-    std::string s;
-    char b[3];
-    for (uint8_t c : mac) {
-      std::snprintf(b, sizeof b, "%02x", c);
-      s += b;
-    }
-    return s;
+    std::ostringstream s;
+    for (uint8_t c : mac) s << std::hex << std::setw(2) << std::setfill('0') << int{c};
+    return s.str();
   };
   for (int round = 0; round < 2; ++round) {
     EXPECT_EQ(hex(k1, d1), want1) << round;

@@ -547,8 +547,7 @@ class Bench:
                 "max %.0f us; 4 hops x one-hop p50 = %.0f us; p50 ratio %.2f; per run p50 %s, "
                 "p99 %s" % (var, n, r["ticks"], r["answered"], r["p50_us"], r["p99_us"],
                             r["max_us"], r["hops_us"], r["ratio_p50"],
-                            "/".join("%.0f" % x for x in r["per_run_p50_us"]),
-                            "/".join("%.0f" % x for x in r["per_run_p99_us"])))
+                            slashed(r["per_run_p50_us"]), slashed(r["per_run_p99_us"])))
         self.res["relay_chain"] = {}
         for kind, runs in chains.items():
             if not runs:
@@ -560,8 +559,7 @@ class Bench:
             self.res["relay_chain"][kind] = c
             log("  4-hop relay chain (%s) at %.0f Hz: p50 %.0f us (median of %d runs: %s; p99 %s)"
                 % (kind, rate, c["p50_us"], len(runs),
-                   "/".join("%.0f" % x for x in c["per_run_p50_us"]),
-                   "/".join("%.0f" % x for x in c["per_run_p99_us"])))
+                   slashed(c["per_run_p50_us"]), slashed(c["per_run_p99_us"])))
             for r in out.values():
                 r["ratio_chain_" + kind] = r["p50_us"] / c["p50_us"]
         self.res["realtime"] = out["rt"]
@@ -717,7 +715,7 @@ class Bench:
                 "us/tick; missed %s; per run %s us per robot-tick" % (
                     n, row["full_steady_tick_us"], row["full_rtf"], row["full_per_robot_us"],
                     row["bare_steady_tick_us"], row["missed_deadlines"],
-                    "/".join("%.0f" % x["full_per_robot_us"] for x in runs[n])))
+                    slashed(x["full_per_robot_us"] for x in runs[n])))
         self.res["team"] = rows
 
 
@@ -737,6 +735,16 @@ def median_row(runs):
             out["best_" + k] = min(vals) if vals else float("nan")
     out["runs"] = runs
     return out
+
+
+def slashed(xs):
+    """Per-run values for a log line: "344/274/369"."""
+    return "/".join("%.0f" % x for x in xs)
+
+
+def per_run(p50s, p99s):
+    """Per-run p50 / p99 pairs for a table cell: "344/733 274/479"."""
+    return " ".join("%s/%s" % (fmt(a), fmt(b)) for a, b in zip(p50s, p99s))
 
 
 def fmt(x, f="%.0f"):
@@ -844,8 +852,7 @@ def markdown(res):
                              res["realtime_one_priority"]))
             rows.append(("MS_LAUNCH_RT=0", q))
             for name, x in rows:
-                per = " ".join("%s/%s" % (fmt(a), fmt(b)) for a, b in
-                               zip(x.get("per_run_p50_us", []), x.get("per_run_p99_us", [])))
+                per = per_run(x.get("per_run_p50_us", []), x.get("per_run_p99_us", []))
                 L.append("| %s | %d | %s | %s | %s | %s |" % (name, x["answered"],
                                                               fmt(x["p50_us"]), fmt(x["p99_us"]),
                                                               fmt(x["max_us"]), per))
@@ -864,8 +871,7 @@ def markdown(res):
                 c = chains.get(kind)
                 if not c or not var:
                     continue
-                per = " ".join("%s/%s" % (fmt(a), fmt(b)) for a, b in
-                               zip(c["per_run_p50_us"], c["per_run_p99_us"]))
+                per = per_run(c["per_run_p50_us"], c["per_run_p99_us"])
                 L.append("| %s | %d | %s | %s | %s: %s |" % (
                     "SCHED_FIFO 30 (chrt)" if kind == "fifo" else "normal", c["runs"],
                     fmt(c["p50_us"]), per, name, fmt(var.get("ratio_chain_" + kind), "%.2f")))

@@ -12,12 +12,11 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <cstdlib>
 #include <functional>
-#include <string>
 #include <vector>
 
 #include "ms/auth.h"
+#include "ms/cli.h"
 
 namespace {
 
@@ -28,7 +27,7 @@ double monoUs() {
 }
 
 // p50 of `call` timed `n` times, each after sleeping `idle_us`.
-double p50AfterIdle(const std::function<void()>& call, long idle_us, int n) {
+double p50AfterIdle(const std::function<void()>& call, int idle_us, int n) {
   std::vector<double> d;
   for (int i = 0; i < n; ++i) {
     const timespec ts{idle_us / 1000000, (idle_us % 1000000) * 1000};
@@ -44,23 +43,16 @@ double p50AfterIdle(const std::function<void()>& call, long idle_us, int n) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  long idle_us = 20000;
-  int n = 150;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--idle-us" && i + 1 < argc) {
-      idle_us = std::atol(argv[++i]);
-    } else if (a == "--count" && i + 1 < argc) {
-      n = std::atoi(argv[++i]);
-    } else {
-      std::fprintf(stderr,
-                   "usage: bench_cold_calls [--idle-us US (20000)] [--count N (150)]\n"
-                   "p50 of one call after sleeping US, and back to back\n");
-      return a == "--help" ? 0 : 2;
-    }
-  }
+  int idle_us = 20000, n = 150;
+  ms::Cli cli("bench_cold_calls",
+              "p50 of one call after sleeping one control period, and back to back.");
+  cli.omit({"--lcm-url", "--robot", "--params"});  // not used: not offered
+  cli.option("--idle-us", "US", "sleep before each cold call (default 20000)", &idle_us);
+  cli.option("--count", "N", "calls per row and column (default 150)", &n);
+  cli.parse(argc, argv);
   if (idle_us < 0 || n <= 0) {
-    std::fprintf(stderr, "bench_cold_calls: --idle-us must be >= 0 and --count > 0\n");
+    std::fprintf(stderr, "bench_cold_calls: --idle-us must be >= 0 and --count > 0\n%s",
+                 cli.usage().c_str());
     return 2;
   }
   const int s = socket(AF_INET, SOCK_DGRAM, 0);
@@ -95,7 +87,7 @@ int main(int argc, char** argv) {
   for (const auto& r : rows)
     std::printf("%-40s %14.1f %14.1f\n", r.name, p50AfterIdle(r.call, idle_us, n),
                 p50AfterIdle(r.call, 0, n));
-  std::printf("(cold: after sleeping %ld us; %d calls each)\n", idle_us, n);
+  std::printf("(cold: after sleeping %d us; %d calls each)\n", idle_us, n);
   close(s);
   return 0;
 }

@@ -195,9 +195,9 @@ int main(int argc, char** argv) {
              "with --realtime; 0 or MS_LAUNCH_RT=0: normal scheduling; refused without root / "
              "CAP_SYS_NICE: said once)",
              &sim_rt_priority);
-  // The control CPUs (ms/realtime.h; tools/bench/README.md "Control CPU"): in real time the
-  // simulator and the stacks' control path (their rt_priority processes) share the lowest
-  // CPU, and this runner, the logger and ms-launch run on the others.
+  // The control CPUs (ms/realtime.h; tools/bench/README.md "Control CPU and the LCM floor"): in
+  // real time the simulator and the stacks' control path (their rt_priority processes) share the
+  // lowest CPU, and this runner, the logger and ms-launch run on the others.
   std::string control_cpus_arg = "auto";
   cli.option("--control-cpus", "LIST",
              "CPUs of the simulator and the stacks' rt_priority processes; the runner and the\n"
@@ -352,10 +352,10 @@ int main(int argc, char** argv) {
   // The control CPUs: this runner moves to the other CPUs first, so the logger and ms-launch
   // it starts run there too; ms-launch pins the rt_priority processes, the sim is pinned here.
   const auto allowed_cpus = ms::allowedCpus();
-  if (control_cpus_arg == "auto" && realtime > 0 && any_rt_process &&
-      ms::realtimePrioritiesEnabled() && allowed_cpus.size() >= 2)
+  if (!ms::realtimePrioritiesEnabled())
+    control_cpus.clear();  // MS_LAUNCH_RT=0: the whole real-time setup off
+  else if (control_cpus_arg == "auto" && realtime > 0 && any_rt_process && allowed_cpus.size() >= 2)
     control_cpus = {allowed_cpus.front()};
-  if (!ms::realtimePrioritiesEnabled()) control_cpus.clear();  // MS_LAUNCH_RT=0: all off
   std::vector<int> tool_cpus;
   for (int c : allowed_cpus)
     if (std::find(control_cpus.begin(), control_cpus.end(), c) == control_cpus.end())

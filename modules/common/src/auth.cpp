@@ -97,8 +97,9 @@ bool keyFor(const std::string& path, Key* key, std::string* err) {
 namespace {
 // One keyed HMAC-SHA256 context per thread, re-initialised with the same key for every
 // message. OpenSSL 3's one-shot HMAC() fetches the algorithm and builds a context each call:
-// 58 us against 26 us here on the first call after 20 ms idle (cold caches; 4.4 against
-// 0.9 us hot), and the arbiter signs every ACTUATION on the control path (issue 15).
+// 21.7 against 6.2 us on the first call after 20 ms idle, 1.2 against 0.3 us hot
+// (bench_cold_calls, tools/bench section 1, its 16:59 run), and the arbiter signs every
+// ACTUATION on the control path (issue 15).
 struct KeyedMac {
   std::vector<uint8_t> key;
   EVP_MAC_CTX* ctx = nullptr;

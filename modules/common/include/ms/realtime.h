@@ -19,8 +19,8 @@ bool setRealtimePriority(pid_t pid, int priority);
 /// (ms-launch's rt_priority, ms-scenario's simulator priority).
 bool realtimePrioritiesEnabled();
 
-/// The control CPUs (issue 15, tools/bench/README.md "Control CPU"): in real time the
-/// simulator (or a robot's drivers) and the processes of the control path share CPUs of their
+/// The control CPUs (issue 15, tools/bench/README.md "Control CPU and the LCM floor"): in real time
+/// the simulator (or a robot's drivers) and the processes of the control path share CPUs of their
 /// own and the tools run on the others, so a tick's chain never waits for a wake-up across
 /// CPUs. On this project's 2-vCPU machine such a wake-up took up to 3 ms when the other vCPU
 /// was halted.
